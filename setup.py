@@ -1,0 +1,32 @@
+from glob import glob
+
+from setuptools import setup
+
+package_name = 'rotation_converter'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=[package_name],
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    # rclpy and the message packages come from ROS (rosdep / the ROS wheels),
+    # rosbags (optional, for bags without ROS) from pip: see README.md.
+    install_requires=['setuptools', 'numpy'],
+    zip_safe=True,
+    maintainer='rotation_converter maintainers',
+    maintainer_email='maintainers@example.com',
+    description='Convert between rotation representations, as a library, a CLI and a ROS 2 node.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'rotation_converter_node = rotation_converter.node:main',
+            'rotation_converter = rotation_converter.cli:main',
+            'rotation_converter_bag = rotation_converter.bag:main',
+        ],
+    },
+)
