@@ -1,0 +1,155 @@
+# rotation_converter: set up a development environment from nothing and run it.
+#
+#   make test    set up, then run every test (.venv), and the core/CLI tests
+#                again against numpy 1.26 (.venv-np126)
+#   make demo    set up, then run the demo (DURATION=10 passes --duration 10)
+#   make run     set up, then run the node alone
+#   make bench   set up, then run every bench/*.py
+#   make clean   remove the environments and build products
+#
+# Setup is idempotent: stamp files in .stamps/ record each finished step, and a
+# step runs again only when the files it depends on change.
+
+PYTHON ?= python3.11
+CC ?= cc
+CXX ?= c++
+
+# DDS stays on this machine and off everybody else's graph: shared-memory
+# transport only (no UDP socket) and a private domain.  Override on the
+# command line, e.g. `make demo FASTDDS_BUILTIN_TRANSPORTS= ROS_DOMAIN_ID=0`
+# (an empty FASTDDS_BUILTIN_TRANSPORTS removes it from the environment).
+FASTDDS_BUILTIN_TRANSPORTS := SHM
+ROS_DOMAIN_ID := 73
+ifeq ($(strip $(FASTDDS_BUILTIN_TRANSPORTS)),)
+unexport FASTDDS_BUILTIN_TRANSPORTS
+else
+export FASTDDS_BUILTIN_TRANSPORTS
+endif
+ifeq ($(strip $(ROS_DOMAIN_ID)),)
+unexport ROS_DOMAIN_ID
+else
+export ROS_DOMAIN_ID
+endif
+
+VENV := $(CURDIR)/.venv
+VENV_NP126 := $(CURDIR)/.venv-np126
+STAMPS := $(CURDIR)/.stamps
+BUILD := $(CURDIR)/build
+CMAKE := $(VENV)/bin/cmake
+
+# What sourcing /opt/ros/jazzy/setup.bash gives on a real install: the ROS
+# prefix (here .venv, where the wheels and the interfaces live) for
+# ament_index (package share folders), CMake and colcon; .venv/bin on PATH for
+# cmake and colcon.  Libraries need nothing: the wheels' bootstrapper (.pth)
+# adds .venv/lib to LD_LIBRARY_PATH of every .venv interpreter.
+export AMENT_PREFIX_PATH := $(VENV)
+export CMAKE_PREFIX_PATH := $(VENV)
+export PATH := $(VENV)/bin:$(PATH)
+
+DEMO_ARGS ?=
+ifneq ($(strip $(DURATION)),)
+DEMO_ARGS += --duration $(DURATION)
+endif
+PYTEST_ARGS ?=
+
+SETUP_STAMPS := $(STAMPS)/venv $(STAMPS)/interfaces $(STAMPS)/editable
+INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/null)
+
+.PHONY: setup setup-np126 check-tools test test-np126 demo run bench clean
+
+setup: $(SETUP_STAMPS)
+
+check-tools:
+	@missing=""; \
+	command -v $(PYTHON) >/dev/null 2>&1 || missing="$$missing $(PYTHON)"; \
+	command -v cmake >/dev/null 2>&1 || [ -x $(VENV)/bin/cmake ] || \
+	  echo "NOTE: no cmake on PATH: the pinned cmake wheel of requirements/dev.txt will build the interfaces."; \
+	command -v $(CC) >/dev/null 2>&1 || missing="$$missing $(CC)(C compiler)"; \
+	command -v $(CXX) >/dev/null 2>&1 || missing="$$missing $(CXX)(C++ compiler)"; \
+	if [ -n "$$missing" ]; then \
+	  echo "ERROR: missing:$$missing" >&2; \
+	  echo "  Setup needs Python 3.11 (the ROS 2 Jazzy wheels are cp311) and a C and C++" >&2; \
+	  echo "  compiler to build rotation_converter_interfaces (cmake comes pinned from PyPI)." >&2; \
+	  echo "  On Debian/Ubuntu: apt-get install python3.11 python3.11-venv build-essential" >&2; \
+	  echo "  (or PYTHON=/path/to/python3.11 make ...)." >&2; \
+	  exit 1; \
+	fi; \
+	$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
+	  { echo "ERROR: $(PYTHON) is not Python 3.11" >&2; exit 1; }
+
+# 1. .venv with the pinned ROS 2 Jazzy wheels and the pinned dev tools.
+$(STAMPS)/venv: requirements/ros-jazzy.txt requirements/dev.txt | check-tools
+	@echo "== setup: .venv (pinned ROS 2 Jazzy wheels and dev tools)"
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install -q -r requirements/ros-jazzy.txt -r requirements/dev.txt
+	@mkdir -p $(STAMPS) && touch $@
+
+# 2. rotation_converter_interfaces, built with CMake and installed into .venv
+#    (prefix = .venv, next to the message packages of the wheels).
+$(STAMPS)/interfaces: $(STAMPS)/venv $(INTERFACE_FILES) | check-tools
+	@echo "== setup: rotation_converter_interfaces -> .venv"
+	@mkdir -p $(BUILD)
+	$(CMAKE) -S rotation_converter_interfaces -B $(BUILD)/interfaces \
+	  -DCMAKE_INSTALL_PREFIX=$(VENV) -DPython3_EXECUTABLE=$(VENV)/bin/python \
+	  -DBUILD_TESTING=OFF > $(BUILD)/interfaces.log 2>&1 || { cat $(BUILD)/interfaces.log; exit 1; }
+	$(CMAKE) --build $(BUILD)/interfaces -j 2 >> $(BUILD)/interfaces.log 2>&1 || { cat $(BUILD)/interfaces.log; exit 1; }
+	$(CMAKE) --install $(BUILD)/interfaces >> $(BUILD)/interfaces.log 2>&1 || { cat $(BUILD)/interfaces.log; exit 1; }
+	@touch $@
+
+# 3. This package, editable.  pip's editable install (PEP 660) writes the
+#    console scripts to .venv/bin (setup.cfg's [develop]/[install] script
+#    folders only apply to `setup.py develop/install`, i.e. to colcon) but
+#    installs no data_files, so the ament index marker, package.xml and
+#    config/ are linked into .venv/share here, as colcon would install them.
+$(STAMPS)/editable: $(STAMPS)/venv setup.py setup.cfg package.xml resource/rotation_converter | check-tools
+	@echo "== setup: rotation_converter (editable) -> .venv"
+	$(VENV)/bin/python -m pip install -q --no-build-isolation --no-deps -e .
+	mkdir -p $(VENV)/share/ament_index/resource_index/packages $(VENV)/share/rotation_converter
+	ln -sfn $(CURDIR)/resource/rotation_converter $(VENV)/share/ament_index/resource_index/packages/rotation_converter
+	ln -sfn $(CURDIR)/package.xml $(VENV)/share/rotation_converter/package.xml
+	ln -sfn $(CURDIR)/config $(VENV)/share/rotation_converter/config
+	@touch $@
+
+# The numpy 1.26 venv (no ROS): what users of Ubuntu 24.04's python3-numpy have.
+$(STAMPS)/np126: requirements/np126.txt | check-tools
+	@echo "== setup: .venv-np126 (numpy 1.26, no ROS)"
+	test -x $(VENV_NP126)/bin/python || $(PYTHON) -m venv $(VENV_NP126)
+	$(VENV_NP126)/bin/python -m pip install -q -r requirements/np126.txt
+	@mkdir -p $(STAMPS) && touch $@
+
+setup-np126: $(STAMPS)/np126
+
+test: setup setup-np126
+	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
+	$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS)
+	@$(MAKE) --no-print-directory test-np126
+
+# Core and CLI tests against numpy 1.26, from the source tree (PYTHONPATH).
+# pytest exits 5 when it collects no test: accepted only while no
+# test_core*/test_cli* file exists yet.
+test-np126: setup-np126
+	@files="$$(ls test/test_core*.py test/test_cli*.py 2>/dev/null || true)"; \
+	if [ -z "$$files" ]; then \
+	  echo "== test-np126: no test/test_core*.py or test/test_cli*.py yet, nothing to run"; \
+	  exit 0; \
+	fi; \
+	echo "== test-np126: pytest" $$files "(.venv-np126, numpy 1.26)"; \
+	PYTHONPATH=$(CURDIR) $(VENV_NP126)/bin/python -m pytest $$files $(PYTEST_ARGS)
+
+demo: setup
+	$(VENV)/bin/python -m rotation_converter demo $(DEMO_ARGS)
+
+run: setup
+	$(VENV)/bin/rotation_converter_node
+
+bench: setup
+	@set -e; found=0; for f in bench/*.py; do \
+	  [ -e "$$f" ] || continue; found=1; \
+	  echo "== bench: $$f"; $(VENV)/bin/python "$$f"; \
+	done; \
+	[ $$found = 1 ] || echo "== bench: no bench/*.py yet"
+
+clean:
+	rm -rf $(VENV) $(VENV_NP126) $(STAMPS) $(BUILD) install log bench/out
+	rm -rf *.egg-info .pytest_cache .hypothesis
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +
