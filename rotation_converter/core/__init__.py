@@ -1,0 +1,97 @@
+"""The conversion core: every rotation representation, numpy only, no ROS.
+
+Conventions: quaternions are (x, y, z, w) as in geometry_msgs; matrices act
+on column vectors (v' = R v); Euler angles are in the order of the axes
+string (default 'sxyz': roll, pitch, yaw about fixed axes, R = Rz Ry Rx);
+angles are radians unless degrees=True.  Every function takes one item or a
+batch (..., n) and returns the same leading shape.
+"""
+
+from .axis_angle import (
+    axis_angle_to_euler,
+    axis_angle_to_matrix,
+    axis_angle_to_quat,
+    euler_to_axis_angle,
+    euler_to_rotvec,
+    matrix_to_axis_angle,
+    matrix_to_rotvec,
+    quat_to_axis_angle,
+    quat_to_rotvec,
+    rotvec_to_euler,
+    rotvec_to_matrix,
+    rotvec_to_quat,
+)
+from .conventions import (
+    ALIASES,
+    AXES_STRINGS,
+    CONVENTIONS,
+    DEFAULT_AXES,
+    EulerConvention,
+    euler_angle_names,
+    euler_convention,
+)
+from .errors import ConversionError
+from .euler import euler_to_euler, euler_to_matrix, euler_to_quat, gimbal_lock, matrix_to_euler, quat_to_euler
+from .quaternion import (
+    matrix_to_quat,
+    quat_canonical,
+    quat_conjugate,
+    quat_inverse,
+    quat_multiply,
+    quat_normalize,
+    quat_to_matrix,
+)
+from .represent import REPRESENTATIONS, Representations, all_representations, convert, quat_from_representation
+from .tolerances import (
+    AXIS_MIN_NORM,
+    GIMBAL_LOCK_TOLERANCE,
+    MATRIX_ORTHONORMAL_TOLERANCE,
+    QUAT_MIN_NORM,
+    QUAT_NORM_TOLERANCE,
+)
+
+__all__ = [
+    "ALIASES",
+    "AXES_STRINGS",
+    "AXIS_MIN_NORM",
+    "CONVENTIONS",
+    "ConversionError",
+    "DEFAULT_AXES",
+    "EulerConvention",
+    "GIMBAL_LOCK_TOLERANCE",
+    "MATRIX_ORTHONORMAL_TOLERANCE",
+    "QUAT_MIN_NORM",
+    "QUAT_NORM_TOLERANCE",
+    "REPRESENTATIONS",
+    "Representations",
+    "all_representations",
+    "axis_angle_to_euler",
+    "axis_angle_to_matrix",
+    "axis_angle_to_quat",
+    "convert",
+    "euler_angle_names",
+    "euler_convention",
+    "euler_to_axis_angle",
+    "euler_to_euler",
+    "euler_to_matrix",
+    "euler_to_quat",
+    "euler_to_rotvec",
+    "gimbal_lock",
+    "matrix_to_axis_angle",
+    "matrix_to_euler",
+    "matrix_to_quat",
+    "matrix_to_rotvec",
+    "quat_canonical",
+    "quat_conjugate",
+    "quat_from_representation",
+    "quat_inverse",
+    "quat_multiply",
+    "quat_normalize",
+    "quat_to_axis_angle",
+    "quat_to_euler",
+    "quat_to_matrix",
+    "quat_to_rotvec",
+    "rotvec_to_euler",
+    "rotvec_to_matrix",
+    "rotvec_to_quat",
+]

@@ -1,0 +1,237 @@
+"""Coercion and validation of inputs: one place for shapes, finiteness and tolerances.
+
+Batch rule: with ``invalid="raise"`` (the default) any invalid row raises
+ConversionError naming the first bad row and how many there are; with
+``invalid="nan"`` the bad rows come out as NaN (and gimbal_lock False) and the
+good rows are converted as if alone.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, NamedTuple, Optional, Sequence
+
+import numpy as np
+
+from .errors import ConversionError
+from .tolerances import (
+    AXIS_MIN_NORM,
+    AXIS_MIN_NORM2,
+    MATRIX_ORTHONORMAL_TOLERANCE,
+    QUAT_MIN_NORM,
+    QUAT_MIN_NORM2,
+    QUAT_NORM2_HIGH,
+    QUAT_NORM2_LOW,
+    QUAT_NORM_TOLERANCE,
+)
+
+INVALID_POLICIES = ("raise", "nan")
+_INF = math.inf
+
+
+class Backend(NamedTuple):
+    """The few functions a kernel needs, for Python floats or for numpy arrays."""
+
+    atan2: Callable[..., Any]
+    hypot: Callable[..., Any]
+    sqrt: Callable[..., Any]
+    sin: Callable[..., Any]
+    cos: Callable[..., Any]
+    select: Callable[..., Any]
+
+
+def _select_scalar(condition: bool, if_true: float, if_false: float) -> float:
+    return if_true if condition else if_false
+
+
+SCALAR = Backend(math.atan2, math.hypot, math.sqrt, math.sin, math.cos, _select_scalar)
+ARRAY = Backend(np.arctan2, np.hypot, np.sqrt, np.sin, np.cos, np.where)
+# Batches are converted in blocks of this many rows, so temporaries stay in cache.
+BLOCK_ROWS = 16384
+
+
+def check_sequence_of(value: Any, size: int) -> bool:
+    """Whether ``value`` is one item given as a tuple or list of ``size`` entries (the fast path)."""
+    kind = type(value)
+    return (kind is tuple or kind is list) and len(value) == size
+
+
+def check_policy(invalid: str) -> None:
+    """Raise ConversionError unless ``invalid`` is 'raise' or 'nan'."""
+    if invalid not in INVALID_POLICIES:
+        raise ConversionError(f"invalid={invalid!r}: expected 'raise' or 'nan'")
+
+
+def scalar_components(value: Any, size: int) -> Optional[tuple]:
+    """The components of one item as Python floats, or None when ``value`` is not one item."""
+    kind = type(value)
+    if kind is tuple or kind is list:
+        if len(value) != size:
+            return None
+        try:
+            return tuple(map(float, value))
+        except (TypeError, ValueError):
+            return None
+    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind in "fiu":
+        return tuple(value.tolist())
+    return None
+
+
+def float_array(value: Any, what: str, item_shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float64 array of shape (..., *item_shape); never a view that we write to."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ConversionError(f"{what} {_short(value)} is not numeric ({exc})") from None
+    ndim = len(item_shape)
+    if array.ndim < ndim or array.shape[array.ndim - ndim:] != item_shape:
+        want = ", ".join(map(str, item_shape))
+        raise ConversionError(
+            f"{what} must have shape {item_shape} or (..., {want}), got shape {array.shape}: {_short(value)}"
+        )
+    return array
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _fmt(values: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{v:.9g}" for v in values) + ")"
+
+
+def describe_quat(values: Sequence[float], normalize: bool) -> str:
+    """Why one quaternion (x, y, z, w) is invalid."""
+    text = f"quaternion (x, y, z, w) = {_fmt(values)}"
+    if not all(math.isfinite(v) for v in values):
+        return f"{text} has a NaN or Inf component"
+    norm = math.hypot(*values)
+    if norm < QUAT_MIN_NORM:
+        return f"{text} has norm {norm:.3g}, below {QUAT_MIN_NORM:g}: not a rotation"
+    hint = "" if normalize else "; pass normalize=True to accept it"
+    return f"{text} has norm {norm:.9g}, not within {QUAT_NORM_TOLERANCE:g} of 1{hint}"
+
+
+def quat_is_valid(norm2: float, normalize: bool) -> bool:
+    """Whether a quaternion with this squared norm is accepted (NaN is never)."""
+    if QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH:
+        return True
+    return normalize and QUAT_MIN_NORM2 <= norm2 < _INF
+
+
+def batch_error(what: str, bad: np.ndarray, describe: Callable[[tuple], str]) -> ConversionError:
+    """One error for a batch: how many rows are bad and why the first one is."""
+    index = tuple(int(i) for i in np.argwhere(bad)[0])
+    reason = describe(index)
+    if bad.ndim == 0:
+        return ConversionError(reason)
+    count = int(bad.sum())
+    where = index[0] if len(index) == 1 else index
+    return ConversionError(f"{count} of {bad.size} {what} invalid; the first, at index {where}: {reason}")
+
+
+def quat_array(quat: Any, normalize: bool, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+    """Validate quaternions (..., 4): returns the array, its squared norms and the bad-row mask or None."""
+    q = float_array(quat, "quaternion", (4,))
+    norm2 = np.einsum("...i,...i->...", q, q)
+    return q, norm2, quat_norm_check(q, norm2, normalize, invalid)
+
+
+def quat_norm_check(q: np.ndarray, norm2: np.ndarray, normalize: bool, invalid: str) -> Optional[np.ndarray]:
+    """The bad-row mask of quaternions q (..., 4) with squared norms norm2, or None; raises per ``invalid``."""
+    if normalize:
+        ok = (norm2 >= QUAT_MIN_NORM2) & (norm2 < _INF)
+    else:
+        ok = (norm2 >= QUAT_NORM2_LOW) & (norm2 <= QUAT_NORM2_HIGH)
+    if ok.all():
+        return None
+    bad = ~ok
+    if invalid == "raise":
+        raise batch_error("quaternions are", bad, lambda i: describe_quat(q[i].tolist(), normalize))
+    return bad
+
+
+def finite_array(value: Any, what: str, item_shape: tuple[int, ...], invalid: str) -> tuple[np.ndarray, Optional[np.ndarray]]:
+    """Validate that every item is finite: returns the array and the bad-row mask or None."""
+    array = float_array(value, what, item_shape)
+    axes = tuple(range(-len(item_shape), 0))
+    ok = np.isfinite(array).all(axis=axes)
+    if ok.all():
+        return array, None
+    bad = ~ok
+    if invalid == "raise":
+        raise batch_error(
+            f"{what} values are", bad, lambda i: f"{what} {_fmt(array[i].ravel().tolist())} has a NaN or Inf component"
+        )
+    return array, bad
+
+
+def matrix_defects(m00, m01, m02, m10, m11, m12, m20, m21, m22):
+    """(defect, det) of 3x3 matrices given by entries: defect is the largest of |c0.c0 - 1|,
+    |c1.c1 - 1|, |c0.c1| and the entries of |c0 x c1 - c2| (columns c0, c1, c2); 0 for a rotation."""
+    defect = np.abs(m00 * m00 + m10 * m10 + m20 * m20 - 1.0)
+    np.maximum(defect, np.abs(m01 * m01 + m11 * m11 + m21 * m21 - 1.0), out=defect)
+    np.maximum(defect, np.abs(m00 * m01 + m10 * m11 + m20 * m21), out=defect)
+    cross_x = m10 * m21 - m20 * m11
+    cross_y = m20 * m01 - m00 * m21
+    cross_z = m00 * m11 - m10 * m01
+    np.maximum(defect, np.abs(cross_x - m02), out=defect)
+    np.maximum(defect, np.abs(cross_y - m12), out=defect)
+    np.maximum(defect, np.abs(cross_z - m22), out=defect)
+    det = cross_x * m02 + cross_y * m12 + cross_z * m22
+    return defect, det
+
+
+def matrix_check(m: np.ndarray, defect: np.ndarray, det: np.ndarray, invalid: str) -> Optional[np.ndarray]:
+    """The bad-row mask of matrices (..., 3, 3) from their defects, or None; raises per ``invalid``."""
+    ok = defect <= MATRIX_ORTHONORMAL_TOLERANCE
+    if ok.all():
+        return None
+    bad = ~ok
+    if invalid == "raise":
+        raise batch_error("matrices are", bad, lambda i: describe_matrix(m[i], float(defect[i]), float(det[i])))
+    return bad
+
+
+def describe_matrix(m: np.ndarray, defect: float, det: float) -> str:
+    """Why one 3x3 matrix is not a rotation."""
+    text = "rotation matrix [" + ", ".join(_fmt(row) for row in m.tolist()) + "]"
+    if not np.isfinite(m).all():
+        return f"{text} has a NaN or Inf entry"
+    if det < 0.0:
+        return f"{text} has determinant {det:.6g}: a reflection, not a rotation"
+    return (
+        f"{text} is not a rotation: its columns are off orthonormal and right-handed "
+        f"by {defect:.3g} > {MATRIX_ORTHONORMAL_TOLERANCE:g}"
+    )
+
+
+def describe_axis(axis: Sequence[float], angle: float) -> str:
+    """Why one axis-angle pair is invalid."""
+    text = f"axis {_fmt(axis)} with angle {angle:.9g}"
+    if not (all(math.isfinite(v) for v in axis) and math.isfinite(angle)):
+        return f"{text} has a NaN or Inf component"
+    return f"{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) but the angle is not zero"
+
+
+def axis_angle_arrays(axis: Any, angle: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
+    """Validate axis (..., 3) and angle (...): returns axis, angle, squared axis norm, bad mask or None."""
+    a = float_array(axis, "axis", (3,))
+    try:
+        theta = np.asarray(angle, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ConversionError(f"angle {_short(angle)} is not numeric ({exc})") from None
+    try:
+        a, theta = np.broadcast_arrays(a, theta[..., np.newaxis])
+    except ValueError:
+        raise ConversionError(f"axis of shape {a.shape} and angle of shape {theta.shape} do not match") from None
+    theta = theta[..., 0]
+    norm2 = np.einsum("...i,...i->...", a, a)
+    ok = np.isfinite(norm2) & np.isfinite(theta) & ((norm2 >= AXIS_MIN_NORM2) | (theta == 0.0))
+    if ok.all():
+        return a, theta, norm2, None
+    bad = ~ok
+    if invalid == "raise":
+        raise batch_error("axis-angle pairs are", bad, lambda i: describe_axis(a[i].tolist(), float(theta[i])))
+    return a, theta, norm2, bad

@@ -1,0 +1,200 @@
+"""Quaternions (x, y, z, w), as in geometry_msgs/Quaternion, and rotation matrices (v' = R v)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._inputs import (
+    batch_error,
+    check_policy,
+    describe_quat,
+    float_array,
+    BLOCK_ROWS,
+    matrix_check,
+    matrix_defects,
+    quat_array,
+    quat_is_valid,
+    scalar_components,
+)
+from .errors import ConversionError
+from .tolerances import QUAT_MIN_NORM2
+
+_NAN4 = (float("nan"),) * 4
+
+
+def _flips(x: float, y: float, z: float, w: float) -> bool:
+    """Whether -q rather than q is canonical, which has w > 0, or w == 0 and its first non-zero of x, y, z > 0."""
+    return w < 0.0 or (w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0)))))
+
+
+def canonical_quat_scalar(x: float, y: float, z: float, w: float, norm2: float) -> tuple[float, float, float, float]:
+    """Unit (x, y, z, w) with the canonical sign (see _flips)."""
+    scale = -(norm2**-0.5) if _flips(x, y, z, w) else norm2**-0.5
+    return (x * scale + 0.0, y * scale + 0.0, z * scale + 0.0, w * scale + 0.0)
+
+
+def canonical_sign(x: np.ndarray, y: np.ndarray, z: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Per row +1.0 or -1.0: the sign that makes the quaternion canonical (see _flips)."""
+    sign = np.copysign(1.0, w)
+    zero = w == 0.0
+    if zero.any():
+        flat = sign.reshape(-1)
+        for index in np.flatnonzero(zero).tolist():
+            flat[index] = -1.0 if _flips(x.flat[index], y.flat[index], z.flat[index], 0.0) else 1.0
+    return sign
+
+
+def canonical_quat_array(q: np.ndarray, norm2: np.ndarray) -> np.ndarray:
+    """New array of unit quaternions (..., 4) with the canonical sign (see canonical_quat_scalar)."""
+    scale = canonical_sign(q[..., 0], q[..., 1], q[..., 2], q[..., 3]) / np.sqrt(norm2)
+    return q * scale[..., np.newaxis] + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[tuple, float]:
+    """One quaternion as floats and its squared norm; NaNs (norm2 NaN) when invalid='nan'."""
+    x, y, z, w = quat
+    norm2 = x * x + y * y + z * z + w * w
+    if quat_is_valid(norm2, normalize):
+        return quat, norm2
+    if invalid == "raise":
+        raise ConversionError(describe_quat(quat, normalize))
+    return _NAN4, float("nan")
+
+
+def quat_normalize(quat: Any, *, invalid: str = "raise") -> np.ndarray:
+    """Unit quaternions (x, y, z, w), sign kept; zero, NaN or Inf quaternions are errors."""
+    check_policy(invalid)
+    q, norm2, bad = quat_array(quat, True, invalid)
+    out = q / np.sqrt(norm2)[..., np.newaxis]
+    if bad is not None:
+        out[bad] = np.nan
+    return out
+
+
+def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = "raise") -> np.ndarray:
+    """Unit quaternions (x, y, z, w) with w >= 0: the one of q and -q that conversions return."""
+    check_policy(invalid)
+    fast = scalar_components(quat, 4)
+    if fast is not None:
+        q, norm2 = validated_quat_scalar(fast, normalize, invalid)
+        return np.array(canonical_quat_scalar(*q, norm2))
+    q, norm2, bad = quat_array(quat, normalize, invalid)
+    out = canonical_quat_array(q, norm2)
+    if bad is not None:
+        out[bad] = np.nan
+    return out
+
+
+def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
+    """Hamilton product q1 * q2 of (x, y, z, w) quaternions: rotate by q2, then by q1. Broadcasts."""
+    a = float_array(q1, "quaternion", (4,))
+    b = float_array(q2, "quaternion", (4,))
+    x1, y1, z1, w1 = np.moveaxis(a, -1, 0)
+    x2, y2, z2, w2 = np.moveaxis(b, -1, 0)
+    return np.stack(
+        (
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        ),
+        axis=-1,
+    )
+
+
+def quat_conjugate(quat: Any) -> np.ndarray:
+    """(-x, -y, -z, w): the inverse rotation of a unit quaternion."""
+    q = float_array(quat, "quaternion", (4,))
+    return q * np.array([-1.0, -1.0, -1.0, 1.0])
+
+
+def quat_inverse(quat: Any) -> np.ndarray:
+    """Inverse quaternion conjugate(q) / |q|^2; a zero, NaN or Inf quaternion is an error."""
+    q = float_array(quat, "quaternion", (4,))
+    norm2 = np.einsum("...i,...i->...", q, q)
+    bad = ~((norm2 >= QUAT_MIN_NORM2) & np.isfinite(norm2))
+    if bad.any():
+        raise batch_error("quaternions are", bad, lambda i: describe_quat(q[i].tolist(), True))
+    return quat_conjugate(q) / norm2[..., np.newaxis]
+
+
+def _quat_to_matrix_kernel(x, y, z, w, norm2):
+    """Rotation matrix entries (row-major) of (x, y, z, w); exact for non-unit q via 2/|q|^2."""
+    s = 2.0 / norm2
+    xs, ys, zs = x * s, y * s, z * s
+    xx, yy, zz = x * xs, y * ys, z * zs
+    xy, xz, yz = x * ys, x * zs, y * zs
+    wx, wy, wz = w * xs, w * ys, w * zs
+    return (
+        1.0 - (yy + zz), xy - wz, xz + wy,
+        xy + wz, 1.0 - (xx + zz), yz - wx,
+        xz - wy, yz + wx, 1.0 - (xx + yy),
+    )  # fmt: skip
+
+
+def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = "raise") -> np.ndarray:
+    """Rotation matrices (..., 3, 3), acting on column vectors, from quaternions (..., 4) (x, y, z, w)."""
+    check_policy(invalid)
+    fast = scalar_components(quat, 4)
+    if fast is not None:
+        (x, y, z, w), norm2 = validated_quat_scalar(fast, normalize, invalid)
+        return np.array(_quat_to_matrix_kernel(x, y, z, w, norm2)).reshape(3, 3)
+    q, norm2, bad = quat_array(quat, normalize, invalid)
+    entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], norm2)
+    out = np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
+    if bad is not None:
+        out[bad] = np.nan
+    return out
+
+
+def _matrix_to_quat_block(m: np.ndarray):
+    """(x, y, z, w, defect, det) for rows of 9 row-major matrix entries: Shepperd's method.
+
+    Each candidate is 4 q_c q for one component q_c; the one with the largest
+    q_c is used (never only sqrt(1 + trace)), so it is exact at 180 degrees.
+    """
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = m.T
+    d0 = 1.0 + m00 - m11 - m22
+    d1 = 1.0 - m00 + m11 - m22
+    d2 = 1.0 - m00 - m11 + m22
+    d3 = 1.0 + m00 + m11 + m22
+    s01, s02, s12 = m01 + m10, m02 + m20, m12 + m21
+    a21, a02, a10 = m21 - m12, m02 - m20, m10 - m01
+    # One-hot weights of the largest d (numpy's where/choose/argmax are slower here).
+    over1 = d1 > d0
+    over3 = d3 > d2
+    high = np.maximum(d2, d3) > np.maximum(d0, d1)
+    f3 = (high & over3).astype(np.float64)
+    f2 = (high & ~over3).astype(np.float64)
+    f1 = (~high & over1).astype(np.float64)
+    f0 = 1.0 - f1 - f2 - f3
+    x = d0 * f0 + s01 * f1 + s02 * f2 + a21 * f3
+    y = s01 * f0 + d1 * f1 + s12 * f2 + a02 * f3
+    z = s02 * f0 + s12 * f1 + d2 * f2 + a10 * f3
+    w = a21 * f0 + a02 * f1 + a10 * f2 + d3 * f3
+    scale = canonical_sign(x, y, z, w) / np.sqrt(x * x + y * y + z * z + w * w)
+    defect, det = matrix_defects(m00, m01, m02, m10, m11, m12, m20, m21, m22)
+    return x * scale + 0.0, y * scale + 0.0, z * scale + 0.0, w * scale + 0.0, defect, det
+
+
+def matrix_to_quat(matrix: Any, *, invalid: str = "raise") -> np.ndarray:
+    """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation matrices (..., 3, 3) (v' = R v)."""
+    check_policy(invalid)
+    m = float_array(matrix, "rotation matrix", (3, 3))
+    flat = m.reshape(-1, 9)
+    rows = len(flat)
+    out = np.empty((rows, 4))
+    defect = np.empty(rows)
+    det = np.empty(rows)
+    for start in range(0, rows, BLOCK_ROWS):
+        stop = start + BLOCK_ROWS
+        *quat, defect[start:stop], det[start:stop] = _matrix_to_quat_block(flat[start:stop])
+        for column, values in enumerate(quat):
+            out[start:stop, column] = values
+    bad = matrix_check(m, defect.reshape(m.shape[:-2]), det.reshape(m.shape[:-2]), invalid)
+    out = out.reshape(m.shape[:-2] + (4,))
+    if bad is not None:
+        out[bad] = np.nan
+    return out

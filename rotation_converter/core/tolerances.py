@@ -1,0 +1,31 @@
+"""Named thresholds of the conversion core; every one is documented in the README."""
+
+import math
+
+# A quaternion whose norm is within this of 1 is normalized silently (the tf2 rule
+# rejects |norm^2 - 1| > 0.01, about the same); beyond it, it is rejected unless the
+# caller passes normalize=True.
+QUAT_NORM_TOLERANCE = 1e-2
+# Below this norm a quaternion is "zero": rejected always, even with normalize=True.
+QUAT_MIN_NORM = 1e-9
+# A rotation axis shorter than this is "zero": accepted only with a zero angle.
+AXIS_MIN_NORM = 1e-9
+# A matrix is a rotation when its columns c0, c1, c2 satisfy |c0.c0 - 1|, |c1.c1 - 1|,
+# |c0.c1| and |c0 x c1 - c2| (each entry) all at most this: orthonormal and right-handed
+# (det = +1) to first order, so a reflection (det < 0) is never within it.
+MATRIX_ORTHONORMAL_TOLERANCE = 1e-6
+# The middle Euler angle is "at gimbal lock" when within this many radians of its
+# singular value (+-pi/2 for Tait-Bryan, 0 or pi for proper Euler); to first order,
+# |cos(middle)| (Tait-Bryan) or |sin(middle)| (proper) below it.  Zeroing the third
+# angle there moves the rotation by at most this angle, so round trips stay exact.
+GIMBAL_LOCK_TOLERANCE = 1e-12
+# Below this rotation angle sin(theta/2)/theta is taken from its Taylor series.
+SMALL_ANGLE = 1e-4
+
+QUAT_NORM2_LOW = (1.0 - QUAT_NORM_TOLERANCE) ** 2
+QUAT_NORM2_HIGH = (1.0 + QUAT_NORM_TOLERANCE) ** 2
+QUAT_MIN_NORM2 = QUAT_MIN_NORM**2
+AXIS_MIN_NORM2 = AXIS_MIN_NORM**2
+PI = math.pi
+TAU = 2.0 * math.pi
+HALF_PI = 0.5 * math.pi
