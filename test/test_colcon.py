@@ -77,6 +77,19 @@ def test_base_paths_src_alone_misses_the_nested_package(workspace):
     assert listed(*COLCON_BUILD[3:]) == ['rotation_converter', 'rotation_converter_interfaces']
 
 
+def test_rosdep_crawl_needs_both_paths_too(workspace):
+    """rosdep's --from-paths crawls with catkin_pkg.packages.find_packages, which
+    does not descend into a package either: the README names both folders."""
+    from catkin_pkg.packages import find_packages
+
+    ws, _ = workspace
+    assert sorted(p.name for p in find_packages(str(ws / 'src')).values()) == [
+        'rotation_converter']
+    names = [p.name for path in COLCON_BUILD[3:]
+             for p in find_packages(str(ws / path)).values()]
+    assert sorted(names) == ['rotation_converter', 'rotation_converter_interfaces']
+
+
 def test_installed_executables(workspace):
     ws, _ = workspace
     for name in ('rotation_converter_node', 'rotation_converter', 'rotation_converter_bag'):
