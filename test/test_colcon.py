@@ -101,6 +101,18 @@ def test_installed_executables(workspace):
             / 'package.xml').is_file()
 
 
+def test_install_space_has_every_subpackage(workspace):
+    """setup.py's packages must list every package folder of the source tree."""
+    ws, _ = workspace
+    site = ws / 'install' / 'rotation_converter' / 'lib' / f'python{sys.version_info[0]}.{sys.version_info[1]}' / 'site-packages'
+    source_root = os.path.join(REPO_ROOT, 'rotation_converter')
+    packages = [os.path.relpath(folder, REPO_ROOT) for folder, _, files in os.walk(source_root)
+                if '__init__.py' in files]
+    assert packages
+    missing = [p for p in packages if not (site / p / '__init__.py').is_file()]
+    assert not missing, f'not installed by colcon (setup.py packages=): {missing}'
+
+
 IMPORT_FROM_INSTALL = '''
 import rclpy
 import rotation_converter_interfaces.srv as srv
