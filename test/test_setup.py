@@ -15,6 +15,35 @@ import pytest
 from conftest import REPO_ROOT, wait_for
 
 
+def _udp_sockets_of(pid):
+    """The UDP sockets (IPv4 and IPv6) that process ``pid`` holds open."""
+    inodes = set()
+    for table in ('/proc/net/udp', '/proc/net/udp6'):
+        try:
+            with open(table) as f:
+                next(f)
+                inodes.update(line.split()[9] for line in f)
+        except FileNotFoundError:
+            pass
+    held = set()
+    for fd in os.listdir(f'/proc/{pid}/fd'):
+        try:
+            target = os.readlink(f'/proc/{pid}/fd/{fd}')
+        except OSError:
+            continue
+        if target.startswith('socket:['):
+            held.add(target[len('socket:['):-1])
+    return held & inodes
+
+
+def test_ament_index_finds_both_packages():
+    from ament_index_python.packages import get_package_share_directory
+
+    for package in ('rotation_converter', 'rotation_converter_interfaces'):
+        share = get_package_share_directory(package)
+        assert os.path.isfile(os.path.join(share, 'package.xml')), share
+
+
 def test_interfaces_import_and_defaults():
     from rotation_converter_interfaces.msg import AxisAngleStamped, EulerWithCovarianceStamped
     from rotation_converter_interfaces.srv import Convert
@@ -75,6 +104,9 @@ def test_pub_sub_across_processes_over_shm(rclpy, start_process):
             return token in received
         assert wait_for(got_token, timeout=30, interval=0), (
             f'no message from the publisher process; its output:\n{publisher.output()}')
+        # Shared memory only: neither process has a UDP socket open.
+        assert _udp_sockets_of(publisher.pid) == set()
+        assert _udp_sockets_of(os.getpid()) == set()
     finally:
         node.destroy_node()
     # SIGINT ends the publisher cleanly.
