@@ -73,13 +73,14 @@ def _quat_blocks(quat: Any, normalize: bool, invalid: str, width: int, fill) -> 
     out = np.empty((rows, width))
     angle = np.empty(rows)
     norm2 = np.empty(rows)
-    for start in range(0, rows, BLOCK_ROWS):
-        stop = start + BLOCK_ROWS
-        block = flat[start:stop]
-        vx, vy, vz, vnorm, angle[start:stop], norm2[start:stop] = _axis_angle_block(
-            block[:, 0], block[:, 1], block[:, 2], block[:, 3]
-        )
-        fill(out[start:stop], vx, vy, vz, vnorm, angle[start:stop])
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        for start in range(0, rows, BLOCK_ROWS):
+            stop = start + BLOCK_ROWS
+            block = flat[start:stop]
+            vx, vy, vz, vnorm, angle[start:stop], norm2[start:stop] = _axis_angle_block(
+                block[:, 0], block[:, 1], block[:, 2], block[:, 3]
+            )
+            fill(out[start:stop], vx, vy, vz, vnorm, angle[start:stop])
     shape = q.shape[:-1]
     bad = quat_norm_check(q, norm2.reshape(shape), normalize, invalid)
     out = out.reshape(shape + (width,))
@@ -157,12 +158,13 @@ def axis_angle_to_quat(axis: Any, angle: Any, degrees: bool = False, *, invalid:
     a, theta, norm2, bad = axis_angle_arrays(axis, angle, invalid)
     if degrees:
         theta = theta * _RAD
-    usable = norm2 >= AXIS_MIN_NORM2
-    u = a / np.sqrt(np.where(usable, norm2, 1.0))[..., np.newaxis]
-    u[~usable] = (1.0, 0.0, 0.0)  # a zero axis only passes validation with a zero angle
-    x, y, z, w = _axis_angle_to_quat_kernel(u[..., 0], u[..., 1], u[..., 2], theta, ARRAY)
-    q = np.stack((x, y, z, w), axis=-1)
-    out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        usable = norm2 >= AXIS_MIN_NORM2
+        u = a / np.sqrt(np.where(usable, norm2, 1.0))[..., np.newaxis]
+        u[~usable] = (1.0, 0.0, 0.0)  # a zero axis only passes validation with a zero angle
+        x, y, z, w = _axis_angle_to_quat_kernel(u[..., 0], u[..., 1], u[..., 2], theta, ARRAY)
+        q = np.stack((x, y, z, w), axis=-1)
+        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
     if bad is not None:
         out[bad] = np.nan
     return out

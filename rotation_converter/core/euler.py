@@ -194,14 +194,15 @@ def quat_to_euler(
     out = np.empty((rows, 3))
     locked = np.empty(rows, dtype=bool)
     norm2 = np.empty(rows)
-    for start in range(0, rows, BLOCK_ROWS):
-        stop = start + BLOCK_ROWS
-        block = flat[start:stop]
-        angles, locked[start:stop], norm2[start:stop] = _quat_to_euler_block(
-            block[:, 0], block[:, 1], block[:, 2], block[:, 3], conv
-        )
-        for column, values in enumerate(angles):
-            out[start:stop, column] = values
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        for start in range(0, rows, BLOCK_ROWS):
+            stop = start + BLOCK_ROWS
+            block = flat[start:stop]
+            angles, locked[start:stop], norm2[start:stop] = _quat_to_euler_block(
+                block[:, 0], block[:, 1], block[:, 2], block[:, 3], conv
+            )
+            for column, values in enumerate(angles):
+                out[start:stop, column] = values
     bad = quat_norm_check(q, norm2.reshape(q.shape[:-1]), normalize, invalid)
     if degrees:
         out *= _DEG
@@ -229,9 +230,10 @@ def euler_to_quat(
     e, bad = finite_array(angles, "Euler angles", (3,), invalid)
     if degrees:
         e = e * _RAD
-    x, y, z, w = _euler_to_quat_kernel(e[..., 0], e[..., 1], e[..., 2], conv, ARRAY)
-    q = np.stack((x, y, z, w), axis=-1)
-    out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        x, y, z, w = _euler_to_quat_kernel(e[..., 0], e[..., 1], e[..., 2], conv, ARRAY)
+        q = np.stack((x, y, z, w), axis=-1)
+        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
     if bad is not None:
         out[bad] = np.nan
     return out

@@ -67,7 +67,8 @@ def quat_normalize(quat: Any, *, invalid: str = "raise") -> np.ndarray:
     """Unit quaternions (x, y, z, w), sign kept; zero, NaN or Inf quaternions are errors."""
     check_policy(invalid)
     q, norm2, bad = quat_array(quat, True, invalid)
-    out = q / np.sqrt(norm2)[..., np.newaxis]
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        out = q / np.sqrt(norm2)[..., np.newaxis]
     if bad is not None:
         out[bad] = np.nan
     return out
@@ -80,8 +81,9 @@ def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = "raise"
     if fast is not None:
         q, norm2 = validated_quat_scalar(fast, normalize, invalid)
         return np.array(canonical_quat_scalar(*q, norm2))
-    q, norm2, bad = quat_array(quat, normalize, invalid)
-    out = canonical_quat_array(q, norm2)
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        q, norm2, bad = quat_array(quat, normalize, invalid)
+        out = canonical_quat_array(q, norm2)
     if bad is not None:
         out[bad] = np.nan
     return out
@@ -142,8 +144,9 @@ def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = "raise"
         (x, y, z, w), norm2 = validated_quat_scalar(fast, normalize, invalid)
         return np.array(_quat_to_matrix_kernel(x, y, z, w, norm2)).reshape(3, 3)
     q, norm2, bad = quat_array(quat, normalize, invalid)
-    entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], norm2)
-    out = np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], norm2)
+        out = np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
     if bad is not None:
         out[bad] = np.nan
     return out
@@ -188,11 +191,12 @@ def matrix_to_quat(matrix: Any, *, invalid: str = "raise") -> np.ndarray:
     out = np.empty((rows, 4))
     defect = np.empty(rows)
     det = np.empty(rows)
-    for start in range(0, rows, BLOCK_ROWS):
-        stop = start + BLOCK_ROWS
-        *quat, defect[start:stop], det[start:stop] = _matrix_to_quat_block(flat[start:stop])
-        for column, values in enumerate(quat):
-            out[start:stop, column] = values
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        for start in range(0, rows, BLOCK_ROWS):
+            stop = start + BLOCK_ROWS
+            *quat, defect[start:stop], det[start:stop] = _matrix_to_quat_block(flat[start:stop])
+            for column, values in enumerate(quat):
+                out[start:stop, column] = values
     bad = matrix_check(m, defect.reshape(m.shape[:-2]), det.reshape(m.shape[:-2]), invalid)
     out = out.reshape(m.shape[:-2] + (4,))
     if bad is not None:
