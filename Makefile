@@ -18,8 +18,9 @@ CXX ?= c++
 # transport only (no UDP socket) and a private domain.  Override on the
 # command line, e.g. `make demo FASTDDS_BUILTIN_TRANSPORTS= ROS_DOMAIN_ID=0`
 # (an empty FASTDDS_BUILTIN_TRANSPORTS removes it from the environment).
+# 100 is outside 20..99, where test/conftest.py picks the tests' domains.
 FASTDDS_BUILTIN_TRANSPORTS := SHM
-ROS_DOMAIN_ID := 73
+ROS_DOMAIN_ID := 100
 ifeq ($(strip $(FASTDDS_BUILTIN_TRANSPORTS)),)
 unexport FASTDDS_BUILTIN_TRANSPORTS
 else
