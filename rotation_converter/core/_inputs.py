@@ -47,7 +47,7 @@ def _select_scalar(condition: bool, if_true: float, if_false: float) -> float:
 SCALAR = Backend(math.atan2, math.hypot, math.sqrt, math.sin, math.cos, _select_scalar)
 ARRAY = Backend(np.arctan2, np.hypot, np.sqrt, np.sin, np.cos, np.where)
 # Batches are converted in blocks of this many rows, so temporaries stay in cache.
-BLOCK_ROWS = 16384
+BLOCK_ROWS = 8192
 
 
 def check_sequence_of(value: Any, size: int) -> bool:

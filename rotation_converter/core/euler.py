@@ -111,24 +111,32 @@ def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, in
 def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
     """((first, second, third), locked, norm2) in radians for 1-D arrays of components."""
     a, b, c, d = _abcd(x, y, z, w, conv)
-    ab2 = a * a + b * b
-    cd2 = c * c + d * d
+    # In-place arithmetic on fresh temporaries: this is the batch hot path.
+    ab2 = a * a
+    ab2 += b * b
+    cd2 = c * c
+    cd2 += d * d
     middle = np.arctan2(np.sqrt(cd2), np.sqrt(ab2))
     middle *= 2.0
     ac, bd, bc, ad = a * c, b * d, b * c, a * d
     y_first = bc - ad
     y_first += 0.0
     first = np.arctan2(y_first, ac + bd)
-    y_third = bc + ad if _third_sign(conv) == 1 else -(bc + ad)
-    y_third += 0.0
-    third = np.arctan2(y_third, ac - bd)
-    locked = (middle < GIMBAL_LOCK_TOLERANCE) | (middle > _LOCK_HIGH)
+    bc += ad
+    if _third_sign(conv) != 1:
+        np.negative(bc, out=bc)
+    bc += 0.0
+    ac -= bd
+    third = np.arctan2(bc, ac)
+    locked = middle < GIMBAL_LOCK_TOLERANCE
+    locked |= middle > _LOCK_HIGH
     if locked.any():
         at = np.flatnonzero(locked)
         first[at], third[at] = _locked_angles(
             a[at], b[at], c[at], d[at], middle[at] < GIMBAL_LOCK_TOLERANCE, conv, np.arctan2
         )
-    norm2 = ab2 + cd2
+    norm2 = ab2
+    norm2 += cd2
     if not conv.proper:
         middle -= HALF_PI
         norm2 *= 0.5
