@@ -102,7 +102,7 @@ $(STAMPS)/interfaces: $(STAMPS)/venv $(INTERFACE_FILES) | check-tools
 #    folders only apply to `setup.py develop/install`, i.e. to colcon) but
 #    installs no data_files, so the ament index marker, package.xml and
 #    config/ are linked into .venv/share here, as colcon would install them.
-$(STAMPS)/editable: $(STAMPS)/venv setup.py setup.cfg package.xml resource/rotation_converter | check-tools
+$(STAMPS)/editable: $(STAMPS)/venv pyproject.toml setup.py setup.cfg package.xml resource/rotation_converter | check-tools
 	@echo "== setup: rotation_converter (editable) -> .venv"
 	$(VENV)/bin/python -m pip install -q --no-build-isolation --no-deps -e .
 	mkdir -p $(VENV)/share/ament_index/resource_index/packages $(VENV)/share/rotation_converter

@@ -44,6 +44,26 @@ def test_ament_index_finds_both_packages():
         assert os.path.isfile(os.path.join(share, 'package.xml')), share
 
 
+def test_console_scripts_in_the_environment_bin():
+    """pip install -e . (PEP 660, thanks to pyproject.toml) puts the entry points
+    in <venv>/bin, not in setup.cfg's lib/rotation_converter (colcon's place)."""
+    import importlib.metadata
+    import sysconfig
+
+    site_packages = sysconfig.get_path('purelib')
+    found = [d for d in importlib.metadata.distributions(path=[site_packages])
+             if (d.metadata['Name'] or '').lower().replace('_', '-') == 'rotation-converter']
+    if not found:
+        pytest.skip(f'rotation_converter is not pip-installed in {site_packages}')
+    distribution = found[0]
+    scripts = [e.name for e in distribution.entry_points if e.group == 'console_scripts']
+    assert sorted(scripts) == ['rotation_converter', 'rotation_converter_bag',
+                               'rotation_converter_node']
+    bin_dir = sysconfig.get_path('scripts')
+    for name in scripts:
+        assert os.access(os.path.join(bin_dir, name), os.X_OK), (bin_dir, name)
+
+
 def test_interfaces_import_and_defaults():
     from rotation_converter_interfaces.msg import AxisAngleStamped, EulerWithCovarianceStamped
     from rotation_converter_interfaces.srv import Convert
