@@ -1,0 +1,84 @@
+"""QoS of the node's subscriptions and publishers: the one place that chooses them.
+
+``qos`` parameter values: ``auto`` matches the publishers found in the graph
+(reliable only when every publisher is reliable, transient local only when
+every publisher is, as topic_tools' relay decides), ``sensor_data`` and
+``best_effort`` are best effort + volatile, ``reliable`` is reliable +
+volatile.  Every profile keeps the last ``queue_depth`` messages.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, NamedTuple, Optional
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+QOS_AUTO = 'auto'
+QOS_CHOICES: tuple[str, ...] = (QOS_AUTO, 'sensor_data', 'reliable', 'best_effort')
+DEFAULT_QOS = QOS_AUTO
+DEFAULT_QUEUE_DEPTH = 10
+MIN_QUEUE_DEPTH = 1
+MAX_QUEUE_DEPTH = 10000
+
+
+class QosPolicies(NamedTuple):
+    """The two policies that decide whether endpoints match."""
+
+    reliability: ReliabilityPolicy
+    durability: DurabilityPolicy
+
+
+# What auto uses before any publisher is known: best effort + volatile matches every publisher.
+MATCH_ANY = QosPolicies(ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE)
+FIXED_POLICIES: dict[str, QosPolicies] = {
+    'sensor_data': MATCH_ANY,
+    'best_effort': MATCH_ANY,
+    'reliable': QosPolicies(ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE),
+}
+
+
+def qos_choice_error(choice: object) -> Optional[str]:
+    """Why ``choice`` is not a valid ``qos`` parameter value, or None when it is."""
+    if choice in QOS_CHOICES:
+        return None
+    return f'qos {choice!r} is not one of {", ".join(QOS_CHOICES)}'
+
+
+def queue_depth_error(depth: object) -> Optional[str]:
+    """Why ``depth`` is not a valid ``queue_depth``, or None when it is."""
+    if isinstance(depth, int) and not isinstance(depth, bool) and MIN_QUEUE_DEPTH <= depth <= MAX_QUEUE_DEPTH:
+        return None
+    return f'queue_depth {depth!r} is not an integer in [{MIN_QUEUE_DEPTH}, {MAX_QUEUE_DEPTH}]'
+
+
+def matching_policies(publisher_profiles: Iterable[QoSProfile]) -> QosPolicies:
+    """Policies that connect to every given publisher and keep their guarantees where all offer them."""
+    profiles = list(publisher_profiles)
+    if not profiles:
+        return MATCH_ANY
+    all_reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in profiles)
+    all_transient = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in profiles)
+    return QosPolicies(
+        ReliabilityPolicy.RELIABLE if all_reliable else ReliabilityPolicy.BEST_EFFORT,
+        DurabilityPolicy.TRANSIENT_LOCAL if all_transient else DurabilityPolicy.VOLATILE,
+    )
+
+
+def policies_for(choice: str, publisher_profiles: Iterable[QoSProfile] = ()) -> QosPolicies:
+    """The policies of the ``qos`` choice; ``auto`` matches ``publisher_profiles``."""
+    if choice == QOS_AUTO:
+        return matching_policies(publisher_profiles)
+    return FIXED_POLICIES[choice]
+
+
+def profile(policies: QosPolicies, depth: int) -> QoSProfile:
+    """A keep-last ``depth`` profile with the given policies."""
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=policies.reliability, durability=policies.durability,
+    )
+
+
+def describe(policies: QosPolicies) -> str:
+    """'reliable/volatile' and the like, for logs and diagnostics."""
+    return f'{policies.reliability.name.lower()}/{policies.durability.name.lower()}'
