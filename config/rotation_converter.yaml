@@ -1,0 +1,25 @@
+# Every parameter of the rotation_converter node with its default.
+#   ros2 run rotation_converter rotation_converter_node --ros-args --params-file config/rotation_converter.yaml
+/**:
+  ros__parameters:
+    # Euler convention of the euler outputs and of vector_input: euler. One of the 24
+    # strings s|r + three axes (sxyz = roll, pitch, yaw about fixed axes; rzyx = yaw,
+    # pitch, roll about moving axes; ...), scipy's spellings (xyz, ZYX, ...) or rpy.
+    euler_axes: sxyz
+    # Euler angles in degrees (outputs, and vector_input: euler). Axis-angle angles and
+    # rotation vectors are always radians.
+    degrees: false
+    # What the vector topic (and every Vector3/Vector3Stamped input) holds:
+    # rotation_vector or euler.
+    vector_input: rotation_vector
+    # More input topics, types discovered from the graph (Pose, PoseStamped,
+    # PoseWithCovariance[Stamped], Quaternion[Stamped], Transform[Stamped],
+    # Vector3[Stamped], sensor_msgs/Imu, nav_msgs/Odometry), e.g. [imu/data, odom].
+    # An empty list leaves the parameter unset, which means no extra inputs.
+    inputs: []
+    # Outputs of every input, as <input>/<output>: euler, axis_angle, rotation_vector, quaternion.
+    outputs: [euler, axis_angle]
+    # auto (match the publishers' reliability and durability), sensor_data, reliable, best_effort.
+    qos: auto
+    # Keep-last history depth of every subscription and publisher, 1..10000.
+    queue_depth: 10
