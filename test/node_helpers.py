@@ -1,0 +1,123 @@
+"""Helpers for the node tests: start the node as a subprocess, drive it from an rclpy probe node.
+
+Everything is real rclpy over DDS (shared memory, private domain: see conftest).
+"""
+
+import os
+import sys
+import time
+
+from conftest import ManagedProcess
+
+NODE_EXECUTABLE = os.path.join(sys.prefix, 'bin', 'rotation_converter_node')
+NODE_NAME = '/rotation_converter'
+# How long a node subprocess may take to come up (imports, DDS discovery) on a busy 2-core machine.
+START_TIMEOUT_S = 30.0
+# How long a message, a reply or a graph change may take to arrive.
+ARRIVAL_TIMEOUT_S = 10.0
+
+
+def start_node(*ros_args, env=None, name='rotation_converter_node', executable=NODE_EXECUTABLE, args=()):
+    """Start the node from its installed entry point; close() it when done."""
+    command = [executable, *args]
+    if ros_args:
+        command += ['--ros-args', *ros_args]
+    return ManagedProcess(command, env=env, name=name)
+
+
+def reliable(depth=1000):
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+
+class Probe:
+    """A test-side rclpy node with a few conveniences; spins only when asked to."""
+
+    def __init__(self, rclpy, name, node_process=None):
+        self.rclpy = rclpy
+        self.node = rclpy.create_node(name)
+        self.node_process = node_process
+
+    def close(self):
+        self.node.destroy_node()
+
+    def check_alive(self):
+        if self.node_process is not None:
+            code = self.node_process.poll()
+            assert code is None, f'the node exited ({code}):\n{self.node_process.output()}'
+
+    def spin_for(self, seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.rclpy.spin_once(self.node, timeout_sec=0.02)
+
+    def spin_until(self, predicate, timeout=ARRIVAL_TIMEOUT_S, what='the condition'):
+        """Spin until ``predicate()`` is true; fail with ``what`` and the node output otherwise."""
+        deadline = time.monotonic() + timeout
+        while True:
+            value = predicate()
+            if value:
+                return value
+            self.check_alive()
+            if time.monotonic() >= deadline:
+                output = self.node_process.output() if self.node_process else ''
+                raise AssertionError(f'timed out after {timeout} s waiting for {what}; node output:\n{output}')
+            self.rclpy.spin_once(self.node, timeout_sec=0.02)
+
+    def collect(self, msg_type, topic, qos=None):
+        """Subscribe and return the list that receives the messages."""
+        received = _Collected()
+        received.subscription = self.node.create_subscription(
+            msg_type, topic, received.append, qos or reliable())
+        return received
+
+    def publisher(self, msg_type, topic, qos=None):
+        return self.node.create_publisher(msg_type, topic, qos or reliable())
+
+    def wait_connected(self, publishers=(), subscriptions=(), timeout=START_TIMEOUT_S):
+        """Wait until every publisher has a subscriber and every subscription a publisher."""
+        def connected():
+            return (all(p.get_subscription_count() > 0 for p in publishers)
+                    and all(s.subscription.get_publisher_count() > 0 for s in subscriptions))
+        self.spin_until(connected, timeout, 'publishers and subscriptions to connect to the node')
+
+    def call(self, client, request, timeout=ARRIVAL_TIMEOUT_S):
+        self.spin_until(lambda: client.wait_for_service(timeout_sec=0.05), START_TIMEOUT_S,
+                        f'service {client.srv_name}')
+        future = client.call_async(request)
+        self.spin_until(future.done, timeout, f'an answer from {client.srv_name}')
+        return future.result()
+
+    def set_parameters(self, *parameters, node_name=NODE_NAME):
+        """rclpy's `ros2 param set`: SetParameters on <node>/set_parameters; returns the results."""
+        from rcl_interfaces.srv import SetParameters
+        client = self._client(SetParameters, f'{node_name}/set_parameters')
+        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
+        return self.call(client, request).results
+
+    def get_parameters(self, *names, node_name=NODE_NAME):
+        """rclpy's `ros2 param get`: the values (rclpy.parameter.Parameter objects) by name."""
+        from rcl_interfaces.srv import GetParameters
+        from rclpy.parameter import Parameter, parameter_value_to_python
+        client = self._client(GetParameters, f'{node_name}/get_parameters')
+        values = self.call(client, GetParameters.Request(names=list(names))).values
+        return {name: (Parameter.Type(value.type), parameter_value_to_python(value))
+                for name, value in zip(names, values)}
+
+    def _client(self, srv_type, name):
+        key = ('_client', srv_type, name)
+        if key not in self.__dict__:
+            self.__dict__[key] = self.node.create_client(srv_type, name)
+        return self.__dict__[key]
+
+
+class _Collected(list):
+    """The messages a subscription received, with the subscription."""
+
+    subscription = None
+
+    def wait_count(self, probe, count, timeout=ARRIVAL_TIMEOUT_S):
+        probe.spin_until(lambda: len(self) >= count, timeout,
+                         f'{count} messages on {self.subscription.topic_name} (have {len(self)})')
+        return self
