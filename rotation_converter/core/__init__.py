@@ -30,6 +30,7 @@ from .conventions import (
     euler_angle_names,
     euler_convention,
 )
+from .covariance import COVARIANCE_GIMBAL_TOLERANCE, INTERPRETATIONS, covariance_available, euler_covariance
 from .errors import ConversionError
 from .euler import euler_to_euler, euler_to_matrix, euler_to_quat, gimbal_lock, matrix_to_euler, quat_to_euler
 from .quaternion import (
@@ -55,10 +56,12 @@ __all__ = [
     "AXES_STRINGS",
     "AXIS_MIN_NORM",
     "CONVENTIONS",
+    "COVARIANCE_GIMBAL_TOLERANCE",
     "ConversionError",
     "DEFAULT_AXES",
     "EulerConvention",
     "GIMBAL_LOCK_TOLERANCE",
+    "INTERPRETATIONS",
     "MATRIX_ORTHONORMAL_TOLERANCE",
     "QUAT_MIN_NORM",
     "QUAT_NORM_TOLERANCE",
@@ -69,8 +72,10 @@ __all__ = [
     "axis_angle_to_matrix",
     "axis_angle_to_quat",
     "convert",
+    "covariance_available",
     "euler_angle_names",
     "euler_convention",
+    "euler_covariance",
     "euler_to_axis_angle",
     "euler_to_euler",
     "euler_to_matrix",
