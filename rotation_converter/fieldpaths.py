@@ -1,0 +1,181 @@
+"""Orientation fields anywhere in a message: field paths and type introspection.
+
+A field path names a field inside a message: ``base.orientation``,
+``poses[2].orientation``, ``pose[*].orientation`` (``[*]``: every element).
+``find_quaternion_paths`` walks a message type's definition and returns the
+path of every geometry_msgs/Quaternion in it, nested and in arrays; it reads
+definitions through a *field lister*, so the same search serves rclpy classes
+(the node) and a rosbags typestore (the bag tool).  Nothing here imports
+rclpy or rosbags at import time.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from importlib import import_module
+from typing import Any, Callable, Iterator, Optional, Sequence, Union
+
+from .messages import canonical_type_name
+
+QUATERNION_TYPE = "geometry_msgs/msg/Quaternion"
+EVERY = "*"
+# Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search stops.
+MAX_FIELD_DEPTH = 16
+
+_STEP = re.compile(r"([A-Za-z][A-Za-z0-9_]*)(?:\[(\*|\d+)\])?$")
+
+
+class FieldPathError(ValueError):
+    """A field path that does not parse, or does not lead to a value in a message."""
+
+
+@dataclass(frozen=True)
+class FieldStep:
+    """One step of a field path: a field name, then optionally an element index or EVERY."""
+
+    name: str
+    index: Union[None, int, str] = None
+
+    def __str__(self) -> str:
+        return self.name if self.index is None else f"{self.name}[{self.index}]"
+
+
+FieldPath = tuple[FieldStep, ...]
+# type name -> [(field name, field type name, is array or sequence)] for its message-typed fields.
+FieldLister = Callable[[str], Sequence[tuple[str, str, bool]]]
+
+
+def parse_field_path(text: str) -> FieldPath:
+    """'poses[2].orientation' -> (FieldStep('poses', 2), FieldStep('orientation'))."""
+    steps = []
+    for part in text.strip().split("."):
+        match = _STEP.match(part)
+        if not match:
+            raise FieldPathError(
+                f"field path {text!r}: {part!r} is not a field name with an optional [index] or [*]"
+            )
+        name, index = match.groups()
+        steps.append(FieldStep(name, None if index is None else (EVERY if index == EVERY else int(index))))
+    return tuple(steps)
+
+
+def format_field_path(path: FieldPath) -> str:
+    """The text form of a parsed field path."""
+    return ".".join(map(str, path))
+
+
+def has_every(path: FieldPath) -> bool:
+    """Whether the path has a [*] step (one value per element)."""
+    return any(step.index == EVERY for step in path)
+
+
+def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, ...], Any, Any]]:
+    """Yield (element indices of the [*] steps, value, innermost element) for every value the path names.
+
+    The innermost element is the array element the value sits in (the message
+    itself when the path has no index), so a caller can take its header or
+    child_frame_id.
+    """
+
+    def walk(node: Any, steps: FieldPath, indices: tuple[int, ...], owner: Any):
+        if not steps:
+            yield indices, node, owner
+            return
+        step, rest = steps[0], steps[1:]
+        try:
+            value = getattr(node, step.name)
+        except AttributeError:
+            raise FieldPathError(f"field path {format_field_path(path)!r}: no field {step.name!r} here") from None
+        if step.index is None:
+            yield from walk(value, rest, indices, owner)
+        elif step.index == EVERY:
+            for index, element in enumerate(value):
+                yield from walk(element, rest, indices + (index,), element)
+        else:
+            try:
+                element = value[step.index]
+            except (IndexError, TypeError):
+                raise FieldPathError(
+                    f"field path {format_field_path(path)!r}: {step.name} has no element {step.index}"
+                ) from None
+            yield from walk(element, rest, indices, element)
+
+    yield from walk(msg, path, (), msg)
+
+
+def find_quaternion_paths(type_name: str, list_fields: FieldLister) -> list[str]:
+    """Paths of every geometry_msgs/Quaternion field of a message type, nested and in arrays ([*])."""
+    found: list[str] = []
+
+    def search(name: str, prefix: str, depth: int) -> None:
+        if depth > MAX_FIELD_DEPTH:
+            return
+        for field_name, field_type, is_array in list_fields(name):
+            step = f"{prefix}{field_name}{'[*]' if is_array else ''}"
+            if canonical_type_name(field_type) == QUATERNION_TYPE:
+                found.append(step)
+            else:
+                search(canonical_type_name(field_type), step + ".", depth + 1)
+
+    if canonical_type_name(type_name) == QUATERNION_TYPE:
+        return [""]
+    search(canonical_type_name(type_name), "", 0)
+    return found
+
+
+def choose_quaternion_path(type_name: str, list_fields: FieldLister, requested: Optional[str] = None) -> FieldPath:
+    """The one quaternion path to use: ``requested``, or the type's only one; else a clear error listing the choices."""
+    if requested:
+        return parse_field_path(requested)
+    paths = find_quaternion_paths(type_name, list_fields)
+    if len(paths) == 1:
+        return parse_field_path(paths[0]) if paths[0] else ()
+    if not paths:
+        raise FieldPathError(f"{type_name} has no geometry_msgs/Quaternion field")
+    raise FieldPathError(
+        f"{type_name} has {len(paths)} geometry_msgs/Quaternion fields; name one: {', '.join(paths)}"
+    )
+
+
+_ARRAY_SUFFIX = re.compile(r"^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$")
+
+
+def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
+    """Message-typed fields of a generated Python message class (what the node sees), by type name."""
+    cls = message_class(type_name)
+    fields = []
+    for field_name, field_type in cls.get_fields_and_field_types().items():
+        match = _ARRAY_SUFFIX.match(field_type)
+        inner = (match.group("seq") or match.group("arr")) if match else field_type
+        if "/" in inner:
+            fields.append((field_name, inner, match is not None))
+    return fields
+
+
+def message_class(type_name: str) -> Any:
+    """The generated Python class of 'pkg/msg/Name' (or 'pkg/Name'); ImportError if it is not installed."""
+    package, _, name = canonical_type_name(type_name).split("/")
+    try:
+        return getattr(import_module(f"{package}.msg"), name)
+    except AttributeError:
+        raise ImportError(f"{package}.msg has no message {name}") from None
+
+
+def typestore_field_lister(typestore: Any) -> FieldLister:
+    """A field lister over a rosbags typestore's definitions (what the bag tool sees)."""
+
+    def list_fields(type_name: str) -> list[tuple[str, str, bool]]:
+        _constants, definition = typestore.fielddefs[type_name]
+        fields = []
+        for field_name, (nodetype, detail) in definition:
+            kind = getattr(nodetype, "name", str(nodetype))
+            if kind == "NAME":
+                fields.append((field_name, detail, False))
+            elif kind in ("ARRAY", "SEQUENCE"):
+                (sub_kind, sub_detail), _count = detail
+                if getattr(sub_kind, "name", str(sub_kind)) == "NAME":
+                    fields.append((field_name, sub_detail, True))
+        return fields
+
+    return list_fields

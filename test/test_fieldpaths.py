@@ -1,0 +1,90 @@
+"""Field paths and quaternion discovery, on real rclpy message classes and a real rosbags typestore."""
+
+import pytest
+from geometry_msgs.msg import Pose, PoseArray
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from rotation_converter.fieldpaths import (
+    FieldPathError,
+    FieldStep,
+    choose_quaternion_path,
+    find_quaternion_paths,
+    format_field_path,
+    parse_field_path,
+    rclpy_field_lister,
+    resolve_field_path,
+    typestore_field_lister,
+)
+
+ROBOT_STATE = """
+std_msgs/Header header
+geometry_msgs/Pose base
+geometry_msgs/Pose[] tools
+float64 battery
+"""
+
+
+@pytest.fixture(scope="module")
+def typestore():
+    store = get_typestore(Stores.ROS2_JAZZY)
+    store.register(get_types_from_msg(ROBOT_STATE, "test_msgs/msg/RobotState"))
+    return store
+
+
+def test_parse_and_format_round_trip():
+    assert parse_field_path("poses[2].orientation") == (FieldStep("poses", 2), FieldStep("orientation"))
+    assert parse_field_path("pose[*].orientation")[0].index == "*"
+    for text in ("base.orientation", "poses[2].orientation", "pose[*].orientation", "a.b[0].c[*].d"):
+        assert format_field_path(parse_field_path(text)) == text
+    for bad in ("", "poses[x].orientation", "a..b", "1abc", "a[-1]"):
+        with pytest.raises(FieldPathError, match="field path"):
+            parse_field_path(bad)
+
+
+@pytest.mark.parametrize(
+    "type_name, expected",
+    [
+        ("geometry_msgs/msg/PoseStamped", ["pose.orientation"]),
+        ("nav_msgs/msg/Odometry", ["pose.pose.orientation"]),
+        ("sensor_msgs/msg/Imu", ["orientation"]),
+        ("geometry_msgs/msg/PoseArray", ["poses[*].orientation"]),
+        ("geometry_msgs/Quaternion", [""]),
+        ("geometry_msgs/msg/Vector3Stamped", []),
+    ],
+)
+def test_rclpy_introspection_finds_every_quaternion(type_name, expected):
+    assert find_quaternion_paths(type_name, rclpy_field_lister) == expected
+
+
+def test_typestore_introspection_handles_tf_and_unknown_types(typestore):
+    lister = typestore_field_lister(typestore)
+    assert find_quaternion_paths("tf2_msgs/msg/TFMessage", lister) == ["transforms[*].transform.rotation"]
+    assert find_quaternion_paths("test_msgs/msg/RobotState", lister) == ["base.orientation", "tools[*].orientation"]
+    assert find_quaternion_paths("sensor_msgs/msg/Imu", lister) == find_quaternion_paths("sensor_msgs/msg/Imu", rclpy_field_lister)
+
+
+def test_choose_names_the_choices_when_there_are_several(typestore):
+    lister = typestore_field_lister(typestore)
+    with pytest.raises(FieldPathError, match=r"2 geometry_msgs/Quaternion fields; name one: base.orientation, tools\[\*\].orientation"):
+        choose_quaternion_path("test_msgs/msg/RobotState", lister)
+    assert choose_quaternion_path("test_msgs/msg/RobotState", lister, "tools[1].orientation")[0].index == 1
+    assert choose_quaternion_path("sensor_msgs/msg/Imu", lister) == (FieldStep("orientation"),)
+    with pytest.raises(FieldPathError, match="no geometry_msgs/Quaternion"):
+        choose_quaternion_path("geometry_msgs/msg/Vector3", lister)
+
+
+def test_resolve_on_real_messages():
+    msg = PoseArray(poses=[Pose(), Pose(), Pose()])
+    for index, pose in enumerate(msg.poses):
+        pose.orientation.z = float(index)
+    every = list(resolve_field_path(msg, parse_field_path("poses[*].orientation")))
+    assert [(indices, value.z) for indices, value, _owner in every] == [((0,), 0.0), ((1,), 1.0), ((2,), 2.0)]
+    assert every[1][2] is msg.poses[1]
+    (_, value, owner), = resolve_field_path(msg, parse_field_path("poses[2].orientation"))
+    assert value.z == 2.0 and owner is msg.poses[2]
+    (_, value, owner), = resolve_field_path(msg, parse_field_path("header"))
+    assert owner is msg
+    with pytest.raises(FieldPathError, match="no element 7"):
+        list(resolve_field_path(msg, parse_field_path("poses[7].orientation")))
+    with pytest.raises(FieldPathError, match="no field 'orientatoin'"):
+        list(resolve_field_path(msg, parse_field_path("poses[0].orientatoin")))
