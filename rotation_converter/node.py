@@ -106,6 +106,10 @@ OUTPUT_KINDS: dict[str, OutputKind] = {
 # Errors a conversion may raise on hostile numbers (ConversionError is a ValueError).
 CONVERSION_ERRORS = (ValueError, ArithmeticError)
 
+STRING_ARRAY_PARAMETERS = ('inputs', 'outputs')
+EMPTY_ARRAY_TYPES = (Parameter.Type.BYTE_ARRAY, Parameter.Type.BOOL_ARRAY, Parameter.Type.INTEGER_ARRAY,
+                     Parameter.Type.DOUBLE_ARRAY)
+
 Writer = Callable[[Any, Any, Any], Any]  # (input message, canonical quaternion, header) -> output message
 
 
@@ -174,6 +178,7 @@ class RotationConverter(Node):
         self._callback_errors = 0
         self._last_diagnostics = time.monotonic()
 
+        self.add_pre_set_parameters_callback(self._empty_arrays_as_strings)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self._declare_parameters()
         self._read_parameters()
@@ -200,11 +205,14 @@ class RotationConverter(Node):
         self.declare_parameter('vector_input', VECTOR_INPUTS[0], _descriptor(
             'What the vector input (Vector3 and Vector3Stamped topics) holds',
             f'one of {", ".join(VECTOR_INPUTS)}'))
-        # An empty string array cannot be a declared default in rclpy: declared typed, unset means [].
-        self.declare_parameter('inputs', Parameter.Type.STRING_ARRAY, _descriptor(
+        # rclpy cannot declare an empty array as a default: declare the type, then set [] if unset,
+        # so that get_parameters (ros2 param get/dump) answers for it.
+        inputs = self.declare_parameter('inputs', Parameter.Type.STRING_ARRAY, _descriptor(
             'More input topics (relative names resolve in the node namespace); each type is discovered from '
             'the graph when a publisher appears',
             f'topic names; supported types: {", ".join(messages.SUPPORTED_TYPES)}'))
+        if inputs.type_ == Parameter.Type.NOT_SET:
+            self.set_parameters([Parameter('inputs', Parameter.Type.STRING_ARRAY, [])])
         self.declare_parameter('outputs', list(DEFAULT_OUTPUTS), _descriptor(
             'Outputs of every input, published as <input>/<output>',
             f'any of {", ".join(OUTPUT_KINDS)}; vector inputs also publish quaternion and never what they hold'))
@@ -252,6 +260,17 @@ class RotationConverter(Node):
         elif name == 'queue_depth':
             return qos.queue_depth_error(value)
         return None
+
+    def _empty_arrays_as_strings(self, parameters: list[Parameter]) -> list[Parameter]:
+        """An empty array of any type for inputs/outputs is the empty string array.
+
+        A client cannot tell the type of an empty list (`ros2 param set ... inputs "[]"`).
+        """
+        return [
+            Parameter(p.name, Parameter.Type.STRING_ARRAY, [])
+            if p.name in STRING_ARRAY_PARAMETERS and p.type_ in EMPTY_ARRAY_TYPES and len(p.value) == 0 else p
+            for p in parameters
+        ]
 
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         try:
