@@ -50,12 +50,6 @@ ARRAY = Backend(np.arctan2, np.hypot, np.sqrt, np.sin, np.cos, np.where)
 BLOCK_ROWS = 8192
 
 
-def check_sequence_of(value: Any, size: int) -> bool:
-    """Whether ``value`` is one item given as a tuple or list of ``size`` entries (the fast path)."""
-    kind = type(value)
-    return (kind is tuple or kind is list) and len(value) == size
-
-
 def check_policy(invalid: str) -> None:
     """Raise ConversionError unless ``invalid`` is 'raise' or 'nan'."""
     if invalid not in INVALID_POLICIES:

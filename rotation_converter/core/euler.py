@@ -21,7 +21,6 @@ from ._inputs import (
     SCALAR,
     Backend,
     check_policy,
-    check_sequence_of,
     describe_quat,
     finite_array,
     float_array,
@@ -185,9 +184,10 @@ def quat_to_euler(
     conv = euler_convention(axes)
     if invalid != "raise":
         check_policy(invalid)
-    if check_sequence_of(quat, 4) or (type(quat) is np.ndarray and quat.shape == (4,)):
+    kind = type(quat)
+    if ((kind is tuple or kind is list) and len(quat) == 4) or (kind is np.ndarray and quat.shape == (4,)):
         try:
-            x, y, z, w = quat.tolist() if type(quat) is np.ndarray else quat
+            x, y, z, w = quat.tolist() if kind is np.ndarray else quat
             a1, a2, a3, locked = _quat_to_euler_scalar(x, y, z, w, conv, normalize, invalid)
         except TypeError:
             pass  # not numbers: the array path below names the problem
