@@ -30,6 +30,7 @@ from .conventions import (
     euler_angle_names,
     euler_convention,
 )
+from .continuity import quat_sign_continuity, unwrap_angles
 from .covariance import COVARIANCE_GIMBAL_TOLERANCE, INTERPRETATIONS, covariance_available, euler_covariance
 from .errors import ConversionError
 from .euler import euler_to_euler, euler_to_matrix, euler_to_quat, gimbal_lock, matrix_to_euler, quat_to_euler
@@ -92,6 +93,7 @@ __all__ = [
     "quat_inverse",
     "quat_multiply",
     "quat_normalize",
+    "quat_sign_continuity",
     "quat_to_axis_angle",
     "quat_to_euler",
     "quat_to_matrix",
@@ -99,4 +101,5 @@ __all__ = [
     "rotvec_to_euler",
     "rotvec_to_matrix",
     "rotvec_to_quat",
+    "unwrap_angles",
 ]
