@@ -1,0 +1,12 @@
+"""Rosbag post-processing: orientations in recorded bags to Euler angles, axis-angle, ... (needs rosbags, not ROS).
+
+Command: ``python -m rotation_converter bag INPUT ...`` (see command.py).
+Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series}.
+"""
+
+from .command import main
+from .conversion import TARGETS, Options
+from .errors import BagError
+from .pipeline import Series, Summary, convert_bag, read_orientations
+
+__all__ = ["BagError", "Options", "Series", "Summary", "TARGETS", "convert_bag", "main", "read_orientations"]

@@ -1,0 +1,240 @@
+"""Orientation fields straight from serialized ROS 2 messages (CDR), without deserializing them.
+
+Only the header stamp, frame ids and the quaternion or vector are read; the
+rest of each message is skipped.  Byte layouts follow the CDR rules that ROS 2
+(rmw/Fast CDR) uses: a 4-byte encapsulation header (byte 1: 0 big endian,
+1 little endian), then each primitive aligned to its own size relative to the
+end of that header; a string is a uint32 length (including the NUL) and its
+bytes.  The tests check every layout against rosbags' own deserializer.
+"""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+# Encapsulation header (bytes 0..3): plain CDR, big or little endian; anything else is not read here.
+ENCAPSULATION_HEADER_SIZE = 4
+CDR_BIG_ENDIAN = b"\x00\x00"
+CDR_LITTLE_ENDIAN = b"\x00\x01"
+FLOAT64_SIZE = 8
+# Header = builtin_interfaces/Time (int32 sec, uint32 nanosec) then frame_id's uint32 length.
+HEADER_STRING_LENGTH_OFFSET = 8
+HEADER_STRING_OFFSET = 12
+TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
+TRANSFORM_STAMPED_TYPE = "geometry_msgs/msg/TransformStamped"
+
+
+class CdrError(ValueError):
+    """Bytes that are not a message of the expected type; the message says where."""
+
+
+@dataclass(frozen=True)
+class CdrLayout:
+    """Where a type's rotation sits in its CDR bytes.
+
+    ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
+    string (child_frame_id) follows it; ``skip``: float64 values between those
+    and the rotation (a position or translation); ``width``: 4 for a
+    quaternion (x, y, z, w), 3 for a Vector3.
+    """
+
+    type_name: str
+    header: bool
+    child_frame: bool
+    skip: int
+    width: int
+
+
+CDR_LAYOUTS: dict[str, CdrLayout] = {
+    layout.type_name: layout
+    for layout in (
+        CdrLayout("geometry_msgs/msg/Pose", False, False, 3, 4),
+        CdrLayout("geometry_msgs/msg/PoseStamped", True, False, 3, 4),
+        CdrLayout("geometry_msgs/msg/PoseWithCovariance", False, False, 3, 4),
+        CdrLayout("geometry_msgs/msg/PoseWithCovarianceStamped", True, False, 3, 4),
+        CdrLayout("geometry_msgs/msg/Quaternion", False, False, 0, 4),
+        CdrLayout("geometry_msgs/msg/QuaternionStamped", True, False, 0, 4),
+        CdrLayout("geometry_msgs/msg/Transform", False, False, 3, 4),
+        CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
+        CdrLayout("sensor_msgs/msg/Imu", True, False, 0, 4),
+        CdrLayout("nav_msgs/msg/Odometry", True, True, 3, 4),
+        CdrLayout("geometry_msgs/msg/Vector3", False, False, 0, 3),
+        CdrLayout("geometry_msgs/msg/Vector3Stamped", True, False, 0, 3),
+    )
+}
+
+
+@dataclass(frozen=True)
+class DecodedRows:
+    """Rotations read from a list of messages; one row per message (per transform for TFMessage).
+
+    ``message_index`` maps each row to its message in the input list;
+    ``frame_ids``/``child_frames`` are object arrays of str (empty without a header/child frame).
+    """
+
+    message_index: np.ndarray
+    sec: np.ndarray
+    nanosec: np.ndarray
+    frame_ids: np.ndarray
+    child_frames: Optional[np.ndarray]
+    values: np.ndarray
+
+
+def _align(position: int, size: int) -> int:
+    return (position + size - 1) & -size
+
+
+def _endianness(raw: bytes) -> str:
+    head = raw[:2]
+    if head == CDR_LITTLE_ENDIAN:
+        return "<"
+    if head == CDR_BIG_ENDIAN:
+        return ">"
+    raise CdrError(f"unsupported CDR encapsulation header {bytes(raw[:ENCAPSULATION_HEADER_SIZE]).hex()}")
+
+
+def _string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
+    """(text, position after it) of the CDR string whose length field is at ``position`` (payload-relative)."""
+    start = ENCAPSULATION_HEADER_SIZE + position
+    (length,) = struct.unpack_from(order + "I", raw, start)
+    end = start + 4 + length
+    if end > len(raw):
+        raise CdrError(f"string of {length} bytes at offset {start} runs past the end ({len(raw)} bytes)")
+    text = bytes(raw[start + 4:end - 1]) if length else b""
+    return text.decode(), position + 4 + length
+
+
+def _decode_one(raw: bytes, layout: CdrLayout, order: str, position: int = 0) -> tuple:
+    """(sec, nanosec, frame_id, child_frame, values, position after the values) of one message."""
+    sec = nanosec = 0
+    frame_id = child_frame = ""
+    if layout.header:
+        position = _align(position, 4)
+        sec, nanosec = struct.unpack_from(order + "iI", raw, ENCAPSULATION_HEADER_SIZE + position)
+        frame_id, position = _string_at(raw, position + HEADER_STRING_LENGTH_OFFSET, order)
+    if layout.child_frame:
+        child_frame, position = _string_at(raw, _align(position, 4), order)
+    position = _align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
+    values = struct.unpack_from(f"{order}{layout.width}d", raw, ENCAPSULATION_HEADER_SIZE + position)
+    return sec, nanosec, frame_id, child_frame, values, position + FLOAT64_SIZE * layout.width
+
+
+def _strings(rows: np.ndarray) -> np.ndarray:
+    """Object array of the str in each row of bytes (all rows the same length)."""
+    if len(rows) and rows.shape[1] and not (rows != rows[0]).any():
+        return np.full(len(rows), rows[0].tobytes().decode(), dtype=object)
+    return np.array([row.tobytes().decode() for row in rows] if rows.shape[1] else [""] * len(rows), dtype=object)
+
+
+def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout) -> Optional[DecodedRows]:
+    """All messages at once as one (N, size) byte array, when they share one size and string lengths; else None."""
+    first = raws[0]
+    size = len(first)
+    if any(len(raw) != size for raw in raws):
+        return None
+    table = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), size)
+    if (table[:, :ENCAPSULATION_HEADER_SIZE] != table[0, :ENCAPSULATION_HEADER_SIZE]).any():
+        return None
+    order = _endianness(first)
+    # String length fields must match too: equal sizes alone do not fix where frame_id ends and child_frame_id starts.
+    position = 0
+    string_spans = []
+    if layout.header:
+        position = HEADER_STRING_LENGTH_OFFSET
+        string_spans.append(position)
+        _text, position = _string_at(first, position, order)
+    if layout.child_frame:
+        position = _align(position, 4)
+        string_spans.append(position)
+        _text, position = _string_at(first, position, order)
+    for length_at in string_spans:
+        column = ENCAPSULATION_HEADER_SIZE + length_at
+        if (table[:, column:column + 4] != table[0, column:column + 4]).any():
+            return None
+    _sec, _nsec, _frame, _child, _values, end = _decode_one(first, layout, order)
+    value_start = ENCAPSULATION_HEADER_SIZE + end - FLOAT64_SIZE * layout.width
+    f64 = np.dtype(order + "f8")
+    values = np.ascontiguousarray(table[:, value_start:value_start + FLOAT64_SIZE * layout.width]).view(f64)
+    rows = len(raws)
+    frame_ids = np.full(rows, "", dtype=object)
+    child_frames = None
+    sec = np.zeros(rows, dtype=np.int64)
+    nanosec = np.zeros(rows, dtype=np.int64)
+    if layout.header:
+        stamp = np.ascontiguousarray(table[:, ENCAPSULATION_HEADER_SIZE:ENCAPSULATION_HEADER_SIZE + 8])
+        sec = stamp[:, :4].copy().view(order + "i4")[:, 0].astype(np.int64)
+        nanosec = stamp[:, 4:].copy().view(order + "u4")[:, 0].astype(np.int64)
+        start = ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
+        length = int(struct.unpack_from(order + "I", first, start - 4)[0])
+        frame_ids = _strings(table[:, start:start + max(length - 1, 0)])
+    if layout.child_frame:
+        length_at = ENCAPSULATION_HEADER_SIZE + string_spans[-1]
+        length = int(struct.unpack_from(order + "I", first, length_at)[0])
+        child_frames = _strings(table[:, length_at + 4:length_at + 4 + max(length - 1, 0)])
+    return DecodedRows(np.arange(rows), sec, nanosec, frame_ids, child_frames, values.astype(np.float64))
+
+
+def decode(raws: Sequence[bytes], type_name: str) -> DecodedRows:
+    """Header stamps, frame ids and rotations of serialized messages of one type (see CDR_LAYOUTS, TFMessage)."""
+    if type_name == TF_MESSAGE_TYPE:
+        return _decode_tf(raws)
+    layout = CDR_LAYOUTS[type_name]
+    if not raws:
+        return _empty(layout.width, layout.child_frame)
+    try:
+        uniform = _decode_uniform(raws, layout)
+        if uniform is not None:
+            return uniform
+        rows = []
+        for raw in raws:
+            rows.append(_decode_one(raw, layout, _endianness(raw))[:5])
+    except (struct.error, UnicodeDecodeError, CdrError) as exc:
+        raise CdrError(f"not a valid {type_name}: {exc}") from None
+    sec, nanosec, frame_ids, child_frames, values = zip(*rows)
+    return DecodedRows(
+        np.arange(len(raws)),
+        np.array(sec, dtype=np.int64),
+        np.array(nanosec, dtype=np.int64),
+        np.array(frame_ids, dtype=object),
+        np.array(child_frames, dtype=object) if layout.child_frame else None,
+        np.array(values, dtype=np.float64),
+    )
+
+
+def _decode_tf(raws: Sequence[bytes]) -> DecodedRows:
+    """TFMessage: a sequence of TransformStamped, one row per transform."""
+    layout = CDR_LAYOUTS[TRANSFORM_STAMPED_TYPE]
+    index, rows = [], []
+    try:
+        for message, raw in enumerate(raws):
+            order = _endianness(raw)
+            (count,) = struct.unpack_from(order + "I", raw, ENCAPSULATION_HEADER_SIZE)
+            position = 4
+            for _ in range(count):
+                *row, position = _decode_one(raw, layout, order, position)
+                rows.append(row)
+                index.append(message)
+    except (struct.error, UnicodeDecodeError, CdrError) as exc:
+        raise CdrError(f"not a valid {TF_MESSAGE_TYPE}: {exc}") from None
+    if not rows:
+        return _empty(4, True)
+    sec, nanosec, frame_ids, child_frames, values = zip(*rows)
+    return DecodedRows(
+        np.array(index, dtype=np.int64),
+        np.array(sec, dtype=np.int64),
+        np.array(nanosec, dtype=np.int64),
+        np.array(frame_ids, dtype=object),
+        np.array(child_frames, dtype=object),
+        np.array(values, dtype=np.float64),
+    )
+
+
+def _empty(width: int, child_frame: bool) -> DecodedRows:
+    return DecodedRows(
+        np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=object), np.zeros(0, dtype=object) if child_frame else None, np.zeros((0, width)),
+    )

@@ -1,0 +1,122 @@
+"""Chunk conversion: raw rotations of a series to the requested representation, through the core only.
+
+One numpy call per chunk and representation; invalid samples (NaN, Inf,
+zero or non-unit quaternions) come out as NaN rows and are counted.
+``--unwrap`` state (the last row of each series) is carried across chunks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .. import core
+from ..core.continuity import quat_sign_continuity, unwrap_angles
+from .reading import QUATERNION, Rows, SeriesKey
+
+TARGETS = ("euler", "axis_angle", "rotation_vector", "quaternion", "matrix")
+VECTOR_INPUTS = ("rotation_vector", "euler")
+QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
+AXIS_ANGLE_COLUMNS = ("axis_x", "axis_y", "axis_z", "angle")
+ROTATION_VECTOR_COLUMNS = ("rotvec_x", "rotvec_y", "rotvec_z")
+MATRIX_COLUMNS = tuple(f"m{row}{col}" for row in range(3) for col in range(3))
+
+
+@dataclass(frozen=True)
+class Options:
+    """How to convert: target representation, Euler axes, units, continuity and input interpretation.
+
+    ``degrees`` applies to Euler angles, angles and rotation vectors, in and
+    out (as in ``rotation_converter convert``); ``vector_input`` says what
+    Vector3 topics hold; ``normalize`` accepts quaternions whose norm is far from 1.
+    """
+
+    to: str = "euler"
+    axes: str = core.DEFAULT_AXES
+    degrees: bool = False
+    unwrap: bool = False
+    normalize: bool = False
+    vector_input: Optional[str] = None
+
+
+def value_columns(options: Options) -> tuple[str, ...]:
+    """Names of the value columns of ``options.to`` (Euler: the angle names of the axes)."""
+    if options.to == "euler":
+        return tuple(core.euler_angle_names(options.axes))
+    return {
+        "axis_angle": AXIS_ANGLE_COLUMNS,
+        "rotation_vector": ROTATION_VECTOR_COLUMNS,
+        "quaternion": QUATERNION_COLUMNS,
+        "matrix": MATRIX_COLUMNS,
+    }[options.to]
+
+
+@dataclass(frozen=True)
+class Converted:
+    """One chunk of one series after conversion.
+
+    ``euler`` and ``gimbal_lock`` are set for Euler output or when asked for;
+    ``axis`` and ``angle`` (radians, for AxisAngleStamped) only when asked for.
+    """
+
+    rows: Rows
+    values: np.ndarray
+    bad: np.ndarray
+    gimbal_lock: Optional[np.ndarray]
+    euler: Optional[np.ndarray]
+    axis: Optional[np.ndarray]
+    angle: Optional[np.ndarray]
+
+
+@dataclass
+class Converter:
+    """Converts chunks of every series, keeping each series' last row for --unwrap."""
+
+    options: Options
+    _last_euler: dict[SeriesKey, np.ndarray] = field(default_factory=dict)
+    _last_quat: dict[SeriesKey, np.ndarray] = field(default_factory=dict)
+
+    def quaternions(self, rows: Rows) -> np.ndarray:
+        """Canonical unit quaternions (N, 4) of a chunk (NaN rows for invalid samples)."""
+        opts = self.options
+        if rows.source.kind == QUATERNION:
+            return core.quat_canonical(rows.values, normalize=opts.normalize, invalid="nan")
+        if opts.vector_input == "euler":
+            return core.euler_to_quat(rows.values, opts.axes, opts.degrees, invalid="nan")
+        return core.rotvec_to_quat(rows.values, opts.degrees, invalid="nan")
+
+    def convert(self, rows: Rows, *, want_euler: bool = False, want_axis_angle: bool = False) -> Converted:
+        """Convert one chunk of one series to ``options.to`` (and Euler / axis-angle when wanted)."""
+        opts = self.options
+        quat = self.quaternions(rows)
+        bad = ~np.isfinite(quat).all(axis=1)
+        euler = locked = axis = angle = None
+        if opts.to == "euler" or want_euler:
+            euler, locked = core.quat_to_euler(quat, opts.axes, opts.degrees, invalid="nan", return_gimbal_lock=True)
+            if opts.unwrap and len(euler):
+                euler = unwrap_angles(euler, opts.degrees, previous=self._last_euler.get(rows.key))
+                self._remember(self._last_euler, rows.key, euler)
+        if want_axis_angle:
+            axis, angle = core.quat_to_axis_angle(quat, False, invalid="nan")
+        if opts.to == "euler":
+            values = euler
+        elif opts.to == "axis_angle":
+            values = np.column_stack(core.quat_to_axis_angle(quat, opts.degrees, invalid="nan"))
+        elif opts.to == "rotation_vector":
+            values = core.quat_to_rotvec(quat, opts.degrees, invalid="nan")
+        elif opts.to == "quaternion":
+            values = quat
+            if opts.unwrap and len(quat):
+                values = quat_sign_continuity(quat, previous=self._last_quat.get(rows.key))
+                self._remember(self._last_quat, rows.key, values)
+        else:
+            values = core.quat_to_matrix(quat, invalid="nan").reshape(-1, 9)
+        return Converted(rows, values, bad, locked, euler, axis, angle)
+
+    @staticmethod
+    def _remember(store: dict, key: SeriesKey, values: np.ndarray) -> None:
+        finite = np.flatnonzero(np.isfinite(values).all(axis=1))
+        if finite.size:
+            store[key] = values[finite[-1]].copy()

@@ -1,0 +1,252 @@
+"""One pass over the bag: read chunks, convert them through the core, feed every output; the Python API.
+
+``convert_bag`` is what the command runs; ``read_orientations`` returns the
+converted series as numpy arrays for post-processing in Python.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from os import PathLike
+from pathlib import Path
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from .. import core
+from .bag_output import STORAGES, BagOutput, input_storage
+from .conversion import TARGETS, VECTOR_INPUTS, Converted, Converter, Options, value_columns
+from .csv_output import DEFAULT_WORKERS, CsvOutput
+from .errors import BagError
+from .plot import PlotOutput
+from .reading import CHUNK_MESSAGES, NANOSECONDS_PER_SECOND, SeriesKey, iter_chunks, open_inputs, select_topics
+
+PathArg = Union[str, PathLike]
+ProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class Series:
+    """One converted series (a topic, or one child frame of a TF topic), as numpy arrays.
+
+    ``receive_ns``: bag receive time; ``stamp_ns``: header stamp (the receive
+    time for unstamped types, see ``stamped``), both int64 nanoseconds.
+    ``values`` (N, len(columns)) in the requested representation (radians
+    unless degrees); invalid samples are NaN rows (``bad``).  ``gimbal_lock``
+    is set for Euler output.
+    """
+
+    topic: str
+    child_frame: Optional[str]
+    type_name: str
+    columns: tuple[str, ...]
+    stamped: bool
+    receive_ns: np.ndarray
+    stamp_ns: np.ndarray
+    frame_ids: np.ndarray
+    values: np.ndarray
+    bad: np.ndarray
+    gimbal_lock: Optional[np.ndarray]
+
+    @property
+    def stamps(self) -> np.ndarray:
+        """Header stamps as float seconds (use stamp_ns for exact values)."""
+        return self.stamp_ns / NANOSECONDS_PER_SECOND
+
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (needs pandas, which is not a dependency): stamps, frame_id, value columns."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("Series.to_dataframe needs pandas (pip install pandas)") from None
+        data: dict[str, Any] = {
+            "header_stamp": self.stamp_ns, "receive_time": self.receive_ns, "frame_id": self.frame_ids,
+        }
+        for column, name in enumerate(self.columns):
+            data[name] = self.values[:, column]
+        if self.gimbal_lock is not None:
+            data["gimbal_lock"] = self.gimbal_lock
+        frame = pandas.DataFrame(data)
+        frame["header_stamp"] = pandas.to_datetime(frame["header_stamp"], unit="ns")
+        frame["receive_time"] = pandas.to_datetime(frame["receive_time"], unit="ns")
+        return frame
+
+
+@dataclass
+class Summary:
+    """What a run did: series, counts, time taken and files written."""
+
+    inputs: list[str]
+    series: list[SeriesKey] = field(default_factory=list)
+    messages_read: int = 0
+    samples: int = 0
+    rejected: int = 0
+    gimbal_locks: int = 0
+    seconds: float = 0.0
+    outputs: list[str] = field(default_factory=list)
+
+    def paragraph(self, options: Options) -> str:
+        """The one-paragraph summary the command prints."""
+        names = sorted({key if isinstance(key, str) else key[0] for key in self.series})
+        tf_frames = sum(1 for key in self.series if not isinstance(key, str))
+        units = "degrees" if options.degrees else "radians"
+        target = f"euler {core.euler_convention(options.axes).name}" if options.to == "euler" else options.to
+        text = (
+            f"Read {self.messages_read} messages from {', '.join(self.inputs)} in {self.seconds:.2f} s: "
+            f"{len(names)} topic{'s' if len(names) != 1 else ''} ({', '.join(names)})"
+            + (f", {tf_frames} TF child frame series" if tf_frames else "")
+            + f"; {self.samples} samples converted to {target} ({units}{', unwrapped' if options.unwrap else ''}), "
+            f"{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, written as NaN rows), "
+            f"{self.gimbal_locks} at gimbal lock."
+        )
+        if self.outputs:
+            text += f" Wrote {', '.join(self.outputs)}."
+        return text
+
+
+def check_options(options: Options) -> None:
+    """Raise BagError('option', ...) for a target, axes or vector input that does not exist."""
+    if options.to not in TARGETS:
+        raise BagError("--to", f"unknown representation {options.to!r}: expected one of {', '.join(TARGETS)}")
+    if options.vector_input is not None and options.vector_input not in VECTOR_INPUTS:
+        raise BagError("--vector-input", f"expected one of {', '.join(VECTOR_INPUTS)}, got {options.vector_input!r}")
+    try:
+        core.euler_convention(options.axes)
+    except core.ConversionError as exc:
+        raise BagError("--axes", str(exc)) from None
+
+
+def convert_bag(
+    inputs: Sequence[PathArg],
+    options: Options = Options(),
+    *,
+    topics: Optional[Sequence[str]] = None,
+    csv: Optional[PathArg] = None,
+    out_bag: Optional[PathArg] = None,
+    storage: Optional[str] = None,
+    plot: Optional[PathArg] = None,
+    sink: Optional[Callable[[Converted], None]] = None,
+    progress: Optional[ProgressCallback] = None,
+    chunk_messages: int = CHUNK_MESSAGES,
+    csv_workers: int = DEFAULT_WORKERS,
+) -> Summary:
+    """Convert every selected series of the inputs (one recording) and write the outputs asked for.
+
+    Raises BagError for bad input or output; outputs appear only when the run completes.
+    """
+    started = time.perf_counter()
+    check_options(options)
+    paths = [Path(p) for p in inputs]
+    if not paths:
+        raise BagError("INPUT", "no input bag given")
+    if storage is not None and storage not in STORAGES:
+        raise BagError("--storage", f"expected one of {', '.join(STORAGES)}, got {storage!r}")
+    summary = Summary([str(p) for p in paths])
+    reader = open_inputs(paths)
+    outputs: list[Any] = []
+    try:
+        sources = select_topics(reader, paths, topics, options.vector_input)
+        csv_out = bag_out = plot_out = None
+        if csv is not None:
+            csv_out = CsvOutput(Path(csv), value_columns(options), options.to == "euler", csv_workers)
+            outputs.append(csv_out)
+            csv_out.open()
+        if out_bag is not None:
+            if not reader.is2:
+                raise BagError(str(out_bag), "--out-bag needs ROS 2 input (ROS 1 bags can be read, not rewritten)")
+            bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
+            outputs.append(bag_out)
+            bag_out.open()
+        if plot is not None:
+            plot_out = PlotOutput(Path(plot), core.euler_angle_names(options.axes), options.degrees,
+                                  core.euler_convention(options.axes).name)
+            outputs.append(plot_out)
+            plot_out.open()
+        selected = {source.topic for source in sources}
+        total = sum(c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected)
+        converter = Converter(options)
+        seen: dict[SeriesKey, None] = {}
+        for chunk in iter_chunks(reader, paths, sources, copy_all=bag_out is not None, chunk_messages=chunk_messages):
+            if bag_out is not None:
+                bag_out.write_raw(chunk.raw)
+            converted = [
+                converter.convert(rows, want_euler=plot_out is not None or bag_out is not None, want_axis_angle=bag_out is not None)
+                for rows in chunk.rows
+            ]
+            for item in converted:
+                seen.setdefault(item.rows.key)
+                summary.samples += int(len(item.bad) - item.bad.sum())
+                summary.rejected += int(item.bad.sum())
+                if item.gimbal_lock is not None:
+                    summary.gimbal_locks += int(item.gimbal_lock.sum())
+                if bag_out is not None:
+                    bag_out.write_converted(item)
+                if plot_out is not None:
+                    plot_out.add(item)
+                if sink is not None:
+                    sink(item)
+            if csv_out is not None:
+                csv_out.write(converted)
+            summary.messages_read += chunk.messages_read
+            if progress is not None:
+                progress(summary.messages_read, total)
+        for output in outputs:
+            output.commit()
+        summary.series = list(seen)
+        if csv_out is not None:
+            summary.outputs.append(f"{csv} ({csv_out.rows} rows)")
+        if bag_out is not None:
+            summary.outputs.append(f"{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})")
+        if plot_out is not None:
+            summary.outputs.append(str(plot))
+    except BaseException:
+        for output in outputs:
+            output.discard()
+        raise
+    finally:
+        reader.close()
+    summary.seconds = time.perf_counter() - started
+    return summary
+
+
+def read_orientations(
+    inputs: Union[PathArg, Sequence[PathArg]],
+    topics: Optional[Sequence[str]] = None,
+    to: str = "euler",
+    axes: str = core.DEFAULT_AXES,
+    degrees: bool = False,
+    *,
+    unwrap: bool = False,
+    normalize: bool = False,
+    vector_input: Optional[str] = None,
+) -> dict[SeriesKey, Series]:
+    """Converted series of a bag (or the parts of one recording): {topic or (topic, child_frame): Series}.
+
+    Same conventions as the command: ``to`` one of euler, axis_angle,
+    rotation_vector, quaternion, matrix; Euler angles in the order of ``axes``;
+    radians unless ``degrees``.  Raises BagError for a bad bag or topic.
+    """
+    paths = [inputs] if isinstance(inputs, (str, PathLike)) else list(inputs)
+    options = Options(to=to, axes=axes, degrees=degrees, unwrap=unwrap, normalize=normalize, vector_input=vector_input)
+    parts: dict[SeriesKey, list[Converted]] = {}
+    convert_bag(paths, options, topics=topics, sink=lambda item: parts.setdefault(item.rows.key, []).append(item))
+    columns = value_columns(options)
+    result: dict[SeriesKey, Series] = {}
+    for key, items in parts.items():
+        first = items[0].rows
+        result[key] = Series(
+            topic=first.source.topic,
+            child_frame=first.child_frame,
+            type_name=first.source.type_name,
+            columns=columns,
+            stamped=first.stamped,
+            receive_ns=np.concatenate([i.rows.receive_ns for i in items]),
+            stamp_ns=np.concatenate([i.rows.stamp_ns for i in items]),
+            frame_ids=np.concatenate([i.rows.frame_ids for i in items]),
+            values=np.concatenate([i.values for i in items]),
+            bad=np.concatenate([i.bad for i in items]),
+            gimbal_lock=np.concatenate([i.gimbal_lock for i in items]) if options.to == "euler" else None,
+        )
+    return result
