@@ -429,6 +429,12 @@ class RotationConverter(Node):
             return rotvec_to_quat(vector)
         return quat_canonical(messages.quat_of(msg, layout))
 
+    @staticmethod
+    def _numbers_of(slot: InputSlot, msg: Any) -> str:
+        if slot.layout.type_name in messages.VECTOR_LAYOUTS:
+            return f'{slot.layout.value or "vector"} (x, y, z) = {messages.vector_of(msg, slot.layout)}'
+        return f'quaternion (x, y, z, w) = {messages.quat_of(msg, slot.layout)}'
+
     def _message_callback(self, slot: InputSlot) -> Callable[[Any], None]:
         def on_message(msg: Any) -> None:
             slot.received_in_period += 1
@@ -439,8 +445,11 @@ class RotationConverter(Node):
                     header = Header(stamp=self.get_clock().now().to_msg(), frame_id='')
                 # Every output is made before any is published: a bad message publishes nothing.
                 out = [(publisher, write(msg, quat, header)) for publisher, write in slot.outputs]
-            except CONVERSION_ERRORS as error:
-                self._reject(slot, str(error) or type(error).__name__)
+            except ConversionError as error:
+                self._reject(slot, str(error))
+                return
+            except CONVERSION_ERRORS as error:  # math errors of huge values: name the numbers
+                self._reject(slot, f'{self._numbers_of(slot, msg)} could not be converted: {error}')
                 return
             except Exception as error:
                 self._reject(slot, f'internal error: {error!r}')

@@ -1,0 +1,190 @@
+"""Hostile input: thousands of bad and good messages on every input; the node survives and counts right.
+
+Bad: NaN, Inf, zero and far-from-unit quaternions, huge values and random
+bit patterns read as floats.  Whether a message is good is what the core says
+about its numbers; the node must agree message by message: every good one
+converted (with the core's values), every bad one dropped, and the counts on
+/diagnostics equal to what was sent.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from node_helpers import NODE_NAME, Probe, reliable, start_node
+
+from rotation_converter import core, messages
+
+MESSAGES_PER_INPUT = 1000
+INPUTS = {
+    'pose': 'geometry_msgs/msg/PoseStamped',
+    'quaternion': 'geometry_msgs/msg/QuaternionStamped',
+    'vector': 'geometry_msgs/msg/Vector3Stamped',
+    'in/imu': 'sensor_msgs/msg/Imu',
+    'in/odometry': 'nav_msgs/msg/Odometry',
+    'in/transform': 'geometry_msgs/msg/Transform',
+}
+# Reliable, and deep enough on both sides that no message of the flood is dropped by a queue.
+DEPTH = 10000
+FLOOD_TIMEOUT_S = 60.0
+# Warnings are throttled to one per input per 2 s (node.WARNING_THROTTLE_S).
+MAX_WARNINGS_PER_INPUT_PER_S = 0.5
+
+
+def message_class(type_name):
+    from importlib import import_module
+    package, _, name = type_name.split('/')
+    return getattr(import_module(f'{package}.msg'), name)
+
+
+def hostile_values(rng, size, count):
+    """``count`` rows of ``size`` numbers: good ones mixed with every kind of bad one."""
+    rows = []
+    for index in range(count):
+        kind = index % 10
+        if kind in (0, 1, 2, 3):  # good: a random rotation (or rotation vector)
+            v = rng.normal(size=size)
+            row = v / np.linalg.norm(v) if size == 4 else v
+        elif kind == 4:
+            row = rng.normal(size=size)
+            row[rng.integers(size)] = math.nan
+        elif kind == 5:
+            row = rng.normal(size=size)
+            row[rng.integers(size)] = rng.choice([math.inf, -math.inf])
+        elif kind == 6:
+            row = np.zeros(size)
+        elif kind == 7:
+            row = rng.normal(size=size) * 1e300
+        elif kind == 8:  # random bit patterns: NaNs, Infs, subnormals, huge and tiny numbers
+            row = np.frombuffer(rng.bytes(8 * size), dtype=np.float64).copy()
+        else:  # within the core's tolerance of unit norm (normalised) or far from it (rejected)
+            v = rng.normal(size=size)
+            row = v / np.linalg.norm(v) * rng.choice([1.004, 1.5, 1e-3])
+        rows.append([float(x) for x in row])
+    return rows
+
+
+def core_quat(type_name, values):
+    """The canonical quaternion the core gives for the values, or None when it refuses them."""
+    try:
+        if type_name in messages.VECTOR_LAYOUTS:
+            return core.rotvec_to_quat(values)
+        return core.quat_canonical(values)
+    except ValueError:  # ConversionError, and math errors of huge values
+        return None
+
+
+def make_message(type_name, values):
+    msg = message_class(type_name)()
+    target = messages.layout_for(type_name).get_value(msg)
+    for name, value in zip('xyzw', values):
+        setattr(target, name, value)
+    return msg
+
+
+@pytest.fixture(scope='module')
+def flood(rclpy):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+    extra = [t for t in INPUTS if t.startswith('in/')]
+    node = start_node('-p', f'queue_depth:={DEPTH}', '-p', f'inputs:=[{",".join(extra)}]', name='node_hostile')
+    probe = Probe(rclpy, 'test_node_hostile', node)
+    try:
+        rng = np.random.default_rng(1234)
+        sent = {}
+        publishers, eulers = {}, {}
+        for topic, type_name in INPUTS.items():
+            publishers[topic] = probe.publisher(message_class(type_name), topic, reliable(DEPTH))
+            eulers[topic] = probe.collect(Vector3Stamped, f'/{topic}/euler', reliable(DEPTH))
+        diagnostics = probe.collect(DiagnosticArray, '/diagnostics')
+        probe.wait_connected(publishers.values(), eulers.values())
+        for topic, type_name in INPUTS.items():
+            size = 3 if type_name in messages.VECTOR_LAYOUTS else 4
+            sent[topic] = hostile_values(rng, size, MESSAGES_PER_INPUT)
+        # Interleave the inputs, as a robot would.
+        for index in range(MESSAGES_PER_INPUT):
+            for topic, type_name in INPUTS.items():
+                publishers[topic].publish(make_message(type_name, sent[topic][index]))
+        good = {topic: [q for q in (core_quat(INPUTS[topic], v) for v in values) if q is not None]
+                for topic, values in sent.items()}
+        probe.spin_until(lambda: all(len(eulers[t]) >= len(good[t]) for t in INPUTS), FLOOD_TIMEOUT_S,
+                         'every good message converted')
+        yield probe, node, sent, good, eulers, diagnostics
+    finally:
+        probe.close()
+        node.close()
+
+
+def test_every_good_message_converted_with_the_core_values(flood):
+    probe, _, sent, good, eulers, _ = flood
+    probe.spin_for(0.5)  # anything extra (a bad message converted) would arrive by now
+    for topic in INPUTS:
+        bad = MESSAGES_PER_INPUT - len(good[topic])
+        assert 0.3 * MESSAGES_PER_INPUT < bad < 0.8 * MESSAGES_PER_INPUT, (topic, bad)  # a real mix
+        assert len(eulers[topic]) == len(good[topic]), topic
+        got = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in eulers[topic]])
+        expected = core.quat_to_euler(np.array(good[topic]))
+        assert np.isfinite(got).all(), topic
+        np.testing.assert_allclose(got, expected, atol=1e-9, err_msg=topic)
+
+
+def test_diagnostics_counts_match_what_was_sent(flood):
+    probe, _, _, good, _, diagnostics = flood
+    name = NODE_NAME.lstrip('/')
+
+    def counts_of(array):
+        out = {}
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if 'converted' in values:
+                out[values['topic']] = (int(values['converted']), int(values['rejected']), float(values['rate_hz']))
+        return out
+
+    expected = {f'/{t}': (len(good[t]), MESSAGES_PER_INPUT - len(good[t])) for t in INPUTS}
+    probe.spin_until(lambda: diagnostics and all(
+        counts_of(diagnostics[-1]).get(t, (0, 0, 0))[:2] == c for t, c in expected.items()),
+        timeout=5.0, what=f'diagnostics with the counts {expected}')
+    # The measured rate was reported while the flood came in.
+    for topic in expected:
+        assert max(counts_of(a).get(topic, (0, 0, 0.0))[2] for a in diagnostics) > 0, topic
+    statuses = {s.name: s for s in diagnostics[-1].status}
+    assert statuses[f'{name}: /pose'].hardware_id == NODE_NAME
+
+
+def test_alive_serving_and_warnings_throttled(flood, rclpy):
+    from rotation_converter_interfaces.srv import Convert
+    probe, node, _, _, _, _ = flood
+    assert node.poll() is None
+    client = probe.node.create_client(Convert, '/rotation_converter/convert')
+    request = Convert.Request(representation='quaternion')
+    request.quaternion.w = 1.0
+    assert probe.call(client, request).success
+    output = node.output()
+    for topic in INPUTS:
+        assert f'/{topic}: dropped a message:' in output, topic
+    warnings = output.count('dropped a message:')
+    assert warnings <= len(INPUTS) * 20, f'{warnings} warnings: not throttled'
+    assert 'Traceback' not in output and 'error while' not in output, output
+
+
+def test_measured_input_rate(flood):
+    """A 40 Hz publisher shows as about 40 Hz on /diagnostics."""
+    from geometry_msgs.msg import QuaternionStamped
+    probe, _, _, _, _, diagnostics = flood
+    publisher = probe.publisher(QuaternionStamped, 'quaternion')
+    probe.wait_connected([publisher], [])
+    diagnostics.clear()
+    msg = QuaternionStamped()
+    msg.quaternion.w = 1.0
+    for _ in range(120):
+        publisher.publish(msg)
+        probe.spin_for(0.025)
+    rates = []
+    for array in diagnostics[1:-1]:  # whole periods only
+        for status in array.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if values.get('topic') == '/quaternion':
+                rates.append(float(values['rate_hz']))
+    assert rates, 'no diagnostics during the run'
+    assert 20.0 < float(np.median(rates)) < 60.0, rates
