@@ -1,0 +1,80 @@
+"""Without rotation_converter_interfaces the node still converts to the standard-typed outputs.
+
+The node runs from its entry point with a sitecustomize (on PYTHONPATH) whose
+meta-path finder makes ``rotation_converter_interfaces`` unimportable, as on a
+machine where that package was never built.
+"""
+
+import os
+
+import pytest
+
+from node_helpers import Probe, start_node
+
+from rotation_converter import core
+
+BLOCKER = '''
+import sys
+
+
+class _BlockInterfaces:
+    """Pretend rotation_converter_interfaces is not installed."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name.split('.')[0] == 'rotation_converter_interfaces':
+            raise ModuleNotFoundError(f'No module named {name!r}', name=name)
+        return None
+
+
+sys.meta_path.insert(0, _BlockInterfaces())
+'''
+QUAT = (0.0, 0.6, 0.0, 0.8)
+
+
+@pytest.fixture(scope='module')
+def setup(rclpy, tmp_path_factory):
+    site = tmp_path_factory.mktemp('no_interfaces')
+    (site / 'sitecustomize.py').write_text(BLOCKER)
+    pythonpath = os.pathsep.join(filter(None, [str(site), os.environ.get('PYTHONPATH')]))
+    node = start_node(env={'PYTHONPATH': pythonpath}, name='node_no_interfaces')
+    probe = Probe(rclpy, 'test_node_no_interfaces', node)
+    try:
+        yield probe, node
+    finally:
+        probe.close()
+        node.close()
+
+
+def test_standard_outputs_still_work(setup):
+    from geometry_msgs.msg import PoseStamped, QuaternionStamped, Vector3Stamped
+    probe, _ = setup
+    pose = probe.publisher(PoseStamped, 'pose')
+    vector = probe.publisher(Vector3Stamped, 'vector')
+    euler = probe.collect(Vector3Stamped, '/pose/euler')
+    vector_quaternion = probe.collect(QuaternionStamped, '/vector/quaternion')
+    probe.wait_connected([pose, vector], [euler, vector_quaternion])
+    msg = PoseStamped()
+    o = msg.pose.orientation
+    o.x, o.y, o.z, o.w = QUAT
+    pose.publish(msg)
+    v = euler.wait_count(probe, 1)[0].vector
+    assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_euler(QUAT)))
+    rotvec = Vector3Stamped()
+    rotvec.vector.y = 0.5
+    vector.publish(rotvec)
+    q = vector_quaternion.wait_count(probe, 1)[0].quaternion
+    assert [q.x, q.y, q.z, q.w] == pytest.approx(list(core.rotvec_to_quat((0.0, 0.5, 0.0))))
+
+
+def test_axis_angle_and_service_are_skipped_with_one_error(setup):
+    probe, node = setup
+    probe.spin_until(lambda: '/pose/euler' in dict(probe.node.get_topic_names_and_types()),
+                     what='the node to publish /pose/euler')
+    graph = dict(probe.node.get_topic_names_and_types())
+    assert not any(name.endswith('/axis_angle') for name in graph), graph
+    services = dict(probe.node.get_service_names_and_types())
+    assert '/rotation_converter/convert' not in services
+    assert '/rotation_converter/get_parameters' in services  # the node is up; only convert is missing
+    output = node.output()
+    assert output.count('rotation_converter_interfaces is not importable') == 1, output
+    assert 'colcon build' in output and output.count('[ERROR]') == 1, output
