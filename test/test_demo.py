@@ -1,0 +1,34 @@
+"""`make demo` runs `python -m rotation_converter demo`: it must show converted values within seconds."""
+
+import math
+import re
+import subprocess
+import sys
+
+from conftest import REPO_ROOT
+
+from rotation_converter.demo import synthetic_euler
+
+DURATION_S = 4.0
+LINE = re.compile(r'^\s*(?P<t>[\d.]+) s  pose/euler roll (?P<roll>\S+) pitch (?P<pitch>\S+) yaw (?P<yaw>\S+) rad'
+                  r' \| pose/axis_angle axis \((?P<axis>[^)]*)\) angle (?P<angle>\S+) rad$')
+# A printed value is the latest output: at most a source period (50 ms) and the latency behind.
+LAG_TOLERANCE_RAD = 0.2
+
+
+def test_demo_prints_converted_values_within_seconds():
+    result = subprocess.run([sys.executable, '-m', 'rotation_converter', 'demo', '--duration', str(DURATION_S)],
+                            cwd=REPO_ROOT, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    rows = [m.groupdict() for m in map(LINE.match, result.stdout.splitlines()) if m]
+    assert len(rows) >= 3, result.stdout + result.stderr
+    assert float(rows[0]['t']) < 2.5, f'first values only after {rows[0]["t"]} s'
+    for row in rows:
+        expected = synthetic_euler(float(row['t']))
+        for name, value in zip(('roll', 'pitch', 'yaw'), expected):
+            difference = math.remainder(float(row[name]) - value, 2 * math.pi)
+            assert abs(difference) < LAG_TOLERANCE_RAD, (row, name, value)
+        axis = [float(v) for v in row['axis'].split(',')]
+        assert math.isclose(math.hypot(*axis), 1.0, abs_tol=2e-3), row
+        assert 0.0 <= float(row['angle']) <= math.pi
+    assert len({row['yaw'] for row in rows}) > 1, 'the values do not change'
