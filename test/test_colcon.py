@@ -179,16 +179,16 @@ def start_installed_node_and_call_convert(ws, start_process, rclpy, request, *,
         client_node.destroy_node()
 
 
-@pytest.mark.skipif(not os.path.exists(os.path.join(REPO_ROOT, 'rotation_converter', 'node.py')),
-                    reason='rotation_converter/node.py is not written yet')
 def test_installed_node_serves_convert(workspace, start_process, rclpy):
+    """The README's `ros2 service call` example, answered by the node of the colcon install space."""
     from rotation_converter_interfaces.srv import Convert
 
     ws, _ = workspace
-    request = Convert.Request(representation='quaternion')
-    request.quaternion.w = 1.0
-    response, _ = start_installed_node_and_call_convert(
-        ws, start_process, rclpy, request)
+    request = Convert.Request(representation='quaternion', degrees=True)
+    request.quaternion.z, request.quaternion.w = 0.7071068, 0.7071068
+    response, _ = start_installed_node_and_call_convert(ws, start_process, rclpy, request)
     assert response.success, response.message
-    identity = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-    assert all(math.isclose(a, b, abs_tol=1e-9) for a, b in zip(response.matrix, identity))
+    assert math.isclose(response.euler.z, 90.0, abs_tol=1e-5), response
+    assert math.isclose(response.angle, 90.0, abs_tol=1e-5), response
+    yaw_90 = [0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+    assert all(math.isclose(a, b, abs_tol=1e-6) for a, b in zip(response.matrix, yaw_90))
