@@ -1,0 +1,116 @@
+"""Benchmark of the bag tool against rosbags alone, on generated Imu bags (not a test; `make bench` runs it).
+
+For each size and storage: (a) rosbags reads and deserializes every message,
+(b) `rotation_converter bag BAG --csv FILE` converts the same bag.  Each runs
+in its own process; wall time and peak RSS (os.wait4: the largest of the
+process and the children it waited for) are measured.  Prints a markdown table.
+
+    python bench/bench_bag.py --sizes 1000000 5000000 --storages sqlite3 mcap
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import struct
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+OUT = Path(__file__).resolve().parent / "out"
+DISTINCT_MESSAGES = 4096
+RATE_HZ = 200
+BASE_SEC = 1_700_000_000
+# (a): what a throw-away script with rosbags does, minus the math.
+ROSBAGS_ALONE = """
+import sys
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+store = get_typestore(Stores.ROS2_JAZZY)
+with Reader(sys.argv[1]) as reader:
+    for connection, timestamp, data in reader.messages():
+        store.deserialize_cdr(data, connection.msgtype)
+"""
+
+
+def generate(path: Path, messages: int, storage: str) -> None:
+    """An Imu bag at RATE_HZ with random orientations and a true header stamp per message."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    t = store.types
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=(DISTINCT_MESSAGES, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    zero9 = np.zeros(9)
+    vec = t["geometry_msgs/msg/Vector3"](x=0.1, y=0.2, z=9.8)
+    templates = [
+        bytes(store.serialize_cdr(t["sensor_msgs/msg/Imu"](
+            header=t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id="imu_link"),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w), orientation_covariance=zero9,
+            angular_velocity=vec, angular_velocity_covariance=zero9, linear_acceleration=vec,
+            linear_acceleration_covariance=zero9,
+        ), "sensor_msgs/msg/Imu"))
+        for x, y, z, w in q.tolist()
+    ]
+    period_ns = 1_000_000_000 // RATE_HZ
+    stamp = struct.Struct("<iI")
+    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        for i in range(messages):
+            ns = BASE_SEC * 1_000_000_000 + i * period_ns
+            raw = bytearray(templates[i % DISTINCT_MESSAGES])
+            stamp.pack_into(raw, 4, ns // 1_000_000_000, ns % 1_000_000_000)
+            writer.write(conn, ns + 150_000, bytes(raw))
+
+
+def measure(args: list[str]) -> tuple[float, float]:
+    """(wall seconds, peak RSS MiB) of one child process."""
+    started = time.perf_counter()
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL)
+    _pid, status, usage = os.wait4(proc.pid, 0)
+    seconds = time.perf_counter() - started
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"failed: {' '.join(args)}")
+    return seconds, usage.ru_maxrss / 1024
+
+
+def main() -> int:
+    """Generate, measure, print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", nargs="+", type=int, default=[1_000_000, 5_000_000])
+    parser.add_argument("--storages", nargs="+", default=["sqlite3", "mcap"], choices=["sqlite3", "mcap"])
+    parser.add_argument("--keep", action="store_true", help="keep the generated bags in bench/out")
+    args = parser.parse_args()
+    OUT.mkdir(exist_ok=True)
+    rows = []
+    for storage in args.storages:
+        for size in args.sizes:
+            bag = OUT / f"imu_{storage}_{size}"
+            csv = OUT / f"imu_{storage}_{size}.csv"
+            shutil.rmtree(bag, ignore_errors=True)
+            started = time.perf_counter()
+            generate(bag, size, storage)
+            print(f"generated {bag.name} ({size} messages) in {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
+            alone = measure([sys.executable, "-c", ROSBAGS_ALONE, str(bag)])
+            ours = measure([sys.executable, "-m", "rotation_converter", "bag", str(bag), "--csv", str(csv), "--quiet"])
+            rows.append((storage, size, alone, ours))
+            print(f"{storage} {size}: rosbags {alone[0]:.1f} s, bag tool {ours[0]:.1f} s", file=sys.stderr, flush=True)
+            if not args.keep:
+                shutil.rmtree(bag, ignore_errors=True)
+                csv.unlink(missing_ok=True)
+    print(f"\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs; Imu messages of {324} bytes\n")
+    print("| storage | messages | (a) rosbags read + deserialize | (b) bag tool to CSV | (b) / (a) speed | peak RSS (a) | peak RSS (b) |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for storage, size, (a_s, a_mb), (b_s, b_mb) in rows:
+        print(f"| {storage} | {size:,} | {a_s:.1f} s ({size / a_s / 1000:.0f} k/s) | {b_s:.1f} s ({size / b_s / 1000:.0f} k/s) "
+              f"| {a_s / b_s:.1f}x | {a_mb:.0f} MiB | {b_mb:.0f} MiB |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
