@@ -16,7 +16,6 @@ import numpy as np
 from .errors import ConversionError
 from .tolerances import (
     AXIS_MIN_NORM,
-    AXIS_MIN_NORM2,
     MATRIX_ORTHONORMAL_TOLERANCE,
     QUAT_MIN_NORM,
     QUAT_MIN_NORM2,
@@ -57,26 +56,48 @@ def check_policy(invalid: str) -> None:
 
 
 def scalar_components(value: Any, size: int) -> Optional[tuple]:
-    """The components of one item as Python floats, or None when ``value`` is not one item."""
+    """One item's components as Python floats (the fast path), or None: then the array path decides.
+
+    Only a tuple or list of Python floats, or a float array of shape (size,),
+    qualifies: anything else (ints, numpy scalars, strings) goes through
+    float_array, which converts exactly or names the problem.
+    """
     kind = type(value)
     if kind is tuple or kind is list:
-        if len(value) != size:
-            return None
-        try:
-            return tuple(map(float, value))
-        except (TypeError, ValueError):
-            return None
-    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind in "fiu":
+        if len(value) == size and all(type(v) in FAST_FLOAT_TYPES for v in value):
+            return tuple(value)
+        return None
+    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind == "f":
         return tuple(value.tolist())
     return None
 
 
+# Types the single-item paths compute with directly: float64 arithmetic, exact.
+FAST_FLOAT_TYPES = frozenset((float, np.float64))
+
+
+def all_floats(a: Any, b: Any, c: Any, d: Any) -> bool:
+    """Whether four values are float64 numbers (the single-item fast path's condition)."""
+    fast = FAST_FLOAT_TYPES
+    return type(a) in fast and type(b) in fast and type(c) in fast and type(d) in fast
+
+
+def float64_values(value: Any, what: str) -> np.ndarray:
+    """``value`` as a float64 array: real numbers only (ints, floats), never strings, bools or complex."""
+    if isinstance(value, np.ma.MaskedArray):
+        raise ConversionError(f"{what} is a masked array: fill the masked entries (e.g. with NaN) first")
+    try:
+        array = np.asarray(value)
+        if array.dtype.kind not in "iuf":
+            raise TypeError(f"entries of type {array.dtype} are not real numbers")
+        return array.astype(np.float64, copy=False)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ConversionError(f"{what} {_short(value)} is not numeric ({exc})") from None
+
+
 def float_array(value: Any, what: str, item_shape: tuple[int, ...]) -> np.ndarray:
     """``value`` as a float64 array of shape (..., *item_shape); never a view that we write to."""
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ConversionError(f"{what} {_short(value)} is not numeric ({exc})") from None
+    array = float64_values(value, what)
     ndim = len(item_shape)
     if array.ndim < ndim or array.shape[array.ndim - ndim:] != item_shape:
         want = ", ".join(map(str, item_shape))
@@ -103,7 +124,9 @@ def describe_quat(values: Sequence[float], normalize: bool) -> str:
     norm = math.hypot(*values)
     if norm < QUAT_MIN_NORM:
         return f"{text} has norm {norm:.3g}, below {QUAT_MIN_NORM:g}: not a rotation"
-    hint = "" if normalize else "; pass normalize=True to accept it"
+    if normalize:
+        return f"{text} has norm {norm:.9g}: too large to normalize in float64 (its square overflows)"
+    hint = "; pass normalize=True to accept it"
     return f"{text} has norm {norm:.9g}, not within {QUAT_NORM_TOLERANCE:g} of 1{hint}"
 
 
@@ -209,23 +232,43 @@ def describe_axis(axis: Sequence[float], angle: float) -> str:
     return f"{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) but the angle is not zero"
 
 
+def describe_rotvec(rotvec: Sequence[float]) -> str:
+    """Why one rotation vector is invalid."""
+    text = f"rotation vector {_fmt(rotvec)}"
+    if not all(math.isfinite(v) for v in rotvec):
+        return f"{text} has a NaN or Inf component"
+    return f"{text} is too long: its norm {math.hypot(*rotvec):.3g} overflows float64 arithmetic"
+
+
 def axis_angle_arrays(axis: Any, angle: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
-    """Validate axis (..., 3) and angle (...): returns axis, angle, squared axis norm, bad mask or None."""
+    """Validate axis (..., 3) and angle (...): returns axis, angle, axis norm (overflow-safe), bad mask or None."""
     a = float_array(axis, "axis", (3,))
-    try:
-        theta = np.asarray(angle, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ConversionError(f"angle {_short(angle)} is not numeric ({exc})") from None
+    theta = float64_values(angle, "angle")
     try:
         a, theta = np.broadcast_arrays(a, theta[..., np.newaxis])
     except ValueError:
         raise ConversionError(f"axis of shape {a.shape} and angle of shape {theta.shape} do not match") from None
     theta = theta[..., 0]
-    norm2 = np.einsum("...i,...i->...", a, a)
-    ok = np.isfinite(norm2) & np.isfinite(theta) & ((norm2 >= AXIS_MIN_NORM2) | (theta == 0.0))
+    with np.errstate(invalid="ignore"):
+        norm = np.hypot.reduce(a, axis=-1) if a.size else np.zeros(a.shape[:-1])
+    ok = np.isfinite(norm) & np.isfinite(theta) & ((norm >= AXIS_MIN_NORM) | (theta == 0.0))
     if ok.all():
-        return a, theta, norm2, None
+        return a, theta, norm, None
     bad = ~ok
     if invalid == "raise":
         raise batch_error("axis-angle pairs are", bad, lambda i: describe_axis(a[i].tolist(), float(theta[i])))
-    return a, theta, norm2, bad
+    return a, theta, norm, bad
+
+
+def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+    """Validate rotation vectors (..., 3): returns them, their norms and the bad-row mask or None."""
+    r = float_array(rotvec, "rotation vector", (3,))
+    with np.errstate(all="ignore"):
+        norm = np.sqrt(np.einsum("...i,...i->...", r, r))
+    ok = np.isfinite(norm)
+    if ok.all():
+        return r, norm, None
+    bad = ~ok
+    if invalid == "raise":
+        raise batch_error("rotation vectors are", bad, lambda i: describe_rotvec(r[i].tolist()))
+    return r, norm, bad

@@ -9,15 +9,16 @@ import numpy as np
 
 from ._inputs import (
     ARRAY,
+    BLOCK_ROWS,
+    FAST_FLOAT_TYPES,
     SCALAR,
     Backend,
     axis_angle_arrays,
     check_policy,
     describe_axis,
-    BLOCK_ROWS,
-    finite_array,
     float_array,
     quat_norm_check,
+    rotvec_array,
     scalar_components,
 )
 from .conventions import DEFAULT_AXES
@@ -31,11 +32,13 @@ from .quaternion import (
     matrix_to_quat,
     validated_quat_scalar,
 )
-from .tolerances import AXIS_MIN_NORM2, SMALL_ANGLE
+from .tolerances import AXIS_MIN_NORM, SMALL_ANGLE
 
 _DEG = 180.0 / math.pi
 _RAD = math.pi / 180.0
 AxisAngle = tuple  # (axis (..., 3), angle (...))
+# Below this norm the squares of a vector's components lose precision to underflow.
+_UNDERFLOW_NORM = 1e-150
 
 
 def _half_angle_sinc(theta, m: Backend):
@@ -45,13 +48,12 @@ def _half_angle_sinc(theta, m: Backend):
     return m.select(theta > SMALL_ANGLE, m.sin(0.5 * safe) / safe, series)
 
 
-def _unit_quat_to_axis_angle_kernel(x, y, z, w, m: Backend):
+def _unit_quat_to_axis_angle_scalar(x: float, y: float, z: float, w: float) -> tuple[float, float, float, float]:
     """(ax, ay, az, angle) of a canonical unit quaternion; the identity has axis (1, 0, 0)."""
-    norm = m.sqrt(x * x + y * y + z * z)
-    angle = 2.0 * m.atan2(norm, w)
-    zero = norm == 0.0
-    inv = 1.0 / m.select(zero, 1.0, norm)
-    return m.select(zero, 1.0, x * inv), y * inv, z * inv, angle
+    norm = math.hypot(x, y, z)
+    if norm == 0.0:
+        return 1.0, 0.0, 0.0, 0.0
+    return x / norm, y / norm, z / norm, 2.0 * math.atan2(norm, w)
 
 
 def _axis_angle_block(x, y, z, w):
@@ -60,6 +62,9 @@ def _axis_angle_block(x, y, z, w):
     vx, vy, vz = x * sign, y * sign, z * sign
     vnorm2 = vx * vx + vy * vy + vz * vz
     vnorm = np.sqrt(vnorm2)
+    tiny = vnorm < _UNDERFLOW_NORM
+    if tiny.any():  # squares underflow: take those norms without squaring
+        vnorm[tiny] = np.hypot(np.hypot(vx[tiny], vy[tiny]), vz[tiny])
     angle = np.arctan2(vnorm, np.abs(w))
     angle *= 2.0
     return vx, vy, vz, vnorm, angle, vnorm2 + w * w
@@ -115,7 +120,7 @@ def quat_to_axis_angle(
     fast = scalar_components(quat, 4)
     if fast is not None:
         q, norm2 = validated_quat_scalar(fast, normalize, invalid)
-        ax, ay, az, angle = _unit_quat_to_axis_angle_kernel(*canonical_quat_scalar(*q, norm2), SCALAR)
+        ax, ay, az, angle = _unit_quat_to_axis_angle_scalar(*canonical_quat_scalar(*q, norm2))
         return np.array((ax, ay, az)), angle * _DEG if degrees else angle
     axis, angle, _bad = _quat_blocks(quat, normalize, invalid, 3, _fill_axis)
     return axis, angle * _DEG if degrees else angle
@@ -142,25 +147,24 @@ def axis_angle_to_quat(axis: Any, angle: Any, degrees: bool = False, *, invalid:
     """Canonical unit quaternions (..., 4) (x, y, z, w) from axes (..., 3) (any non-zero length) and angles (...)."""
     check_policy(invalid)
     fast = scalar_components(axis, 3)
-    if fast is not None and isinstance(angle, (int, float)):
-        theta = float(angle) * _RAD if degrees else float(angle)
-        ax, ay, az = fast
-        norm2 = ax * ax + ay * ay + az * az
-        if math.isfinite(norm2) and math.isfinite(theta) and norm2 >= AXIS_MIN_NORM2:
-            inv = norm2**-0.5
-            x, y, z, w = _axis_angle_to_quat_kernel(ax * inv, ay * inv, az * inv, theta, SCALAR)
+    if fast is not None and type(angle) in FAST_FLOAT_TYPES:
+        theta = angle * _RAD if degrees else angle
+        norm = math.hypot(*fast)
+        if math.isfinite(norm) and math.isfinite(theta) and (norm >= AXIS_MIN_NORM or theta == 0.0):
+            if norm < AXIS_MIN_NORM:
+                return np.array((0.0, 0.0, 0.0, 1.0))
+            ax, ay, az = (v / norm for v in fast)
+            x, y, z, w = _axis_angle_to_quat_kernel(ax, ay, az, theta, SCALAR)
             return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-        if theta == 0.0 and math.isfinite(norm2):
-            return np.array((0.0, 0.0, 0.0, 1.0))
         if invalid == "raise":
             raise ConversionError(describe_axis(fast, theta))
         return np.full(4, np.nan)
-    a, theta, norm2, bad = axis_angle_arrays(axis, angle, invalid)
+    a, theta, norm, bad = axis_angle_arrays(axis, angle, invalid)
     if degrees:
         theta = theta * _RAD
     with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
-        usable = norm2 >= AXIS_MIN_NORM2
-        u = a / np.sqrt(np.where(usable, norm2, 1.0))[..., np.newaxis]
+        usable = norm >= AXIS_MIN_NORM
+        u = a / np.where(usable, norm, 1.0)[..., np.newaxis]
         u[~usable] = (1.0, 0.0, 0.0)  # a zero axis only passes validation with a zero angle
         x, y, z, w = _axis_angle_to_quat_kernel(u[..., 0], u[..., 1], u[..., 2], theta, ARRAY)
         q = np.stack((x, y, z, w), axis=-1)
@@ -174,21 +178,26 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise"
     """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation vectors (..., 3) (axis * angle)."""
     check_policy(invalid)
     fast = scalar_components(rotvec, 3)
-    if fast is not None and all(map(math.isfinite, fast)):
+    if fast is not None:
         rx, ry, rz = (v * _RAD for v in fast) if degrees else fast
         theta = math.sqrt(rx * rx + ry * ry + rz * rz)
-        k = _half_angle_sinc(theta, SCALAR)
-        w = math.cos(0.5 * theta)
-        x, y, z = rx * k, ry * k, rz * k
-        return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-    r, bad = finite_array(rotvec, "rotation vector", (3,), invalid)
-    if degrees:
-        r = r * _RAD
-    if bad is not None:
-        r = np.where(bad[..., np.newaxis], 0.0, r)
-    theta = np.sqrt(np.einsum("...i,...i->...", r, r))
-    q = np.concatenate((r * _half_angle_sinc(theta, ARRAY)[..., np.newaxis], np.cos(0.5 * theta)[..., np.newaxis]), axis=-1)
-    out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+        if math.isfinite(theta):
+            k = _half_angle_sinc(theta, SCALAR)
+            w = math.cos(0.5 * theta)
+            x, y, z = rx * k, ry * k, rz * k
+            return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
+    r, theta, bad = rotvec_array(rotvec, invalid)
+    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+        if degrees:
+            r = r * _RAD
+            theta = theta * _RAD
+        if bad is not None:
+            r = np.where(bad[..., np.newaxis], 0.0, r)
+            theta = np.where(bad, 0.0, theta)
+        q = np.concatenate(
+            (r * _half_angle_sinc(theta, ARRAY)[..., np.newaxis], np.cos(0.5 * theta)[..., np.newaxis]), axis=-1
+        )
+        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
     if bad is not None:
         out[bad] = np.nan
     return out

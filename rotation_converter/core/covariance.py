@@ -13,7 +13,9 @@ producers read in different ways; ``interpretation`` chooses:
 The input is always in rad^2; with degrees=True the output is in deg^2.  A
 covariance whose first entry is -1 (ROS: "no estimate") or that is all zeros
 (ROS: "unknown") is not available and comes out NaN, never as zero
-uncertainty.  At and near gimbal lock the first and third angles are not
+uncertainty; so does one with a NaN or Inf entry (some drivers publish NaN for
+"unknown").  A covariance that is not symmetric, has a negative variance or a
+correlation beyond +-1 is an error (or NaN with invalid="nan").  At and near gimbal lock the first and third angles are not
 differentiable: their variances come out inf, their covariances NaN, and the
 flag is set; the middle angle's variance stays finite.
 """
@@ -25,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ._inputs import check_policy, float_array
+from ._inputs import check_policy, float64_values, float_array
 from .conventions import DEFAULT_AXES, EulerConvention, euler_convention
 from .errors import ConversionError
 from .euler import quat_to_euler
@@ -36,6 +38,8 @@ INTERPRETATIONS = ("fixed_axes", "body_axes", "rpy")
 # the Jacobian exceeds 1e6 and the first-order propagation is meaningless: inf is returned.
 COVARIANCE_GIMBAL_TOLERANCE = 1e-6
 NOT_AVAILABLE_MARKER = -1.0  # ROS: covariance[0] == -1 means "no estimate"
+# Relative to the largest entry: how far from symmetric (and beyond |correlation| 1) a covariance may be.
+COVARIANCE_SYMMETRY_TOLERANCE = 1e-6
 _DEG2 = (180.0 / math.pi) ** 2
 _EYE = np.eye(3)
 
@@ -81,10 +85,25 @@ def covariance_available(covariance: Any) -> np.ndarray:
 
 
 def _as_3x3(covariance: Any) -> np.ndarray:
-    array = np.asarray(covariance, dtype=np.float64)
+    array = float64_values(covariance, "covariance")
     if array.shape[-1:] == (9,):
         return array.reshape(array.shape[:-1] + (3, 3))
     return float_array(array, "covariance", (3, 3))
+
+
+def _covariance_defects(cov: np.ndarray) -> np.ndarray:
+    """Per row, why a covariance is not one: '' if it is symmetric with |c_ij| <= sqrt(c_ii c_jj)."""
+    diagonal = np.diagonal(cov, axis1=-2, axis2=-1)
+    scale = np.abs(cov).max(axis=(-2, -1))
+    asymmetric = np.abs(cov - np.swapaxes(cov, -1, -2)).max(axis=(-2, -1)) > COVARIANCE_SYMMETRY_TOLERANCE * scale
+    with np.errstate(invalid="ignore"):
+        bound = np.sqrt(diagonal[..., :, np.newaxis] * diagonal[..., np.newaxis, :])
+    too_correlated = (np.abs(cov) > bound * (1.0 + COVARIANCE_SYMMETRY_TOLERANCE) + 1e-300).any(axis=(-2, -1))
+    defects = np.full(cov.shape[:-2], "", dtype=object)
+    defects[too_correlated] = "has a correlation beyond +-1: not positive semi-definite"
+    defects[asymmetric] = "is not symmetric"
+    defects[(diagonal < 0.0).any(axis=-1)] = "has a negative variance"
+    return defects
 
 
 def euler_covariance(
@@ -119,12 +138,13 @@ def euler_covariance(
     angles = np.broadcast_to(angles, shape + (3,))
     cov = np.broadcast_to(cov, shape + (3, 3))
     available = covariance_available(cov)
-    negative = available & (np.diagonal(cov, axis1=-2, axis2=-1) < 0.0).any(axis=-1)
-    if negative.any():
+    defects = np.where(available, _covariance_defects(cov), "")
+    broken = defects != ""
+    if broken.any():
         if invalid == "raise":
-            index = tuple(int(i) for i in np.argwhere(negative)[0]) if negative.ndim else ()
-            raise ConversionError(f"covariance {cov[index].tolist()} has a negative variance: not a covariance")
-        available = available & ~negative
+            index = tuple(int(i) for i in np.argwhere(broken)[0]) if broken.ndim else ()
+            raise ConversionError(f"covariance {cov[index].tolist()} {defects[index]}: not a covariance matrix")
+        available = available & ~broken
     with np.errstate(all="ignore"):
         jacobian, singular = _jacobian(angles, conv)
         if interpretation == "body_axes":

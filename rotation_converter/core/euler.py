@@ -17,6 +17,7 @@ from math import atan2, sqrt
 
 from ._inputs import (
     ARRAY,
+    all_floats,
     BLOCK_ROWS,
     SCALAR,
     Backend,
@@ -71,10 +72,10 @@ def _locked_angles(a, b, c, d, at_zero, conv: EulerConvention, atan2):
     if conv.intrinsic:  # the extrinsic first angle becomes the third: it is the one set to 0
         y = (2.0 * a * b) * at_zero + (2.0 * c * d) * (1 - at_zero)
         x = (a * a - b * b) * at_zero + (c * c - d * d) * (1 - at_zero)
-        return 0.0 * a, atan2(sign * y + 0.0, x)
+        return 0.0 * a + 0.0, atan2(sign * y + 0.0, x)
     y = (2.0 * a * b) * at_zero - (2.0 * c * d) * (1 - at_zero)
     x = (a * a - b * b) * at_zero + (c * c - d * d) * (1 - at_zero)
-    return atan2(y + 0.0, x), 0.0 * a
+    return atan2(y + 0.0, x), 0.0 * a + 0.0
 
 
 def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, invalid: str):
@@ -100,6 +101,10 @@ def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, in
         ac, bd, bc, ad = a * c, b * d, b * c, a * d
         first = atan2(bc - ad + 0.0, ac + bd)
         third = atan2((bc + ad if proper or sign == 1 else -(bc + ad)) + 0.0, ac - bd)
+    if first == -PI:  # atan2 of a tiny negative sine and a negative cosine rounds to -pi
+        first = PI
+    if third == -PI:
+        third = PI
     if not proper:
         middle -= HALF_PI
     if intrinsic:
@@ -134,6 +139,8 @@ def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
         first[at], third[at] = _locked_angles(
             a[at], b[at], c[at], d[at], middle[at] < GIMBAL_LOCK_TOLERANCE, conv, np.arctan2
         )
+    for angle in (first, third):  # atan2 of a tiny negative sine and a negative cosine rounds to -pi
+        np.copyto(angle, PI, where=angle == -PI)
     norm2 = ab2
     norm2 += cd2
     if not conv.proper:
@@ -185,13 +192,12 @@ def quat_to_euler(
     if invalid != "raise":
         check_policy(invalid)
     kind = type(quat)
-    if ((kind is tuple or kind is list) and len(quat) == 4) or (kind is np.ndarray and quat.shape == (4,)):
-        try:
-            x, y, z, w = quat.tolist() if kind is np.ndarray else quat
+    if ((kind is tuple or kind is list) and len(quat) == 4) or (
+        kind is np.ndarray and quat.shape == (4,) and quat.dtype.kind == "f"
+    ):
+        x, y, z, w = quat.tolist() if kind is np.ndarray else quat
+        if all_floats(x, y, z, w):  # else the array path converts exactly or names the problem
             a1, a2, a3, locked = _quat_to_euler_scalar(x, y, z, w, conv, normalize, invalid)
-        except TypeError:
-            pass  # not numbers: the array path below names the problem
-        else:
             if degrees:
                 a1, a2, a3 = a1 * _DEG, a2 * _DEG, a3 * _DEG
             angles = np.array((a1, a2, a3))
@@ -219,7 +225,9 @@ def quat_to_euler(
     if bad is not None:
         out[bad] = np.nan
         locked &= ~bad
-    return (out, locked) if return_gimbal_lock else out
+    if not return_gimbal_lock:
+        return out
+    return out, (bool(locked) if locked.ndim == 0 else locked)
 
 
 def euler_to_quat(

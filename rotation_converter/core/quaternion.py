@@ -39,10 +39,10 @@ def canonical_sign(x: np.ndarray, y: np.ndarray, z: np.ndarray, w: np.ndarray) -
     """Per row +1.0 or -1.0: the sign that makes the quaternion canonical (see _flips)."""
     sign = np.copysign(1.0, w)
     zero = w == 0.0
-    if zero.any():
-        flat = sign.reshape(-1)
-        for index in np.flatnonzero(zero).tolist():
-            flat[index] = -1.0 if _flips(x.flat[index], y.flat[index], z.flat[index], 0.0) else 1.0
+    if zero.any():  # 180-degree rotations: the vectorized form of _flips
+        x0, y0, z0 = x[zero], y[zero], z[zero]
+        flips = (x0 < 0.0) | ((x0 == 0.0) & ((y0 < 0.0) | ((y0 == 0.0) & (z0 < 0.0))))
+        sign[zero] = np.where(flips, -1.0, 1.0)
     return sign
 
 
@@ -93,6 +93,10 @@ def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
     """Hamilton product q1 * q2 of (x, y, z, w) quaternions: rotate by q2, then by q1. Broadcasts."""
     a = float_array(q1, "quaternion", (4,))
     b = float_array(q2, "quaternion", (4,))
+    try:
+        np.broadcast_shapes(a.shape, b.shape)
+    except ValueError:
+        raise ConversionError(f"quaternions of shapes {a.shape} and {b.shape} do not broadcast together") from None
     x1, y1, z1, w1 = np.moveaxis(a, -1, 0)
     x2, y2, z2, w2 = np.moveaxis(b, -1, 0)
     return np.stack(

@@ -7,6 +7,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ._inputs import float64_values
 from .axis_angle import axis_angle_to_quat, quat_to_axis_angle, rotvec_to_quat
 from .conventions import DEFAULT_AXES, euler_convention
 from .errors import ConversionError
@@ -58,14 +59,15 @@ def quat_from_representation(
     *, normalize: bool = False,
 ) -> np.ndarray:
     """Canonical quaternion (x, y, z, w) of one rotation given as ``representation`` and its values."""
-    size = REPRESENTATION_SIZES.get(representation)
+    size = REPRESENTATION_SIZES.get(representation) if isinstance(representation, str) else None
     if size is None:
         raise ConversionError(
             f"unknown representation {representation!r}: expected one of {', '.join(REPRESENTATIONS)}"
         )
-    values = list(values)
-    if len(values) != size:
-        raise ConversionError(f"{representation} takes {size} numbers, got {len(values)}: {values}")
+    array = float64_values(values, representation)
+    if array.shape != (size,):
+        raise ConversionError(f"{representation} takes {size} numbers, got shape {array.shape}: {values!r}")
+    values = array.tolist()
     if representation == "quaternion":
         return quat_canonical(values, normalize=normalize)
     if representation == "euler":
@@ -74,13 +76,15 @@ def quat_from_representation(
         return axis_angle_to_quat(values[:3], float(values[3]), degrees)
     if representation == "rotation_vector":
         return rotvec_to_quat(values, degrees)
-    return matrix_to_quat(np.reshape(np.asarray(values, dtype=np.float64), (3, 3)))
+    return matrix_to_quat(np.reshape(array, (3, 3)))
 
 
 def all_representations(quat: Any, axes: str = DEFAULT_AXES, degrees: bool = False) -> Representations:
     """Every representation of one rotation (x, y, z, w); Euler in ``axes``; ``degrees`` for Euler and angle."""
     conv = euler_convention(axes)
     q = quat_canonical(quat)
+    if q.shape != (4,):
+        raise ConversionError(f"all_representations takes one rotation (x, y, z, w), got shape {q.shape[:-1] + (4,)}")
     euler, locked = quat_to_euler(q, conv.name, degrees, return_gimbal_lock=True)
     axis, angle = quat_to_axis_angle(q, degrees)
     return Representations(

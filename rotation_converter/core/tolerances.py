@@ -17,8 +17,9 @@ MATRIX_ORTHONORMAL_TOLERANCE = 1e-6
 # The middle Euler angle is "at gimbal lock" when within this many radians of its
 # singular value (+-pi/2 for Tait-Bryan, 0 or pi for proper Euler); to first order,
 # |cos(middle)| (Tait-Bryan) or |sin(middle)| (proper) below it.  Zeroing the third
-# angle there moves the rotation by at most this angle, so round trips stay exact.
-GIMBAL_LOCK_TOLERANCE = 1e-12
+# angle there moves the rotation by at most twice this angle (2e-13 rad), so round
+# trips stay below 1e-12; exact gimbal-lock inputs land within ~1e-16 of it.
+GIMBAL_LOCK_TOLERANCE = 1e-13
 # Below this rotation angle sin(theta/2)/theta is taken from its Taylor series.
 SMALL_ANGLE = 1e-4
 
