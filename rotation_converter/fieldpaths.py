@@ -19,6 +19,8 @@ from typing import Any, Callable, Iterator, Optional, Sequence, Union
 from .messages import canonical_type_name
 
 QUATERNION_TYPE = "geometry_msgs/msg/Quaternion"
+HEADER_FIELD = "header"
+CHILD_FRAME_FIELD = "child_frame_id"
 EVERY = "*"
 # Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search stops.
 MAX_FIELD_DEPTH = 16
@@ -136,6 +138,50 @@ def choose_quaternion_path(type_name: str, list_fields: FieldLister, requested: 
     raise FieldPathError(
         f"{type_name} has {len(paths)} geometry_msgs/Quaternion fields; name one: {', '.join(paths)}"
     )
+
+
+def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLister) -> None:
+    """Raise FieldPathError unless ``path`` leads, in the type's definition, to a geometry_msgs/Quaternion.
+
+    Every step must be a message-typed field; arrays and sequences need an
+    [index] or [*], other fields must not have one.
+    """
+    current = canonical_type_name(type_name)
+    where = format_field_path(path) or "(the message itself)"
+    for step in path:
+        fields = {name: (field_type, is_array) for name, field_type, is_array in list_fields(current)}
+        if step.name not in fields:
+            known = ", ".join(sorted(fields)) or "none"
+            raise FieldPathError(
+                f"field path {where!r}: {current} has no message field {step.name!r} (its message fields: {known})"
+            )
+        field_type, is_array = fields[step.name]
+        if is_array and step.index is None:
+            raise FieldPathError(f"field path {where!r}: {step.name} is an array: say {step.name}[N] or {step.name}[*]")
+        if not is_array and step.index is not None:
+            raise FieldPathError(f"field path {where!r}: {step.name} is not an array: no [{step.index}]")
+        current = canonical_type_name(field_type)
+    if current != QUATERNION_TYPE:
+        raise FieldPathError(f"field path {where!r} leads to a {current}, not a {QUATERNION_TYPE}")
+
+
+def element_header(msg: Any, owner: Any) -> Optional[Any]:
+    """The header of a value: its array element's own header when it has one, else the message's (None: unstamped)."""
+    if owner is not msg:
+        header = getattr(owner, HEADER_FIELD, None)
+        if header is not None:
+            return header
+    return getattr(msg, HEADER_FIELD, None)
+
+
+def element_child_frame(msg: Any, owner: Any) -> Optional[str]:
+    """The child_frame_id of a value's array element (TransformStamped, Odometry, ...), or None."""
+    return None if owner is msg else getattr(owner, CHILD_FRAME_FIELD, None)
+
+
+def element_series_name(topic: str, indices: Sequence[int]) -> str:
+    """The name of an element's series when it has no child frame: '/poses' and (2,) -> '/poses[2]'."""
+    return topic + "".join(f"[{index}]" for index in indices)
 
 
 _ARRAY_SUFFIX = re.compile(r"^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$")

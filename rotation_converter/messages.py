@@ -18,6 +18,15 @@ from .core import Representations
 Quat = tuple[float, float, float, float]
 Vec3 = tuple[float, float, float]
 MessageClasses = Mapping[str, Any]
+# Covariance sizes: a 6x6 pose covariance (x, y, z, then rotation about X, Y, Z) and Imu's 3x3 orientation covariance.
+POSE_COVARIANCE_SIZE = 36
+ORIENTATION_COVARIANCE_SIZE = 9
+_POSE_COVARIANCE_SIDE = 6
+_ROTATION_ROWS = range(3, 6)
+# Row-major indices of the rotational 3x3 block (rows/columns 3..5) in a 6x6 pose covariance.
+POSE_ROTATION_BLOCK: tuple[int, ...] = tuple(
+    _POSE_COVARIANCE_SIDE * row + col for row in _ROTATION_ROWS for col in _ROTATION_ROWS
+)
 
 
 def _getter(path: str) -> Callable[[Any], Any]:
@@ -53,19 +62,25 @@ ORIENTATION_LAYOUTS: dict[str, Layout] = {
     for layout in (
         Layout("geometry_msgs/msg/Pose", "orientation"),
         Layout("geometry_msgs/msg/PoseStamped", "pose.orientation", "header"),
-        Layout("geometry_msgs/msg/PoseWithCovariance", "pose.orientation", covariance="covariance", covariance_size=36),
+        Layout(
+            "geometry_msgs/msg/PoseWithCovariance", "pose.orientation", covariance="covariance",
+            covariance_size=POSE_COVARIANCE_SIZE,
+        ),
         Layout(
             "geometry_msgs/msg/PoseWithCovarianceStamped", "pose.pose.orientation", "header",
-            covariance="pose.covariance", covariance_size=36,
+            covariance="pose.covariance", covariance_size=POSE_COVARIANCE_SIZE,
         ),
         Layout("geometry_msgs/msg/Quaternion", ""),
         Layout("geometry_msgs/msg/QuaternionStamped", "quaternion", "header"),
         Layout("geometry_msgs/msg/Transform", "rotation"),
         Layout("geometry_msgs/msg/TransformStamped", "transform.rotation", "header", child_frame="child_frame_id"),
-        Layout("sensor_msgs/msg/Imu", "orientation", "header", covariance="orientation_covariance", covariance_size=9),
+        Layout(
+            "sensor_msgs/msg/Imu", "orientation", "header", covariance="orientation_covariance",
+            covariance_size=ORIENTATION_COVARIANCE_SIZE,
+        ),
         Layout(
             "nav_msgs/msg/Odometry", "pose.pose.orientation", "header", child_frame="child_frame_id",
-            covariance="pose.covariance", covariance_size=36,
+            covariance="pose.covariance", covariance_size=POSE_COVARIANCE_SIZE,
         ),
     )
 }
@@ -121,9 +136,16 @@ def rotation_covariance_of(msg: Any, layout: Layout) -> Optional[list[float]]:
     if layout.covariance is None:
         return None
     values = list(attrgetter(layout.covariance)(msg))
-    if layout.covariance_size == 36:
-        return [values[6 * row + col] for row in range(3, 6) for col in range(3, 6)]
-    return values
+    return [values[index] for index in rotation_block_indices(layout.covariance_size)]
+
+
+def rotation_block_indices(covariance_size: int) -> tuple[int, ...]:
+    """Row-major indices of the 3x3 rotational block in a stored covariance of that size (36: pose, 9: Imu)."""
+    if covariance_size == POSE_COVARIANCE_SIZE:
+        return POSE_ROTATION_BLOCK
+    if covariance_size == ORIENTATION_COVARIANCE_SIZE:
+        return tuple(range(ORIENTATION_COVARIANCE_SIZE))
+    raise ValueError(f"no rotational block in a covariance of {covariance_size} entries")
 
 
 def stamp_seconds(stamp: Any) -> float:
@@ -157,6 +179,15 @@ def axis_angle_stamped(classes: MessageClasses, header: Any, axis: Sequence[floa
     """A rotation_converter_interfaces/AxisAngleStamped (unit axis, angle)."""
     return classes["rotation_converter_interfaces/msg/AxisAngleStamped"](
         header=header, axis=vector3(classes, axis), angle=float(angle)
+    )
+
+
+def euler_with_covariance_stamped(
+    classes: MessageClasses, header: Any, angles: Sequence[float], axes: str, degrees: bool, covariance: Any
+) -> Any:
+    """A rotation_converter_interfaces/EulerWithCovarianceStamped: angles in the order of axes, covariance[9] row-major."""
+    return classes["rotation_converter_interfaces/msg/EulerWithCovarianceStamped"](
+        header=header, angles=vector3(classes, angles), axes=axes, degrees=bool(degrees), covariance=covariance
     )
 
 

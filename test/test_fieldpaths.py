@@ -88,3 +88,40 @@ def test_resolve_on_real_messages():
         list(resolve_field_path(msg, parse_field_path("poses[7].orientation")))
     with pytest.raises(FieldPathError, match="no field 'orientatoin'"):
         list(resolve_field_path(msg, parse_field_path("poses[0].orientatoin")))
+
+
+def test_check_quaternion_path_against_definitions(typestore):
+    from rotation_converter.fieldpaths import check_quaternion_path
+
+    lister = typestore_field_lister(typestore)
+    for good in ("base.orientation", "tools[*].orientation", "tools[3].orientation"):
+        check_quaternion_path("test_msgs/msg/RobotState", parse_field_path(good), lister)
+    check_quaternion_path("tf2_msgs/msg/TFMessage", parse_field_path("transforms[*].transform.rotation"), lister)
+    for bad, message in (
+        ("tools.orientation", r"tools is an array: say tools\[N\] or tools\[\*\]"),
+        ("base[0].orientation", r"base is not an array"),
+        ("base.position", "leads to a geometry_msgs/msg/Point"),
+        ("bse.orientation", "has no message field 'bse'"),
+        ("battery", "has no message field 'battery'"),  # a number, not a message
+    ):
+        with pytest.raises(FieldPathError, match=message):
+            check_quaternion_path("test_msgs/msg/RobotState", parse_field_path(bad), lister)
+
+
+def test_element_header_and_child_frame(typestore):
+    from rotation_converter.fieldpaths import element_child_frame, element_header, element_series_name
+
+    t = typestore.types
+    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=1, nanosec=2), frame_id="odom")
+    own = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=3, nanosec=4), frame_id="base")
+    transform = t["geometry_msgs/msg/TransformStamped"](
+        header=own, child_frame_id="camera",
+        transform=t["geometry_msgs/msg/Transform"](
+            translation=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+            rotation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)))
+    tf = t["tf2_msgs/msg/TFMessage"](transforms=[transform])
+    assert element_header(tf, transform) is own and element_child_frame(tf, transform) == "camera"
+    pose = PoseArray(poses=[Pose()])
+    assert element_header(pose, pose.poses[0]) is pose.header  # a Pose has no header: the message's
+    assert element_header(pose, pose) is pose.header and element_child_frame(pose, pose) is None
+    assert element_series_name("/poses", (2,)) == "/poses[2]" and element_series_name("/a", (1, 0)) == "/a[1][0]"
