@@ -2,8 +2,9 @@
 """Benchmark the conversion core against scipy and transforms3d in one run; prints ratios.
 
 Batch: N rotations at once (default 1,000,000).  Single: one quaternion given as
-a Python tuple, the node's shape of work.  Times are the best of several
-repeats; only the ratios mean anything across machines.  Usage:
+a Python tuple, the node's shape of work, measured in alternating rounds so a
+shift in machine load hits all three libraries alike.  Times are the best of
+several repeats; only the ratios mean anything across machines.  Usage:
     python bench/bench_core.py [--batch N] [--repeat R]
 """
 
@@ -30,6 +31,15 @@ SINGLE_TARGET_T3D = 2.0  # transforms3d time / ours, one quat -> euler
 def best_seconds(function: Callable[[], object], number: int, repeat: int) -> float:
     """Best time of one call, from ``repeat`` runs of ``number`` calls."""
     return min(timeit.repeat(function, number=number, repeat=repeat)) / number
+
+
+def best_interleaved(functions: list[Callable[[], object]], number: int, rounds: int) -> list[float]:
+    """Best time of one call of each function, measured in alternating rounds (fair under shifting load)."""
+    best = [float("inf")] * len(functions)
+    for _ in range(rounds):
+        for index, function in enumerate(functions):
+            best[index] = min(best[index], timeit.timeit(function, number=number) / number)
+    return best
 
 
 def inline_quat_to_euler(q: tuple) -> tuple:
@@ -75,7 +85,7 @@ def main() -> int:
     one_wxyz = (one[3], one[0], one[1], one[2])
     one_euler = tuple(euler[0].tolist())
     one_rotvec = tuple(rc.quat_to_rotvec(one).tolist())
-    calls = 20_000
+    calls = 5_000
     single_cases = [
         ("quat -> euler", lambda: rc.quat_to_euler(one), lambda: Rotation.from_quat(one).as_euler("xyz"),
          lambda: t3_euler.quat2euler(one_wxyz, "sxyz")),
@@ -89,14 +99,12 @@ def main() -> int:
     print("\n| one item (tuple) | ours (us) | scipy (us) | transforms3d (us) | scipy / ours | transforms3d / ours |")
     print("|---|---:|---:|---:|---:|---:|")
     for index, (name, ours, scipy_call, t3d_call) in enumerate(single_cases):
-        t_ours = best_seconds(ours, calls, repeat)
-        t_scipy = best_seconds(scipy_call, calls, repeat)
-        t_t3d = best_seconds(t3d_call, calls, repeat)
+        t_ours, t_scipy, t_t3d = best_interleaved([ours, scipy_call, t3d_call], calls, 4 * repeat)
         if index == 0:
             ok &= t_scipy / t_ours >= SINGLE_TARGET_SCIPY and t_t3d / t_ours >= SINGLE_TARGET_T3D
         print(f"| {name} | {t_ours * 1e6:.2f} | {t_scipy * 1e6:.2f} | {t_t3d * 1e6:.2f} "
               f"| {t_scipy / t_ours:.1f}x | {t_t3d / t_ours:.1f}x |")
-    t_inline = best_seconds(lambda: inline_quat_to_euler(one), calls, repeat)
+    t_inline = best_interleaved([lambda: inline_quat_to_euler(one)], calls, 4 * repeat)[0]
     print(f"\nfloor: the bare inline sxyz expression (no checks, no array) takes {t_inline * 1e6:.2f} us per call")
     print(f"\ntargets (batch >= {BATCH_TARGET:g}x scipy; one quat -> euler >= {SINGLE_TARGET_SCIPY:g}x scipy and "
           f">= {SINGLE_TARGET_T3D:g}x transforms3d): {'met' if ok else 'NOT met'}")

@@ -13,7 +13,7 @@ from typing import Any, Union
 
 import numpy as np
 
-from math import atan2, sqrt
+from math import atan2, hypot
 
 from ._inputs import (
     ARRAY,
@@ -93,7 +93,7 @@ def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, in
         a, b, c, d = w, qi, qj, sign * qk
     else:
         a, b, c, d = w - qj, qi + sign * qk, qj + w, sign * qk - qi
-    middle = 2.0 * atan2(sqrt(c * c + d * d), sqrt(a * a + b * b))
+    middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
     locked = not GIMBAL_LOCK_TOLERANCE <= middle <= _LOCK_HIGH
     if locked:
         first, third = _locked_angles(a, b, c, d, middle < GIMBAL_LOCK_TOLERANCE, conv, atan2)
@@ -196,7 +196,10 @@ def quat_to_euler(
         kind is np.ndarray and quat.shape == (4,) and quat.dtype.kind == "f"
     ):
         x, y, z, w = quat.tolist() if kind is np.ndarray else quat
-        if all_floats(x, y, z, w):  # else the array path converts exactly or names the problem
+        # Python floats (the node's case) short-circuit; other types take the array path, exactly.
+        if (type(x) is float and type(y) is float and type(z) is float and type(w) is float) or all_floats(
+            x, y, z, w
+        ):
             a1, a2, a3, locked = _quat_to_euler_scalar(x, y, z, w, conv, normalize, invalid)
             if degrees:
                 a1, a2, a3 = a1 * _DEG, a2 * _DEG, a3 * _DEG
