@@ -1,6 +1,10 @@
-"""The --out-bag bag: the input's messages copied as they are, plus ``<series>/euler`` and ``<series>/axis_angle``.
+"""The --out-bag bag: the input's messages as they are, plus ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
 
-``<series>`` is the topic, or ``<topic>/<child_frame>`` for TFMessage.  The
+``<series>`` is the topic, ``<topic>/<child_frame>`` for an element-wise
+series keyed by child frame (TFMessage), ``<topic>/element_<i>`` for one
+keyed by index.  With --covariance, series whose type carries a covariance
+also get ``/euler_covariance`` (EulerWithCovarianceStamped, in the units of
+the angles squared, NaN when not available).  The
 new messages keep the source's header (stamp and frame_id; the receive time
 and '' for unstamped types) and its receive time.  Euler angles follow --axes
 and --degrees (stored in the bag's custom data); AxisAngleStamped is always
@@ -18,17 +22,25 @@ from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Connection, MessageDefinitionFormat
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from .. import messages
+from .. import core, messages
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
-from .definitions import AXIS_ANGLE_STAMPED_TYPE, VECTOR3_STAMPED_TYPE, output_typestore
+from .definitions import (
+    AXIS_ANGLE_STAMPED_TYPE,
+    EULER_WITH_COVARIANCE_STAMPED_TYPE,
+    VECTOR3_STAMPED_TYPE,
+    output_typestore,
+)
 from .errors import BagError
-from .reading import NANOSECONDS_PER_SECOND, SeriesKey
+from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 
 STORAGES = ("sqlite3", "mcap")
 BAG_VERSION = 9
 EULER_SUFFIX = "euler"
 AXIS_ANGLE_SUFFIX = "axis_angle"
+EULER_COVARIANCE_SUFFIX = "euler_covariance"
+ELEMENT_PREFIX = "element_"
+COVARIANCE_ENTRIES = 9  # float64[9], row-major 3x3
 CUSTOM_DATA_PREFIX = "rotation_converter."
 _NOT_IN_NAME = re.compile(r"[^A-Za-z0-9_/]")
 
@@ -45,8 +57,10 @@ def input_storage(paths: list[Path]) -> str:
     return "sqlite3"
 
 
-def series_topic(key: SeriesKey) -> str:
-    """The topic prefix of a series: the topic, or topic/child_frame (made a valid ROS name) for TF."""
+def series_topic(key: SeriesKey, element: Optional[tuple[int, ...]] = None, topic: Optional[str] = None) -> str:
+    """The topic prefix of a series: the topic, topic/child_frame (made a valid ROS name), or topic/element_<i>."""
+    if element is not None:
+        return f"{topic.rstrip('/')}/{ELEMENT_PREFIX}{'_'.join(map(str, element))}"
     if isinstance(key, str):
         return key
     topic, child = key
@@ -109,10 +123,11 @@ class BagOutput:
             write(copies[id(conn)], timestamp, data)
         self.messages_written += len(raw)
 
-    def _connection(self, key: SeriesKey, suffix: str, type_name: str) -> Connection:
+    def _connection(self, rows: Rows, suffix: str, type_name: str) -> Connection:
+        key = rows.key
         conn = self._converted.get((key, suffix))
         if conn is None:
-            topic = f"{series_topic(key)}/{suffix}"
+            topic = f"{series_topic(key, rows.element, rows.source.topic)}/{suffix}"
             if any(c.topic == topic for c in self.writer.connections):
                 raise BagError(str(self.folder.final), f"topic {topic!r} is in the input already; not writing a second one")
             conn = self.writer.add_connection(topic, type_name, typestore=self.typestore)
@@ -120,22 +135,33 @@ class BagOutput:
         return conn
 
     def write_converted(self, converted: Converted) -> None:
-        """Write the chunk's ``/euler`` (Vector3Stamped) and ``/axis_angle`` (AxisAngleStamped) messages."""
+        """Write the chunk's ``/euler``, ``/axis_angle`` (and ``/euler_covariance``) messages."""
         rows = converted.rows
-        euler_conn = self._connection(rows.key, EULER_SUFFIX, VECTOR3_STAMPED_TYPE)
-        axis_conn = self._connection(rows.key, AXIS_ANGLE_SUFFIX, AXIS_ANGLE_STAMPED_TYPE)
+        euler_conn = self._connection(rows, EULER_SUFFIX, VECTOR3_STAMPED_TYPE)
+        axis_conn = self._connection(rows, AXIS_ANGLE_SUFFIX, AXIS_ANGLE_STAMPED_TYPE)
+        with_covariance = converted.covariance is not None and rows.covariance is not None
+        covariance_conn = (
+            self._connection(rows, EULER_COVARIANCE_SUFFIX, EULER_WITH_COVARIANCE_STAMPED_TYPE) if with_covariance else None
+        )
+        covariances = converted.covariance.reshape(-1, COVARIANCE_ENTRIES) if with_covariance else [None] * len(rows.receive_ns)
+        axes_name = core.euler_convention(self.options.axes).name
         serialize, classes, write = self.typestore.serialize_cdr, self.classes, self.writer.write
         header_class, time_class = classes["std_msgs/msg/Header"], classes["builtin_interfaces/msg/Time"]
         sec, nanosec = np.divmod(rows.stamp_ns, NANOSECONDS_PER_SECOND)
         frames = rows.frame_ids.tolist() if rows.stamped else [""] * len(sec)
-        for receive, s, ns, frame, euler, axis, angle in zip(
+        for receive, s, ns, frame, euler, axis, angle, covariance in zip(
             rows.receive_ns.tolist(), sec.tolist(), nanosec.tolist(), frames,
-            converted.euler.tolist(), converted.axis.tolist(), converted.angle.tolist(),
+            converted.euler.tolist(), converted.axis.tolist(), converted.angle.tolist(), covariances,
         ):
             header = header_class(stamp=time_class(sec=s, nanosec=ns), frame_id=frame)
             write(euler_conn, receive, serialize(messages.vector3_stamped(classes, header, euler), VECTOR3_STAMPED_TYPE))
             write(axis_conn, receive, serialize(messages.axis_angle_stamped(classes, header, axis, angle), AXIS_ANGLE_STAMPED_TYPE))
-        self.messages_written += 2 * len(sec)
+            if covariance_conn is not None:
+                msg = messages.euler_with_covariance_stamped(
+                    classes, header, euler, axes_name, self.options.degrees, np.array(covariance, dtype=np.float64)
+                )
+                write(covariance_conn, receive, serialize(msg, EULER_WITH_COVARIANCE_STAMPED_TYPE))
+        self.messages_written += (3 if covariance_conn is not None else 2) * len(sec)
 
     def commit(self) -> None:
         """Finish the bag (metadata) and move it into place."""

@@ -16,6 +16,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from .. import messages
+
 # Encapsulation header (bytes 0..3): plain CDR, big or little endian; anything else is not read here.
 ENCAPSULATION_HEADER_SIZE = 4
 CDR_BIG_ENDIAN = b"\x00\x00"
@@ -26,6 +28,7 @@ HEADER_STRING_LENGTH_OFFSET = 8
 HEADER_STRING_OFFSET = 12
 TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
 TRANSFORM_STAMPED_TYPE = "geometry_msgs/msg/TransformStamped"
+ROTATION_BLOCK_ENTRIES = 9  # a 3x3 rotation covariance, row-major
 
 
 class CdrError(ValueError):
@@ -39,7 +42,8 @@ class CdrLayout:
     ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
     string (child_frame_id) follows it; ``skip``: float64 values between those
     and the rotation (a position or translation); ``width``: 4 for a
-    quaternion (x, y, z, w), 3 for a Vector3.
+    quaternion (x, y, z, w), 3 for a Vector3; ``covariance_size``: float64
+    values of a covariance right after the rotation (36: pose, 9: Imu; 0: none).
     """
 
     type_name: str
@@ -47,6 +51,7 @@ class CdrLayout:
     child_frame: bool
     skip: int
     width: int
+    covariance_size: int = 0
 
 
 CDR_LAYOUTS: dict[str, CdrLayout] = {
@@ -54,26 +59,37 @@ CDR_LAYOUTS: dict[str, CdrLayout] = {
     for layout in (
         CdrLayout("geometry_msgs/msg/Pose", False, False, 3, 4),
         CdrLayout("geometry_msgs/msg/PoseStamped", True, False, 3, 4),
-        CdrLayout("geometry_msgs/msg/PoseWithCovariance", False, False, 3, 4),
-        CdrLayout("geometry_msgs/msg/PoseWithCovarianceStamped", True, False, 3, 4),
+        CdrLayout("geometry_msgs/msg/PoseWithCovariance", False, False, 3, 4, messages.POSE_COVARIANCE_SIZE),
+        CdrLayout("geometry_msgs/msg/PoseWithCovarianceStamped", True, False, 3, 4, messages.POSE_COVARIANCE_SIZE),
         CdrLayout("geometry_msgs/msg/Quaternion", False, False, 0, 4),
         CdrLayout("geometry_msgs/msg/QuaternionStamped", True, False, 0, 4),
         CdrLayout("geometry_msgs/msg/Transform", False, False, 3, 4),
         CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
-        CdrLayout("sensor_msgs/msg/Imu", True, False, 0, 4),
-        CdrLayout("nav_msgs/msg/Odometry", True, True, 3, 4),
+        CdrLayout("sensor_msgs/msg/Imu", True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE),
+        CdrLayout("nav_msgs/msg/Odometry", True, True, 3, 4, messages.POSE_COVARIANCE_SIZE),
         CdrLayout("geometry_msgs/msg/Vector3", False, False, 0, 3),
         CdrLayout("geometry_msgs/msg/Vector3Stamped", True, False, 0, 3),
     )
+}
+# TFMessage: a sequence of TransformStamped; the fast decoder reads each element with the TransformStamped layout.
+TF_ROTATION_PATH = "transforms[*].transform.rotation"
+# The fast decoders, by (type, field path of the rotation): only these pairs are read from the bytes here.
+FAST_PATHS: dict[tuple[str, str], str] = {
+    **{(name, messages.layout_for(name).value): name for name in CDR_LAYOUTS},
+    (TF_MESSAGE_TYPE, TF_ROTATION_PATH): TF_MESSAGE_TYPE,
 }
 
 
 @dataclass(frozen=True)
 class DecodedRows:
-    """Rotations read from a list of messages; one row per message (per transform for TFMessage).
+    """Rotations read from a list of messages; one row per value (per transform for TFMessage).
 
     ``message_index`` maps each row to its message in the input list;
-    ``frame_ids``/``child_frames`` are object arrays of str (empty without a header/child frame).
+    ``element_index`` (rows, k) holds the indices of the path's [*] steps (k = 0
+    without any); ``frame_ids``/``child_frames`` are object arrays of str
+    (``child_frames`` None when the element has no child frame); ``stamped``:
+    the rows have a header (else sec/nanosec are 0); ``covariance`` (rows, 9):
+    the rotational 3x3 block row-major as stored (rad^2), when asked for and the type has one.
     """
 
     message_index: np.ndarray
@@ -82,6 +98,9 @@ class DecodedRows:
     frame_ids: np.ndarray
     child_frames: Optional[np.ndarray]
     values: np.ndarray
+    element_index: Optional[np.ndarray] = None
+    stamped: bool = True
+    covariance: Optional[np.ndarray] = None
 
 
 def _align(position: int, size: int) -> int:
@@ -108,8 +127,8 @@ def _string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
     return text.decode(), position + 4 + length
 
 
-def _decode_one(raw: bytes, layout: CdrLayout, order: str, position: int = 0) -> tuple:
-    """(sec, nanosec, frame_id, child_frame, values, position after the values) of one message."""
+def _decode_one(raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False) -> tuple:
+    """(sec, nanosec, frame_id, child_frame, values, covariance or None, position after what was read) of one message."""
     sec = nanosec = 0
     frame_id = child_frame = ""
     if layout.header:
@@ -120,7 +139,13 @@ def _decode_one(raw: bytes, layout: CdrLayout, order: str, position: int = 0) ->
         child_frame, position = _string_at(raw, _align(position, 4), order)
     position = _align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
     values = struct.unpack_from(f"{order}{layout.width}d", raw, ENCAPSULATION_HEADER_SIZE + position)
-    return sec, nanosec, frame_id, child_frame, values, position + FLOAT64_SIZE * layout.width
+    position += FLOAT64_SIZE * layout.width
+    block = None
+    if covariance and layout.covariance_size:
+        stored = struct.unpack_from(f"{order}{layout.covariance_size}d", raw, ENCAPSULATION_HEADER_SIZE + position)
+        block = [stored[index] for index in messages.rotation_block_indices(layout.covariance_size)]
+        position += FLOAT64_SIZE * layout.covariance_size
+    return sec, nanosec, frame_id, child_frame, values, block, position
 
 
 def _strings(rows: np.ndarray) -> np.ndarray:
@@ -130,7 +155,7 @@ def _strings(rows: np.ndarray) -> np.ndarray:
     return np.array([row.tobytes().decode() for row in rows] if rows.shape[1] else [""] * len(rows), dtype=object)
 
 
-def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout) -> Optional[DecodedRows]:
+def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout, covariance: bool) -> Optional[DecodedRows]:
     """All messages at once as one (N, size) byte array, when they share one size and string lengths; else None."""
     first = raws[0]
     size = len(first)
@@ -155,10 +180,18 @@ def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout) -> Optional[Decode
         column = ENCAPSULATION_HEADER_SIZE + length_at
         if (table[:, column:column + 4] != table[0, column:column + 4]).any():
             return None
-    _sec, _nsec, _frame, _child, _values, end = _decode_one(first, layout, order)
-    value_start = ENCAPSULATION_HEADER_SIZE + end - FLOAT64_SIZE * layout.width
+    with_covariance = covariance and layout.covariance_size > 0
+    *_fields, end = _decode_one(first, layout, order, covariance=with_covariance)
+    value_start = ENCAPSULATION_HEADER_SIZE + end - FLOAT64_SIZE * (layout.width + layout.covariance_size * with_covariance)
     f64 = np.dtype(order + "f8")
     values = np.ascontiguousarray(table[:, value_start:value_start + FLOAT64_SIZE * layout.width]).view(f64)
+    block = None
+    if with_covariance:
+        covariance_start = value_start + FLOAT64_SIZE * layout.width
+        stored = np.ascontiguousarray(
+            table[:, covariance_start:covariance_start + FLOAT64_SIZE * layout.covariance_size]
+        ).view(f64)
+        block = stored[:, list(messages.rotation_block_indices(layout.covariance_size))].astype(np.float64)
     rows = len(raws)
     frame_ids = np.full(rows, "", dtype=object)
     child_frames = None
@@ -175,26 +208,41 @@ def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout) -> Optional[Decode
         length_at = ENCAPSULATION_HEADER_SIZE + string_spans[-1]
         length = int(struct.unpack_from(order + "I", first, length_at)[0])
         child_frames = _strings(table[:, length_at + 4:length_at + 4 + max(length - 1, 0)])
-    return DecodedRows(np.arange(rows), sec, nanosec, frame_ids, child_frames, values.astype(np.float64))
+    return DecodedRows(
+        np.arange(rows), sec, nanosec, frame_ids, child_frames, values.astype(np.float64),
+        np.zeros((rows, 0), dtype=np.int64), layout.header, block,
+    )
 
 
-def decode(raws: Sequence[bytes], type_name: str) -> DecodedRows:
-    """Header stamps, frame ids and rotations of serialized messages of one type (see CDR_LAYOUTS, TFMessage)."""
+def has_fast_decoder(type_name: str, path: str) -> bool:
+    """Whether (type, field path of the rotation) is one this module reads from the bytes."""
+    return (type_name, path) in FAST_PATHS
+
+
+def decode(raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False) -> DecodedRows:
+    """Header stamps, frame ids, rotations (and rotation covariances) of serialized messages of one type.
+
+    ``path`` is the rotation's field path (default: the type's standard one);
+    (type, path) must be in FAST_PATHS.
+    """
+    if path is None:
+        path = TF_ROTATION_PATH if type_name == TF_MESSAGE_TYPE else messages.layout_for(type_name).value
+    if FAST_PATHS.get((type_name, path)) is None:
+        raise KeyError(f"no fast decoder for {type_name} at {path!r}")
     if type_name == TF_MESSAGE_TYPE:
-        return _decode_tf(raws)
+        return _decode_sequence(raws, CDR_LAYOUTS[TRANSFORM_STAMPED_TYPE], covariance)
     layout = CDR_LAYOUTS[type_name]
+    with_covariance = covariance and layout.covariance_size > 0
     if not raws:
-        return _empty(layout.width, layout.child_frame)
+        return _empty(layout, 0, with_covariance)
     try:
-        uniform = _decode_uniform(raws, layout)
+        uniform = _decode_uniform(raws, layout, covariance)
         if uniform is not None:
             return uniform
-        rows = []
-        for raw in raws:
-            rows.append(_decode_one(raw, layout, _endianness(raw))[:5])
+        rows = [_decode_one(raw, layout, _endianness(raw), covariance=with_covariance)[:6] for raw in raws]
     except (struct.error, UnicodeDecodeError, CdrError) as exc:
         raise CdrError(f"not a valid {type_name}: {exc}") from None
-    sec, nanosec, frame_ids, child_frames, values = zip(*rows)
+    sec, nanosec, frame_ids, child_frames, values, blocks = zip(*rows)
     return DecodedRows(
         np.arange(len(raws)),
         np.array(sec, dtype=np.int64),
@@ -202,39 +250,49 @@ def decode(raws: Sequence[bytes], type_name: str) -> DecodedRows:
         np.array(frame_ids, dtype=object),
         np.array(child_frames, dtype=object) if layout.child_frame else None,
         np.array(values, dtype=np.float64),
+        np.zeros((len(raws), 0), dtype=np.int64),
+        layout.header,
+        np.array(blocks, dtype=np.float64) if with_covariance else None,
     )
 
 
-def _decode_tf(raws: Sequence[bytes]) -> DecodedRows:
-    """TFMessage: a sequence of TransformStamped, one row per transform."""
-    layout = CDR_LAYOUTS[TRANSFORM_STAMPED_TYPE]
-    index, rows = [], []
+def _decode_sequence(raws: Sequence[bytes], layout: CdrLayout, covariance: bool) -> DecodedRows:
+    """A message that is one sequence of ``layout`` elements (TFMessage): one row per element."""
+    index, elements, rows = [], [], []
+    with_covariance = covariance and layout.covariance_size > 0
     try:
         for message, raw in enumerate(raws):
             order = _endianness(raw)
             (count,) = struct.unpack_from(order + "I", raw, ENCAPSULATION_HEADER_SIZE)
             position = 4
-            for _ in range(count):
-                *row, position = _decode_one(raw, layout, order, position)
+            for element in range(count):
+                *row, position = _decode_one(raw, layout, order, position, with_covariance)
                 rows.append(row)
                 index.append(message)
+                elements.append(element)
     except (struct.error, UnicodeDecodeError, CdrError) as exc:
         raise CdrError(f"not a valid {TF_MESSAGE_TYPE}: {exc}") from None
     if not rows:
-        return _empty(4, True)
-    sec, nanosec, frame_ids, child_frames, values = zip(*rows)
+        return _empty(layout, 1, with_covariance)
+    sec, nanosec, frame_ids, child_frames, values, blocks = zip(*rows)
     return DecodedRows(
         np.array(index, dtype=np.int64),
         np.array(sec, dtype=np.int64),
         np.array(nanosec, dtype=np.int64),
         np.array(frame_ids, dtype=object),
-        np.array(child_frames, dtype=object),
+        np.array(child_frames, dtype=object) if layout.child_frame else None,
         np.array(values, dtype=np.float64),
+        np.array(elements, dtype=np.int64).reshape(-1, 1),
+        layout.header,
+        np.array(blocks, dtype=np.float64) if with_covariance else None,
     )
 
 
-def _empty(width: int, child_frame: bool) -> DecodedRows:
+def _empty(layout: CdrLayout, every_steps: int, covariance: bool) -> DecodedRows:
+    """No rows, with the columns a layout would give."""
     return DecodedRows(
         np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-        np.zeros(0, dtype=object), np.zeros(0, dtype=object) if child_frame else None, np.zeros((0, width)),
+        np.zeros(0, dtype=object), np.zeros(0, dtype=object) if layout.child_frame else None,
+        np.zeros((0, layout.width)), np.zeros((0, every_steps), dtype=np.int64), layout.header,
+        np.zeros((0, ROTATION_BLOCK_ENTRIES)) if covariance else None,
     )

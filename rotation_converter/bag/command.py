@@ -12,7 +12,7 @@ import sys
 import time
 from typing import NoReturn, Optional, Sequence, TextIO
 
-from ..core import AXES_STRINGS, DEFAULT_AXES
+from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
 from .bag_output import STORAGES
 from .conversion import TARGETS, VECTOR_INPUTS, Options
 from .errors import BagError
@@ -45,6 +45,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("inputs", nargs="+", metavar="INPUT", help="bag folder, .db3, .mcap or ROS 1 .bag file")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC",
                         help="topics to convert (default: every topic whose type carries an orientation)")
+    parser.add_argument("--field", action="append", metavar="TOPIC:PATH",
+                        help="where a topic's orientation is, e.g. /robot_state:base.orientation, "
+                        "/poses:poses[2].orientation, /model_states:pose[*].orientation ([*]: one series per element); "
+                        "repeatable; other topics are introspected")
     parser.add_argument("--to", default="euler", choices=TARGETS, help="output representation (default: euler)")
     parser.add_argument("--axes", default=DEFAULT_AXES, metavar="AXES",
                         help=f"Euler convention (default sxyz = roll, pitch, yaw; one of {', '.join(AXES_STRINGS)}, "
@@ -56,9 +60,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--unwrap", action="store_true",
                         help="Euler angles continuous over time (no jumps at +-180 deg); quaternion sign continuity")
     parser.add_argument("--normalize", action="store_true", help="accept quaternions whose norm is far from 1")
+    parser.add_argument("--covariance", action="store_true",
+                        help="propagate the orientation covariance (Imu, Odometry, PoseWithCovariance[Stamped]) to the "
+                        "Euler angles: <angle>_std CSV columns, <topic>/euler_covariance in --out-bag, +-1 sigma in --plot")
+    parser.add_argument("--covariance-interpretation", default="fixed_axes", choices=INTERPRETATIONS,
+                        help="what the message's 3x3 rotation covariance is: rotation about the fixed axes (default, "
+                        "the ROS definition), about the body axes, or roll/pitch/yaw (robot_localization); "
+                        "see docs/conventions.md")
     parser.add_argument("--csv", metavar="FILE", help="write one CSV row per sample")
     parser.add_argument("--out-bag", metavar="DIR",
-                        help="write a new bag: the input's messages plus <topic>/euler and <topic>/axis_angle")
+                        help="write a new bag: the input's messages plus <series>/euler and <series>/axis_angle "
+                        "(and <series>/euler_covariance with --covariance)")
     parser.add_argument("--storage", choices=STORAGES, help="storage of --out-bag (default: the input's)")
     parser.add_argument("--plot", metavar="FILE.png", help="plot the Euler angles of every series")
     parser.add_argument("--quiet", action="store_true", help="no summary")
@@ -107,12 +119,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     options = Options(
         to=args.to, axes=args.axes, degrees=args.degrees, unwrap=args.unwrap,
         normalize=args.normalize, vector_input=args.vector_input,
+        covariance=args.covariance, covariance_interpretation=args.covariance_interpretation,
     )
     progress = ProgressBar(sys.stderr) if sys.stderr.isatty() else None
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         summary = convert_bag(
-            args.inputs, options, topics=args.topics, csv=args.csv, out_bag=args.out_bag,
+            args.inputs, options, topics=args.topics, fields=args.field, csv=args.csv, out_bag=args.out_bag,
             storage=args.storage, plot=args.plot, progress=progress,
         )
     except BagError as exc:
@@ -130,6 +143,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         signal.signal(signal.SIGTERM, previous)
     if progress is not None:
         progress.finish()
+    for note in summary.notes:
+        print(f"{PROG}: note: {note}", file=sys.stderr)
     if not args.quiet:
         print(summary.paragraph(options))
     return 0

@@ -1,7 +1,10 @@
 """Chunk conversion: raw rotations of a series to the requested representation, through the core only.
 
 One numpy call per chunk and representation; invalid samples (NaN, Inf,
-zero or non-unit quaternions) come out as NaN rows and are counted.
+zero or non-unit quaternions) come out as NaN rows and are counted.  With
+``covariance``, core.euler_covariance propagates the rotational covariance
+of each chunk to the Euler angles (NaN where not available, inf variances at
+gimbal lock; see docs/conventions.md).
 ``--unwrap`` state (the last row of each series) is carried across chunks.
 """
 
@@ -22,6 +25,8 @@ QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
 AXIS_ANGLE_COLUMNS = ("axis_x", "axis_y", "axis_z", "angle")
 ROTATION_VECTOR_COLUMNS = ("rotvec_x", "rotvec_y", "rotvec_z")
 MATRIX_COLUMNS = tuple(f"m{row}{col}" for row in range(3) for col in range(3))
+STD_SUFFIX = "_std"
+EULER_ANGLES = 3
 
 
 @dataclass(frozen=True)
@@ -30,7 +35,10 @@ class Options:
 
     ``degrees`` applies to Euler angles, angles and rotation vectors, in and
     out (as in ``rotation_converter convert``); ``vector_input`` says what
-    Vector3 topics hold; ``normalize`` accepts quaternions whose norm is far from 1.
+    Vector3 topics hold; ``normalize`` accepts quaternions whose norm is far from 1;
+    ``covariance`` adds the Euler angles' covariance and standard deviations
+    where the type carries one, read per ``covariance_interpretation``
+    (fixed_axes, body_axes or rpy, as core.euler_covariance).
     """
 
     to: str = "euler"
@@ -39,6 +47,15 @@ class Options:
     unwrap: bool = False
     normalize: bool = False
     vector_input: Optional[str] = None
+    covariance: bool = False
+    covariance_interpretation: str = "fixed_axes"
+
+
+def std_columns(options: Options) -> tuple[str, ...]:
+    """Names of the standard-deviation columns: '<angle name>_std' (roll_std, pitch_std, yaw_std for sxyz), or none."""
+    if not options.covariance:
+        return ()
+    return tuple(name + STD_SUFFIX for name in core.euler_angle_names(options.axes))
 
 
 def value_columns(options: Options) -> tuple[str, ...]:
@@ -58,7 +75,10 @@ class Converted:
     """One chunk of one series after conversion.
 
     ``euler`` and ``gimbal_lock`` are set for Euler output or when asked for;
-    ``axis`` and ``angle`` (radians, for AxisAngleStamped) only when asked for.
+    ``axis`` and ``angle`` (radians, for AxisAngleStamped) only when asked for;
+    ``covariance`` (N, 3, 3) and ``std`` (N, 3) of the Euler angles, in their
+    units (squared), with --covariance (NaN when the series has none or it is
+    not available, inf variances at gimbal lock).
     """
 
     rows: Rows
@@ -68,6 +88,8 @@ class Converted:
     euler: Optional[np.ndarray]
     axis: Optional[np.ndarray]
     angle: Optional[np.ndarray]
+    covariance: Optional[np.ndarray] = None
+    std: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -98,6 +120,9 @@ class Converter:
             if opts.unwrap and len(euler):
                 euler = unwrap_angles(euler, opts.degrees, previous=self._last_euler.get(rows.key))
                 self._remember(self._last_euler, rows.key, euler)
+        covariance = std = None
+        if opts.covariance:
+            covariance, std = self.euler_covariance(rows, quat)
         if want_axis_angle:
             axis, angle = core.quat_to_axis_angle(quat, False, invalid="nan")
         if opts.to == "euler":
@@ -113,7 +138,21 @@ class Converter:
                 self._remember(self._last_quat, rows.key, values)
         else:
             values = core.quat_to_matrix(quat, invalid="nan").reshape(-1, 9)
-        return Converted(rows, values, bad, locked, euler, axis, angle)
+        return Converted(rows, values, bad, locked, euler, axis, angle, covariance, std)
+
+    def euler_covariance(self, rows: Rows, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(covariance (N, 3, 3), standard deviations (N, 3)) of the chunk's Euler angles, in their units (squared)."""
+        opts = self.options
+        if rows.covariance is None:
+            covariance = np.full((len(quat), EULER_ANGLES, EULER_ANGLES), np.nan)
+        else:
+            _angles, covariance = core.euler_covariance(
+                quat, rows.covariance, opts.axes, opts.degrees,
+                interpretation=opts.covariance_interpretation, invalid="nan",
+            )
+        with np.errstate(invalid="ignore"):
+            std = np.sqrt(np.diagonal(covariance, axis1=-2, axis2=-1))
+        return covariance, std
 
     @staticmethod
     def _remember(store: dict, key: SeriesKey, values: np.ndarray) -> None:

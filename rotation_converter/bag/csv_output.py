@@ -2,8 +2,10 @@
 
 Formatting text is the slow part of writing CSV in Python, so chunks are
 formatted in worker processes (in order) while the main process reads the
-bag.  Columns: topic, header_stamp, receive_time, frame_id, value columns,
-then gimbal_lock (0/1) for Euler output.
+bag.  Columns: topic (the series name), header_stamp, receive_time,
+frame_id, value columns, standard deviations (<angle>_std, with
+--covariance: nan when not available, inf at gimbal lock), then gimbal_lock
+(0/1) for Euler output.
 """
 
 from __future__ import annotations
@@ -84,9 +86,13 @@ def _ignore_interrupts() -> None:
 class CsvOutput:
     """The --csv file: chunks of converted series in, rows (in receive-time order per chunk) out."""
 
-    def __init__(self, path: Path, value_columns: Sequence[str], gimbal_lock: bool, workers: int = DEFAULT_WORKERS) -> None:
+    def __init__(
+        self, path: Path, value_columns: Sequence[str], gimbal_lock: bool, workers: int = DEFAULT_WORKERS,
+        std_columns: Sequence[str] = (),
+    ) -> None:
         self.file = AtomicFile(path)
-        self.value_columns = tuple(value_columns)
+        self.std_columns = tuple(std_columns)
+        self.value_columns = tuple(value_columns) + self.std_columns
         self.gimbal_lock = gimbal_lock
         self.workers = workers
         self.rows = 0
@@ -105,12 +111,12 @@ class CsvOutput:
         receive = np.concatenate([c.rows.receive_ns for c in parts])
         order = np.argsort(receive, kind="stable")
         args = (
-            np.concatenate([np.full(len(c.values), c.rows.source.topic, dtype=object) for c in parts])[order],
+            np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[order],
             np.concatenate([np.full(len(c.values), c.rows.stamped) for c in parts])[order],
             np.concatenate([c.rows.stamp_ns for c in parts])[order],
             receive[order],
             np.concatenate([_frames(c) for c in parts])[order],
-            np.concatenate([c.values for c in parts])[order],
+            np.concatenate([_values(c, bool(self.std_columns)) for c in parts])[order],
             np.concatenate([c.gimbal_lock for c in parts])[order] if self.gimbal_lock else None,
         )
         self.rows += len(receive)
@@ -153,8 +159,13 @@ class CsvOutput:
             self._pool = None
 
 
+def _values(converted: Converted, with_std: bool) -> np.ndarray:
+    """The value columns, then the standard deviations when they are written."""
+    return np.hstack((converted.values, converted.std)) if with_std else converted.values
+
+
 def _frames(converted: Converted) -> np.ndarray:
-    """frame_id column: the child frame for TF series, else the header's frame_id."""
+    """frame_id column: the child frame for series keyed by it (TF), else the header's frame_id."""
     rows = converted.rows
     if rows.child_frame is not None:
         return np.full(len(converted.values), rows.child_frame, dtype=object)

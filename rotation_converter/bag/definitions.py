@@ -6,6 +6,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
 AXIS_ANGLE_STAMPED_TYPE = "rotation_converter_interfaces/msg/AxisAngleStamped"
+EULER_WITH_COVARIANCE_STAMPED_TYPE = "rotation_converter_interfaces/msg/EulerWithCovarianceStamped"
 VECTOR3_STAMPED_TYPE = "geometry_msgs/msg/Vector3Stamped"
 # rotation_converter_interfaces/msg/AxisAngleStamped.msg, verbatim (a test compares the two).
 AXIS_ANGLE_STAMPED_MSG = """\
@@ -15,6 +16,16 @@ geometry_msgs/Vector3 axis  # unit axis
 float64 angle               # radians, in [0, pi]
 """
 
+# rotation_converter_interfaces/msg/EulerWithCovarianceStamped.msg, verbatim (a test compares the two).
+EULER_WITH_COVARIANCE_STAMPED_MSG = """\
+# Euler angles with their 3x3 covariance.
+std_msgs/Header header
+geometry_msgs/Vector3 angles  # angles in the order of axes (x = first, y = second, z = third)
+string axes                   # axis sequence, e.g. "sxyz" (s = static/extrinsic, r = rotating/intrinsic)
+bool degrees                  # true: angles in degrees, false: radians
+float64[9] covariance         # row-major, in the units of the angles squared
+"""
+
 
 def reference_typestore() -> Typestore:
     """ROS 2 Jazzy's message types (rosbags' copy): the layouts the CDR decoder was written for."""
@@ -22,7 +33,8 @@ def reference_typestore() -> Typestore:
 
 
 def output_typestore() -> Typestore:
-    """Jazzy's types plus AxisAngleStamped: everything the output bag's new topics use."""
+    """Jazzy's types plus AxisAngleStamped and EulerWithCovarianceStamped: everything the output bag's new topics use."""
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE))
+    store.register(get_types_from_msg(EULER_WITH_COVARIANCE_STAMPED_MSG, EULER_WITH_COVARIANCE_STAMPED_TYPE))
     return store

@@ -11,31 +11,43 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Mapping, Optional, Union
 
 import numpy as np
 
 from .. import core
 from .bag_output import STORAGES, BagOutput, input_storage
-from .conversion import TARGETS, VECTOR_INPUTS, Converted, Converter, Options, value_columns
+from .conversion import TARGETS, VECTOR_INPUTS, Converted, Converter, Options, std_columns, value_columns
 from .csv_output import DEFAULT_WORKERS, CsvOutput
 from .errors import BagError
 from .plot import PlotOutput
-from .reading import CHUNK_MESSAGES, NANOSECONDS_PER_SECOND, SeriesKey, iter_chunks, open_inputs, select_topics
+from .reading import (
+    CHUNK_MESSAGES,
+    NANOSECONDS_PER_SECOND,
+    SeriesKey,
+    iter_chunks,
+    open_inputs,
+    parse_fields,
+    select_topics,
+)
 
 PathArg = Union[str, PathLike]
 ProgressCallback = Callable[[int, int], None]
+FieldsArg = Union[Sequence[str], Mapping[str, str], None]  # 'TOPIC:PATH' strings, or {topic: path}
 
 
 @dataclass(frozen=True)
 class Series:
-    """One converted series (a topic, or one child frame of a TF topic), as numpy arrays.
+    """One converted series (a topic, or one element of a [*] path: per child frame, or per index), as numpy arrays.
 
     ``receive_ns``: bag receive time; ``stamp_ns``: header stamp (the receive
     time for unstamped types, see ``stamped``), both int64 nanoseconds.
     ``values`` (N, len(columns)) in the requested representation (radians
     unless degrees); invalid samples are NaN rows (``bad``).  ``gimbal_lock``
-    is set for Euler output.
+    is set for Euler output.  ``field_path``: where the rotation was read;
+    ``element``: the [*] indices of an index-keyed series.  With covariance:
+    ``std`` (N, 3) and ``covariance`` (N, 3, 3) of the Euler angles in their
+    units (squared), NaN when not available, inf variances at gimbal lock.
     """
 
     topic: str
@@ -49,6 +61,11 @@ class Series:
     values: np.ndarray
     bad: np.ndarray
     gimbal_lock: Optional[np.ndarray]
+    field_path: str = ""
+    element: Optional[tuple[int, ...]] = None
+    std_columns: tuple[str, ...] = ()
+    std: Optional[np.ndarray] = None
+    covariance: Optional[np.ndarray] = None
 
     @property
     def stamps(self) -> np.ndarray:
@@ -66,6 +83,9 @@ class Series:
         }
         for column, name in enumerate(self.columns):
             data[name] = self.values[:, column]
+        if self.std is not None:
+            for column, name in enumerate(self.std_columns):
+                data[name] = self.std[:, column]
         if self.gimbal_lock is not None:
             data["gimbal_lock"] = self.gimbal_lock
         frame = pandas.DataFrame(data)
@@ -80,6 +100,9 @@ class Summary:
 
     inputs: list[str]
     series: list[SeriesKey] = field(default_factory=list)
+    topics: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    covariances: int = 0
     messages_read: int = 0
     samples: int = 0
     rejected: int = 0
@@ -89,17 +112,20 @@ class Summary:
 
     def paragraph(self, options: Options) -> str:
         """The one-paragraph summary the command prints."""
-        names = sorted({key if isinstance(key, str) else key[0] for key in self.series})
-        tf_frames = sum(1 for key in self.series if not isinstance(key, str))
+        names = sorted(set(self.topics))
+        elements = len(self.series) - len(names)
         units = "degrees" if options.degrees else "radians"
         target = f"euler {core.euler_convention(options.axes).name}" if options.to == "euler" else options.to
         text = (
             f"Read {self.messages_read} messages from {', '.join(self.inputs)} in {self.seconds:.2f} s: "
             f"{len(names)} topic{'s' if len(names) != 1 else ''} ({', '.join(names)})"
-            + (f", {tf_frames} TF child frame series" if tf_frames else "")
+            + (f", {len(self.series)} series (one per child frame or element)" if elements > 0 else "")
             + f"; {self.samples} samples converted to {target} ({units}{', unwrapped' if options.unwrap else ''}), "
             f"{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, written as NaN rows), "
-            f"{self.gimbal_locks} at gimbal lock."
+            f"{self.gimbal_locks} at gimbal lock"
+            + (f", {self.covariances} with an Euler covariance "
+               f"({options.covariance_interpretation} interpretation)" if options.covariance else "")
+            + "."
         )
         if self.outputs:
             text += f" Wrote {', '.join(self.outputs)}."
@@ -116,6 +142,11 @@ def check_options(options: Options) -> None:
         core.euler_convention(options.axes)
     except core.ConversionError as exc:
         raise BagError("--axes", str(exc)) from None
+    if options.covariance_interpretation not in core.INTERPRETATIONS:
+        raise BagError("--covariance-interpretation",
+                       f"expected one of {', '.join(core.INTERPRETATIONS)}, got {options.covariance_interpretation!r}")
+    if options.covariance and options.to != "euler":
+        raise BagError("--covariance", f"standard deviations are of Euler angles: use --to euler, not --to {options.to}")
 
 
 def convert_bag(
@@ -123,6 +154,7 @@ def convert_bag(
     options: Options = Options(),
     *,
     topics: Optional[Sequence[str]] = None,
+    fields: FieldsArg = None,
     csv: Optional[PathArg] = None,
     out_bag: Optional[PathArg] = None,
     storage: Optional[str] = None,
@@ -134,7 +166,9 @@ def convert_bag(
 ) -> Summary:
     """Convert every selected series of the inputs (one recording) and write the outputs asked for.
 
-    Raises BagError for bad input or output; outputs appear only when the run completes.
+    ``fields``: field paths of the rotation per topic ('TOPIC:PATH' strings
+    or {topic: path}); other topics are introspected.  Raises BagError for bad
+    input or output; outputs appear only when the run completes.
     """
     started = time.perf_counter()
     check_options(options)
@@ -144,13 +178,16 @@ def convert_bag(
     if storage is not None and storage not in STORAGES:
         raise BagError("--storage", f"expected one of {', '.join(STORAGES)}, got {storage!r}")
     summary = Summary([str(p) for p in paths])
+    field_paths = parse_fields(fields)
     reader = open_inputs(paths)
     outputs: list[Any] = []
     try:
-        sources = select_topics(reader, paths, topics, options.vector_input)
+        selection = select_topics(reader, paths, topics, options.vector_input, field_paths)
+        sources = selection.sources
+        summary.notes = list(selection.notes)
         csv_out = bag_out = plot_out = None
         if csv is not None:
-            csv_out = CsvOutput(Path(csv), value_columns(options), options.to == "euler", csv_workers)
+            csv_out = CsvOutput(Path(csv), value_columns(options), options.to == "euler", csv_workers, std_columns(options))
             outputs.append(csv_out)
             csv_out.open()
         if out_bag is not None:
@@ -161,14 +198,16 @@ def convert_bag(
             bag_out.open()
         if plot is not None:
             plot_out = PlotOutput(Path(plot), core.euler_angle_names(options.axes), options.degrees,
-                                  core.euler_convention(options.axes).name)
+                                  core.euler_convention(options.axes).name, options.covariance)
             outputs.append(plot_out)
             plot_out.open()
         selected = {source.topic for source in sources}
         total = sum(c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected)
         converter = Converter(options)
-        seen: dict[SeriesKey, None] = {}
-        for chunk in iter_chunks(reader, paths, sources, copy_all=bag_out is not None, chunk_messages=chunk_messages):
+        seen: dict[SeriesKey, str] = {}
+        chunks = iter_chunks(reader, paths, sources, copy_all=bag_out is not None, chunk_messages=chunk_messages,
+                             covariance=options.covariance)
+        for chunk in chunks:
             if bag_out is not None:
                 bag_out.write_raw(chunk.raw)
             converted = [
@@ -176,7 +215,9 @@ def convert_bag(
                 for rows in chunk.rows
             ]
             for item in converted:
-                seen.setdefault(item.rows.key)
+                seen.setdefault(item.rows.key, item.rows.source.topic)
+                if item.std is not None:
+                    summary.covariances += int((~np.isnan(item.std).all(axis=1)).sum())
                 summary.samples += int(len(item.bad) - item.bad.sum())
                 summary.rejected += int(item.bad.sum())
                 if item.gimbal_lock is not None:
@@ -195,6 +236,7 @@ def convert_bag(
         for output in outputs:
             output.commit()
         summary.series = list(seen)
+        summary.topics = list(dict.fromkeys(seen.values()))
         if csv_out is not None:
             summary.outputs.append(f"{csv} ({csv_out.rows} rows)")
         if bag_out is not None:
@@ -221,17 +263,25 @@ def read_orientations(
     unwrap: bool = False,
     normalize: bool = False,
     vector_input: Optional[str] = None,
+    fields: FieldsArg = None,
+    covariance: bool = False,
+    covariance_interpretation: str = "fixed_axes",
 ) -> dict[SeriesKey, Series]:
-    """Converted series of a bag (or the parts of one recording): {topic or (topic, child_frame): Series}.
+    """Converted series of a bag (or the parts of one recording): {series key: Series}.
 
-    Same conventions as the command: ``to`` one of euler, axis_angle,
-    rotation_vector, quaternion, matrix; Euler angles in the order of ``axes``;
-    radians unless ``degrees``.  Raises BagError for a bad bag or topic.
+    Keys: the topic; for a [*] field path (TFMessage, ``fields``), (topic,
+    child_frame) or '<topic>[<i>]' per element.  Same conventions as the
+    command: ``to`` one of euler, axis_angle, rotation_vector, quaternion,
+    matrix; Euler angles in the order of ``axes``; radians unless ``degrees``;
+    ``covariance`` adds the Euler angles' std and covariance (see Series).
+    Raises BagError for a bad bag, topic or field.
     """
     paths = [inputs] if isinstance(inputs, (str, PathLike)) else list(inputs)
-    options = Options(to=to, axes=axes, degrees=degrees, unwrap=unwrap, normalize=normalize, vector_input=vector_input)
+    options = Options(to=to, axes=axes, degrees=degrees, unwrap=unwrap, normalize=normalize, vector_input=vector_input,
+                      covariance=covariance, covariance_interpretation=covariance_interpretation)
     parts: dict[SeriesKey, list[Converted]] = {}
-    convert_bag(paths, options, topics=topics, sink=lambda item: parts.setdefault(item.rows.key, []).append(item))
+    convert_bag(paths, options, topics=topics, fields=fields,
+                sink=lambda item: parts.setdefault(item.rows.key, []).append(item))
     columns = value_columns(options)
     result: dict[SeriesKey, Series] = {}
     for key, items in parts.items():
@@ -248,5 +298,10 @@ def read_orientations(
             values=np.concatenate([i.values for i in items]),
             bad=np.concatenate([i.bad for i in items]),
             gimbal_lock=np.concatenate([i.gimbal_lock for i in items]) if options.to == "euler" else None,
+            field_path=first.source.path_text,
+            element=first.element,
+            std_columns=std_columns(options),
+            std=np.concatenate([i.std for i in items]) if covariance else None,
+            covariance=np.concatenate([i.covariance for i in items]) if covariance else None,
         )
     return result

@@ -1,5 +1,9 @@
 """The --plot picture: one panel per series, its three Euler angles over time, gimbal-lock samples marked.
 
+With --covariance, each angle gets a +-1 sigma band (its standard deviation,
+capped at half a turn so that an unbounded one, inf at gimbal lock, shows as
++-180 degrees instead of stretching the axis; no band where not available).
+
 Memory stays bounded: each series keeps at most PLOT_MAX_POINTS evenly spaced
 samples (every 2nd, 4th, ... once it is long) and at most PLOT_MAX_LOCK_MARKS
 gimbal-lock samples.
@@ -23,6 +27,8 @@ PANEL_WIDTH_INCHES = 10.0
 PANEL_HEIGHT_INCHES = 2.4
 DPI = 100
 ANGLE_COLORS = ("tab:red", "tab:green", "tab:blue")
+BAND_ALPHA = 0.22
+HALF_TURN_DEGREES = 180.0
 
 
 @dataclass
@@ -37,13 +43,16 @@ class _Trace:
     lock_times: list[np.ndarray] = field(default_factory=list)
     lock_angles: list[np.ndarray] = field(default_factory=list)
     locks: int = 0
+    stds: list[np.ndarray] = field(default_factory=list)
 
-    def add(self, times: np.ndarray, angles: np.ndarray, locked: np.ndarray) -> None:
+    def add(self, times: np.ndarray, angles: np.ndarray, locked: np.ndarray, std: np.ndarray | None = None) -> None:
         index = np.arange(self.seen, self.seen + len(times))
         self.seen += len(times)
         take = index % self.stride == 0
         self.times.append(times[take])
         self.angles.append(angles[take])
+        if std is not None:
+            self.stds.append(std[take])
         self.kept += int(take.sum())
         if self.kept > PLOT_MAX_POINTS:
             self._thin()
@@ -59,14 +68,19 @@ class _Trace:
         times, angles = np.concatenate(self.times), np.concatenate(self.angles)
         self.stride *= 2
         self.times, self.angles = [times[::2]], [angles[::2]]
+        if self.stds:
+            self.stds = [np.concatenate(self.stds)[::2]]
         self.kept = len(self.times[0])
 
 
 class PlotOutput:
     """Collects Euler angles per series while the bag is read, then draws the PNG."""
 
-    def __init__(self, path: Path, angle_names: Sequence[str], degrees: bool, axes: str) -> None:
+    def __init__(
+        self, path: Path, angle_names: Sequence[str], degrees: bool, axes: str, covariance: bool = False
+    ) -> None:
         self.file = AtomicFile(path)
+        self.covariance = covariance
         self.angle_names = tuple(angle_names)
         self.degrees = degrees
         self.axes = axes
@@ -84,7 +98,8 @@ class PlotOutput:
             return
         first = int(rows.receive_ns[0])
         self.start_ns = first if self.start_ns is None else min(self.start_ns, first)
-        self.traces.setdefault(rows.key, _Trace()).add(rows.receive_ns, converted.euler, converted.gimbal_lock)
+        std = converted.std if self.covariance else None
+        self.traces.setdefault(rows.key, _Trace()).add(rows.receive_ns, converted.euler, converted.gimbal_lock, std)
 
     def commit(self) -> None:
         """Draw the panels, write the PNG and rename it into place."""
@@ -92,19 +107,27 @@ class PlotOutput:
 
         matplotlib.use("Agg")
         from matplotlib import pyplot
+        from matplotlib.patches import Patch
 
         panels = max(1, len(self.traces))
         figure, axes_list = pyplot.subplots(
             panels, 1, figsize=(PANEL_WIDTH_INCHES, PANEL_HEIGHT_INCHES * panels), squeeze=False, sharex=True
         )
         unit = "deg" if self.degrees else "rad"
+        cap = HALF_TURN_DEGREES if self.degrees else np.pi
         start = self.start_ns or 0
         for axes, (key, trace) in zip(axes_list[:, 0], self.traces.items()):
             title = key if isinstance(key, str) else f"{key[0]} ({key[1]})"
             times = (np.concatenate(trace.times) - start) / NANOSECONDS_PER_SECOND
             angles = np.concatenate(trace.angles)
+            std = np.concatenate(trace.stds) if trace.stds else None
             for column, (name, color) in enumerate(zip(self.angle_names, ANGLE_COLORS)):
                 axes.plot(times, angles[:, column], color=color, linewidth=0.8, label=name)
+                if std is not None:
+                    sigma = np.minimum(std[:, column], cap)
+                    shown = np.isfinite(sigma) & np.isfinite(angles[:, column])
+                    axes.fill_between(times, angles[:, column] - sigma, angles[:, column] + sigma, where=shown,
+                                      color=color, alpha=BAND_ALPHA, linewidth=0)
             if trace.locks:
                 lock_times = (np.concatenate(trace.lock_times) - start) / NANOSECONDS_PER_SECOND
                 lock_angles = np.concatenate(trace.lock_angles)
@@ -112,7 +135,11 @@ class PlotOutput:
             axes.set_title(title + ("" if trace.stride == 1 else f"  (every {trace.stride}th sample)"), fontsize=10)
             axes.set_ylabel(f"{self.axes} [{unit}]")
             axes.grid(True, alpha=0.3)
-            axes.legend(loc="upper right", fontsize=8, ncol=4)
+            handles, labels = axes.get_legend_handles_labels()
+            if std is not None:
+                handles.append(Patch(color="0.5", alpha=2 * BAND_ALPHA))
+                labels.append(r"$\pm1\sigma$")
+            axes.legend(handles, labels, loc="upper right", fontsize=8, ncol=5)
         axes_list[-1, 0].set_xlabel("receive time since the first sample [s]")
         figure.tight_layout()
         figure.savefig(self.file.stream, format="png", dpi=DPI)

@@ -1,23 +1,44 @@
-"""Reading bags in chunks: open the inputs, pick the orientation topics, decode their rotations.
+"""Reading bags in chunks: open the inputs, pick the orientation fields, decode their rotations.
 
-Every input error becomes a BagError naming the file.  ROS 2 messages whose
-type matches ROS 2 Jazzy's definition are decoded from their bytes (cdr.py);
-anything else (ROS 1 bags, other definitions) is deserialized by rosbags and
-read through messages.py.  Nothing here converts rotations.
+Every input error becomes a BagError naming the file.  A topic is converted
+through a field path to a geometry_msgs/Quaternion (or a Vector3 with
+--vector-input): given with ``--field TOPIC:PATH``, or found by introspecting
+the type's definition (the bag's own definitions, registered by AnyReader).
+A path with [*] gives one series per element: keyed by the element's
+child_frame_id when it has one (TFMessage), else by its index; each row takes
+the element's own header when it has one, else the message's.  Pairs of
+(type, path) that cdr.py knows, in a bag whose definition is Jazzy's, are
+decoded from the bytes; everything else is deserialized by rosbags.
+Nothing here converts rotations.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 
 from .. import messages
+from ..fieldpaths import (
+    QUATERNION_TYPE,
+    FieldPath,
+    FieldPathError,
+    check_quaternion_path,
+    find_quaternion_paths,
+    element_child_frame,
+    element_header,
+    element_series_name,
+    format_field_path,
+    has_every,
+    parse_field_path,
+    resolve_field_path,
+    typestore_field_lister,
+)
 from . import cdr
 from .definitions import reference_typestore
 from .errors import BagError
@@ -27,28 +48,48 @@ CHUNK_MESSAGES = 65536
 NANOSECONDS_PER_SECOND = 1_000_000_000
 QUATERNION = "quaternion"
 VECTOR = "vector"
-TF_MESSAGE_TYPE = cdr.TF_MESSAGE_TYPE
-SeriesKey = Any  # topic (str), or (topic, child_frame) for TFMessage
+FIELD_SEPARATOR = ":"
+SeriesKey = Any  # topic (str), '<topic>[<i>]' (str) per element without a child frame, or (topic, child_frame)
+QUATERNION_WIDTH = 4
+VECTOR_WIDTH = 3
 
 
 @dataclass(frozen=True)
 class TopicSource:
-    """A selected topic: its type and whether it holds quaternions or Vector3s."""
+    """A selected topic: its type, the field path to its rotation, what the rotation is, and how it is read.
+
+    ``kind``: QUATERNION or VECTOR; ``covariance``: the standard layout whose
+    rotational covariance goes with this path (Imu, Odometry,
+    PoseWithCovariance(Stamped) at their standard path), else None; ``fast``:
+    decoded from the CDR bytes by cdr.py.
+    """
 
     topic: str
     type_name: str
     kind: str
+    path: FieldPath
     fast: bool
+    covariance: Optional[messages.Layout] = None
 
     @property
-    def is_tf(self) -> bool:
-        """Whether it is a tf2_msgs/TFMessage topic (one series per child frame)."""
-        return self.type_name == TF_MESSAGE_TYPE
+    def path_text(self) -> str:
+        """The field path as text ('' for the message itself)."""
+        return format_field_path(self.path)
+
+    @property
+    def elementwise(self) -> bool:
+        """Whether the path has a [*] step: one series per element."""
+        return has_every(self.path)
 
 
 @dataclass(frozen=True)
 class Rows:
-    """One chunk of one series: receive times, header stamps (ns), frame ids and raw rotations."""
+    """One chunk of one series: receive times, header stamps (ns), frame ids, raw rotations (and covariances).
+
+    ``child_frame``/``element``: what names an element-wise series (child
+    frame, or the [*] indices); ``stamped``: the values have a header (else
+    stamp_ns is the receive time); ``covariance`` (N, 9) rad^2 as stored, when asked for and the source has one.
+    """
 
     key: SeriesKey
     source: TopicSource
@@ -57,11 +98,14 @@ class Rows:
     stamp_ns: np.ndarray
     frame_ids: np.ndarray
     values: np.ndarray
+    element: Optional[tuple[int, ...]] = None
+    stamped: bool = True
+    covariance: Optional[np.ndarray] = None
 
     @property
-    def stamped(self) -> bool:
-        """Whether the type has a header (else stamp_ns is the receive time)."""
-        return self.source.is_tf or messages.layout_for(self.source.type_name).header is not None
+    def label(self) -> str:
+        """The series name in CSV's topic column: the topic, or '<topic>[<i>]' for an element without a child frame."""
+        return self.key if isinstance(self.key, str) else self.key[0]
 
 
 @dataclass
@@ -71,6 +115,14 @@ class Chunk:
     rows: list[Rows]
     raw: Optional[list[tuple[Connection, int, bytes]]]
     messages_read: int
+
+
+@dataclass(frozen=True)
+class Selection:
+    """The topics to convert, and notes on topics left out of the default selection (with the reason)."""
+
+    sources: list[TopicSource]
+    notes: list[str]
 
 
 def describe_inputs(paths: Sequence[Path]) -> str:
@@ -112,18 +164,44 @@ def topic_types(reader: AnyReader) -> dict[str, str]:
     return {conn.topic: conn.msgtype for conn in reader.connections}
 
 
-def _kind(type_name: str) -> Optional[str]:
-    name = messages.canonical_type_name(type_name)
-    if name in messages.ORIENTATION_LAYOUTS or name == TF_MESSAGE_TYPE:
-        return QUATERNION
-    if name in messages.VECTOR_LAYOUTS:
-        return VECTOR
-    return None
+def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
+    """--field values ('TOPIC:PATH' strings, or a {topic: path} mapping) -> {topic: parsed path}; BagError if malformed."""
+    if not fields:
+        return {}
+    pairs = list(fields.items()) if isinstance(fields, Mapping) else []
+    if not isinstance(fields, Mapping):
+        for text in fields:
+            topic, separator, path = str(text).partition(FIELD_SEPARATOR)
+            if not separator or not topic or not path:
+                raise BagError("--field", f"{text!r} is not TOPIC:PATH (e.g. /robot_state:base.orientation)")
+            pairs.append((topic, path))
+    parsed: dict[str, FieldPath] = {}
+    for topic, path in pairs:
+        if topic in parsed:
+            raise BagError("--field", f"topic {topic!r} is given twice: one field path per topic")
+        try:
+            parsed[topic] = parse_field_path(path)
+        except FieldPathError as exc:
+            raise BagError("--field", f"{topic}: {exc}") from None
+    return parsed
 
 
-def _fast_decodable(reader: AnyReader, type_name: str) -> bool:
-    """Whether the bag's definition of the type is Jazzy's (CDR, same hash): then cdr.py reads its bytes."""
-    if not reader.is2 or (type_name not in cdr.CDR_LAYOUTS and type_name != TF_MESSAGE_TYPE):
+def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
+    """The typestore's field lister, with a missing definition as a FieldPathError."""
+    inner = typestore_field_lister(reader.typestore)
+
+    def list_fields(type_name: str) -> list[tuple[str, str, bool]]:
+        try:
+            return inner(type_name)
+        except KeyError:
+            raise FieldPathError(f"the bag has no definition of {type_name}") from None
+
+    return list_fields
+
+
+def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
+    """Whether cdr.py reads (type, path) and the bag's definition of the type is Jazzy's (CDR, same hash)."""
+    if not reader.is2 or not cdr.has_fast_decoder(type_name, path):
         return False
     try:
         return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(type_name)
@@ -131,42 +209,103 @@ def _fast_decodable(reader: AnyReader, type_name: str) -> bool:
         return False
 
 
+def _covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Layout]:
+    """The standard layout whose covariance belongs to the rotation at ``path`` (only at the type's standard path)."""
+    layout = messages.ORIENTATION_LAYOUTS.get(type_name)
+    if layout is None or layout.covariance is None or format_field_path(path) != layout.value:
+        return None
+    return layout
+
+
+def _source(reader: AnyReader, topic: str, type_name: str, kind: str, path: FieldPath) -> TopicSource:
+    text = format_field_path(path)
+    return TopicSource(
+        topic, type_name, kind, path, _fast_decodable(reader, type_name, text),
+        _covariance_layout(type_name, path) if kind == QUATERNION else None,
+    )
+
+
 def select_topics(
-    reader: AnyReader, paths: Sequence[Path], topics: Optional[Sequence[str]], vector_input: Optional[str]
-) -> list[TopicSource]:
-    """The topics to convert: those asked for (each must exist and carry a rotation), or every one that does."""
+    reader: AnyReader, paths: Sequence[Path], topics: Optional[Sequence[str]], vector_input: Optional[str],
+    fields: Optional[Mapping[str, FieldPath]] = None,
+) -> Selection:
+    """The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
+
+    Asked-for topics that do not exist, carry no orientation or carry several
+    (without --field) are a BagError; in the default selection, topics with
+    several orientations are left out with a note naming the paths.
+    """
     types = topic_types(reader)
     where = describe_inputs(paths)
-    supported = ", ".join(messages.SUPPORTED_TYPES + (TF_MESSAGE_TYPE,))
-    if topics:
-        for topic in topics:
-            if topic not in types:
-                known = ", ".join(sorted(types)) or "none"
-                raise BagError(where, f"no topic {topic!r} in the bag (its topics: {known})")
-            kind = _kind(types[topic])
-            if kind is None:
-                raise BagError(where, f"topic {topic!r} is {types[topic]}, which carries no orientation (supported: {supported})")
-            if kind == VECTOR and vector_input is None:
+    fields = dict(fields or {})
+    lister = _lister(reader)
+    for topic in [*(topics or ()), *fields]:
+        if topic not in types:
+            known = ", ".join(sorted(types)) or "none"
+            raise BagError(where, f"no topic {topic!r} in the bag (its topics: {known})")
+    explicit = bool(topics)
+    candidates = list(dict.fromkeys([*(topics or ()), *fields])) if explicit else sorted(types)
+    for topic in fields:
+        if topic not in candidates:
+            candidates.append(topic)
+    sources: list[TopicSource] = []
+    notes: list[str] = []
+    for topic in candidates:
+        type_name = messages.canonical_type_name(types[topic])
+        asked = explicit or topic in fields
+        if topic in fields:
+            try:
+                check_quaternion_path(type_name, fields[topic], lister)
+            except FieldPathError as exc:
+                raise BagError(where, f"--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}") from None
+            sources.append(_source(reader, topic, type_name, QUATERNION, fields[topic]))
+            continue
+        if type_name in messages.VECTOR_LAYOUTS:
+            if vector_input is not None:
+                sources.append(_source(reader, topic, type_name, VECTOR, parse_vector_path(type_name)))
+            elif asked:
                 raise BagError(
                     where, f"topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler"
                 )
-        chosen = list(dict.fromkeys(topics))
-    else:
-        chosen = [
-            topic for topic in sorted(types)
-            if (kind := _kind(types[topic])) == QUATERNION or (kind == VECTOR and vector_input is not None)
-        ]
-        if not chosen:
-            raise BagError(where, f"no topic carries an orientation (supported: {supported})")
-    return [
-        TopicSource(topic, messages.canonical_type_name(types[topic]), _kind(types[topic]), _fast_decodable(reader, types[topic]))
-        for topic in chosen
-    ]
+            continue
+        try:
+            found = find_quaternion_paths(type_name, lister)
+        except FieldPathError as exc:  # a definition missing from the bag
+            found, missing = [], str(exc)
+        else:
+            missing = ""
+        if len(found) > 1:
+            problem = (f"topic {topic!r} is {type_name}, which has {len(found)} geometry_msgs/Quaternion fields; "
+                       f"choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {', '.join(found)}")
+            if asked:
+                raise BagError(where, problem)
+            notes.append("left out " + problem)
+            continue
+        if not found:
+            if asked:
+                reason = missing or f"no {QUATERNION_TYPE} field"
+                raise BagError(
+                    where, f"topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: "
+                    "any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)"
+                )
+            continue
+        path = parse_field_path(found[0]) if found[0] else ()
+        sources.append(_source(reader, topic, type_name, QUATERNION, path))
+    if not sources:
+        raise BagError(where, "no topic carries an orientation (a geometry_msgs/Quaternion field, or Vector3(Stamped) "
+                       "with --vector-input)" + (f"; {'; '.join(notes)}" if notes else ""))
+    return Selection(sources, notes)
+
+
+def parse_vector_path(type_name: str) -> FieldPath:
+    """The field path of a Vector3 type's vector ('' for Vector3 itself)."""
+    value = messages.VECTOR_LAYOUTS[type_name].value
+    return parse_field_path(value) if value else ()
 
 
 def iter_chunks(
     reader: AnyReader, paths: Sequence[Path], sources: Sequence[TopicSource], *,
-    copy_all: bool = False, chunk_messages: int = CHUNK_MESSAGES,
+    copy_all: bool = False, chunk_messages: int = CHUNK_MESSAGES, covariance: bool = False,
 ) -> Iterator[Chunk]:
     """Chunks of at most ``chunk_messages`` messages in receive-time order, decoded per series."""
     by_topic = {source.topic: source for source in sources}
@@ -188,7 +327,7 @@ def iter_chunks(
                 raw.append((connection, timestamp, data))
             count += 1
             if count == chunk_messages:
-                yield Chunk(_decode_pending(reader, by_topic, pending, where), raw, count)
+                yield Chunk(_decode_pending(reader, by_topic, pending, where, covariance), raw, count)
                 pending = {topic: ([], [], []) for topic in by_topic}
                 raw = [] if copy_all else None
                 count = 0
@@ -197,59 +336,95 @@ def iter_chunks(
     except Exception as exc:  # a truncated or corrupt storage file fails in the middle of the stream
         raise BagError(where, f"corrupt or truncated bag ({str(exc).strip() or type(exc).__name__})") from None
     if count:
-        yield Chunk(_decode_pending(reader, by_topic, pending, where), raw, count)
+        yield Chunk(_decode_pending(reader, by_topic, pending, where, covariance), raw, count)
 
 
-def _decode_pending(reader: AnyReader, by_topic: dict[str, TopicSource], pending: dict, where: str) -> list[Rows]:
+def _decode_pending(
+    reader: AnyReader, by_topic: dict[str, TopicSource], pending: dict, where: str, covariance: bool
+) -> list[Rows]:
     rows: list[Rows] = []
     for topic, (timestamps, datas, connections) in pending.items():
         if not datas:
             continue
         source = by_topic[topic]
         receive = np.array(timestamps, dtype=np.int64)
+        want_covariance = covariance and source.covariance is not None
         try:
-            decoded = cdr.decode(datas, source.type_name) if source.fast else _deserialize(reader, datas, connections, source)
+            if source.fast:
+                decoded = cdr.decode(datas, source.type_name, source.path_text, want_covariance)
+            else:
+                msgs = [reader.deserialize(data, connection.msgtype) for data, connection in zip(datas, connections)]
+                decoded = decode_messages(msgs, source, want_covariance)
         except (cdr.CdrError, AnyReaderError, AttributeError, TypeError, ValueError) as exc:
             raise BagError(where, f"topic {topic!r}: corrupt message ({exc})") from None
-        rows.extend(_split_series(source, receive, decoded))
+        rows.extend(split_series(source, receive, decoded))
     return rows
 
 
-def _split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedRows) -> list[Rows]:
-    """Rows per series: the topic, or one per child frame for TFMessage."""
+def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedRows) -> list[Rows]:
+    """Rows per series: the topic; for a [*] path one per child frame, or per element index without one."""
     receive_ns = receive[decoded.message_index]
-    stamped = source.is_tf or messages.layout_for(source.type_name).header is not None
-    stamp_ns = decoded.sec * NANOSECONDS_PER_SECOND + decoded.nanosec if stamped else receive_ns
-    if not source.is_tf:
-        return [Rows(source.topic, source, None, receive_ns, stamp_ns, decoded.frame_ids, decoded.values)]
+    stamp_ns = decoded.sec * NANOSECONDS_PER_SECOND + decoded.nanosec if decoded.stamped else receive_ns
+
+    def rows(key: SeriesKey, at: Any, child: Optional[str], element: Optional[tuple[int, ...]]) -> Rows:
+        covariance = decoded.covariance[at] if decoded.covariance is not None else None
+        return Rows(key, source, child, receive_ns[at], stamp_ns[at], decoded.frame_ids[at], decoded.values[at],
+                    element, decoded.stamped, covariance)
+
+    if not source.elementwise:
+        return [rows(source.topic, slice(None), None, None)]
     series = []
-    children = decoded.child_frames
-    for child in dict.fromkeys(children.tolist()):
-        at = np.flatnonzero(children == child)
-        series.append(Rows((source.topic, child), source, child, receive_ns[at], stamp_ns[at], decoded.frame_ids[at], decoded.values[at]))
+    if decoded.child_frames is not None:
+        children = decoded.child_frames
+        for child in dict.fromkeys(children.tolist()):
+            series.append(rows((source.topic, child), np.flatnonzero(children == child), child, None))
+        return series
+    unique, inverse = np.unique(decoded.element_index, axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    for number, element in enumerate(map(tuple, unique.tolist())):
+        series.append(rows(element_series_name(source.topic, element), np.flatnonzero(inverse == number), None, element))
     return series
 
 
-def _deserialize(reader: AnyReader, datas: list[bytes], connections: list[Connection], source: TopicSource) -> cdr.DecodedRows:
-    """The slow path: rosbags deserializes each message, messages.py reads its fields."""
-    index, sec, nanosec, frames, children, values = [], [], [], [], [], []
-    for message_index, (data, connection) in enumerate(zip(datas, connections)):
-        msg = reader.deserialize(data, connection.msgtype)
-        if source.is_tf:
-            items = [(transform, messages.layout_for(cdr.TRANSFORM_STAMPED_TYPE)) for transform in msg.transforms]
-        else:
-            items = [(msg, messages.layout_for(source.type_name))]
-        for item, layout in items:
-            header = messages.header_of(item, layout)
+def decode_messages(msgs: Sequence[Any], source: TopicSource, covariance: bool = False) -> cdr.DecodedRows:
+    """The generic path: every value the source's field path names in deserialized messages, one row each.
+
+    A fixed index past an array's end gives a NaN row (a bad sample); the
+    element's own header is used when it has one, else the message's.
+    """
+    width = QUATERNION_WIDTH if source.kind == QUATERNION else VECTOR_WIDTH
+    names = ("x", "y", "z", "w")[:width]
+    nan_row = (float("nan"),) * width
+    index, elements, sec, nanosec, frames, children, values, blocks = [], [], [], [], [], [], [], []
+    stamped = True
+    with_covariance = covariance and source.covariance is not None
+    has_child = False
+    for message_index, msg in enumerate(msgs):
+        try:
+            items = list(resolve_field_path(msg, source.path))
+        except FieldPathError:
+            if source.elementwise:
+                continue  # an inner fixed index missing in this message: nothing to convert
+            items = [((), None, msg)]
+        for indices, value, owner in items:
+            header = element_header(msg, owner)
+            stamped = header is not None
+            child = element_child_frame(msg, owner) if source.elementwise else None
+            has_child = has_child or child is not None
             index.append(message_index)
-            sec.append(header.stamp.sec if header is not None else 0)
-            nanosec.append(header.stamp.nanosec if header is not None else 0)
-            frames.append(header.frame_id if header is not None else "")
-            children.append(messages.child_frame_of(item, layout) or "")
-            values.append(messages.quat_of(item, layout) if source.kind == QUATERNION else messages.vector_of(item, layout))
-    width = 4 if source.kind == QUATERNION else 3
+            elements.append(indices)
+            sec.append(header.stamp.sec if stamped else 0)
+            nanosec.append(header.stamp.nanosec if stamped else 0)
+            frames.append(header.frame_id if stamped else "")
+            children.append(child or "")
+            values.append(nan_row if value is None else tuple(getattr(value, name) for name in names))
+            if with_covariance:
+                blocks.append(messages.rotation_covariance_of(msg, source.covariance))
+    steps = sum(1 for step in source.path if step.index == "*")
     return cdr.DecodedRows(
         np.array(index, dtype=np.int64), np.array(sec, dtype=np.int64), np.array(nanosec, dtype=np.int64),
-        np.array(frames, dtype=object), np.array(children, dtype=object),
+        np.array(frames, dtype=object), np.array(children, dtype=object) if has_child else None,
         np.array(values, dtype=np.float64).reshape(-1, width),
+        np.array(elements, dtype=np.int64).reshape(len(elements), steps), stamped,
+        np.array(blocks, dtype=np.float64).reshape(-1, cdr.ROTATION_BLOCK_ENTRIES) if with_covariance else None,
     )
