@@ -408,3 +408,17 @@ def test_plot_with_sigma_band_is_a_png(bag, tmp_path):
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
     assert width >= 600 and height >= 2 * 200
     assert 10_000 < len(data) < 5_000_000 and data != without.read_bytes()
+
+
+def test_readme_picture_bag_script(tmp_path):
+    """tools/synthetic_imu_bag.py (the README's uncertainty picture): yaw std grows from 1 deg, resets, has a gap."""
+    path = tmp_path / "imu"
+    script = REPO / "tools" / "synthetic_imu_bag.py"
+    done = subprocess.run([sys.executable, str(script), str(path), "--seconds", "50"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    imu = read_orientations(path, covariance=True, degrees=True)["/imu"]
+    t = (imu.stamp_ns - imu.stamp_ns[0]) / 1e9
+    yaw_std = imu.std[:, 2]
+    assert yaw_std[0] == pytest.approx(1.0, rel=1e-6)
+    assert yaw_std[np.searchsorted(t, 19.98)] > 5 * yaw_std[0] and yaw_std[np.searchsorted(t, 20.0)] == pytest.approx(1.0, rel=1e-3)
+    assert np.isnan(yaw_std[(t >= 44) & (t < 47)]).all() and np.isfinite(yaw_std[(t < 44) | (t >= 47)]).all()

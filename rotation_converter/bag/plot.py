@@ -24,10 +24,10 @@ from .reading import NANOSECONDS_PER_SECOND, SeriesKey
 PLOT_MAX_POINTS = 20000
 PLOT_MAX_LOCK_MARKS = 2000
 PANEL_WIDTH_INCHES = 10.0
-PANEL_HEIGHT_INCHES = 2.4
+PANEL_HEIGHT_INCHES = 2.8
 DPI = 100
 ANGLE_COLORS = ("tab:red", "tab:green", "tab:blue")
-BAND_ALPHA = 0.22
+BAND_ALPHA = 0.3
 HALF_TURN_DEGREES = 180.0
 
 
@@ -132,14 +132,16 @@ class PlotOutput:
                 lock_times = (np.concatenate(trace.lock_times) - start) / NANOSECONDS_PER_SECOND
                 lock_angles = np.concatenate(trace.lock_angles)
                 axes.plot(lock_times, lock_angles[:, 1], "kx", markersize=7, label="gimbal lock")
-            axes.set_title(title + ("" if trace.stride == 1 else f"  (every {trace.stride}th sample)"), fontsize=10)
+            axes.set_title(title + ("" if trace.stride == 1 else f"  (every {trace.stride}th sample)"), fontsize=10, loc="left")
             axes.set_ylabel(f"{self.axes} [{unit}]")
             axes.grid(True, alpha=0.3)
             handles, labels = axes.get_legend_handles_labels()
             if std is not None:
                 handles.append(Patch(color="0.5", alpha=2 * BAND_ALPHA))
                 labels.append(r"$\pm1\sigma$")
-            axes.legend(handles, labels, loc="upper right", fontsize=8, ncol=5)
+            # Above the panel's right end, next to the title: never over the curves.
+            axes.legend(handles, labels, loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=8, ncol=5,
+                        frameon=False, borderaxespad=0.1)
         axes_list[-1, 0].set_xlabel("receive time since the first sample [s]")
         figure.tight_layout()
         figure.savefig(self.file.stream, format="png", dpi=DPI)
