@@ -64,7 +64,7 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 CONVERT_SERVICE = '~/convert'
 # How often the graph is polled for publishers (type discovery, qos=auto).
 DISCOVERY_PERIOD_S = 0.25
-DIAGNOSTICS_PERIOD_S = 1.0
+DIAGNOSTICS_TICKS = 4  # diagnostics every 4 discovery periods: about once a second
 # At most one dropped-message warning per input topic per this many seconds.
 WARNING_THROTTLE_S = 2.0
 EXECUTORS: tuple[str, ...] = ('single', 'multi', 'events')
@@ -110,7 +110,7 @@ STRING_ARRAY_PARAMETERS = ('inputs', 'outputs')
 EMPTY_ARRAY_TYPES = (Parameter.Type.BYTE_ARRAY, Parameter.Type.BOOL_ARRAY, Parameter.Type.INTEGER_ARRAY,
                      Parameter.Type.DOUBLE_ARRAY)
 
-Writer = Callable[[Any, Any, Any], Any]  # (input message, canonical quaternion, header) -> output message
+Writer = Callable[[Any, Any, Any], Any]  # (input message, quaternion (x, y, z, w), header) -> output message
 
 
 @dataclass
@@ -188,8 +188,9 @@ class RotationConverter(Node):
         if self._convert_class is not None:
             self._service = self.create_service(self._convert_class, CONVERT_SERVICE, self._on_convert)
         self._sync_slots()
-        self._discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._guarded(self._discover))
-        self._diagnostics_timer = self.create_timer(DIAGNOSTICS_PERIOD_S, self._guarded(self._publish_diagnostics))
+        # One timer for both: every entity costs the executor time on each message (see README, bench).
+        self._ticks = 0
+        self._timer = self.create_timer(DISCOVERY_PERIOD_S, self._guarded(self._on_tick))
         self._discover()
 
     # ----------------------------------------------------------------- parameters
@@ -319,6 +320,12 @@ class RotationConverter(Node):
             slot.reported.add(key)
             self.get_logger().error(f'{slot.topic}: {text}')
 
+    def _on_tick(self) -> None:
+        self._ticks += 1
+        self._discover()
+        if self._ticks % DIAGNOSTICS_TICKS == 0:
+            self._publish_diagnostics()
+
     def _discover(self) -> None:
         """Subscribe to inputs whose publishers appeared, and follow their QoS (qos=auto)."""
         types: Optional[dict[str, list[str]]] = None
@@ -403,7 +410,7 @@ class RotationConverter(Node):
     # ----------------------------------------------------------------- conversion
 
     def _writer(self, kind: OutputKind) -> Writer:
-        """The function that makes the ``kind`` message of one canonical quaternion."""
+        """The function that makes the ``kind`` message of one quaternion (validated by the core)."""
         classes, axes, degrees = self._classes, self._axes, self._degrees
         if kind.name == 'euler':
             return lambda msg, q, header: messages.vector3_stamped(
@@ -416,18 +423,22 @@ class RotationConverter(Node):
         if kind.name == 'rotation_vector':
             return lambda msg, q, header: messages.vector3_stamped(classes, header, quat_to_rotvec(q))
         if kind.name == 'quaternion':
-            return lambda msg, q, header: messages.quaternion_stamped(classes, header, q)
+            return lambda msg, q, header: messages.quaternion_stamped(classes, header, quat_canonical(q))
         raise ValueError(f'no writer for output {kind.name!r}')
 
     def _quat_of(self, slot: InputSlot, msg: Any) -> Any:
-        """The canonical unit quaternion of an input message (raises ConversionError on bad numbers)."""
+        """The quaternion (x, y, z, w) of an input message; each writer validates it through the core.
+
+        Orientation inputs give the message's numbers as they are (the core's fast path for tuples);
+        vector inputs the canonical quaternion of their rotation (raises ConversionError on bad numbers).
+        """
         layout = slot.layout
         if layout.type_name in messages.VECTOR_LAYOUTS:
             vector = messages.vector_of(msg, layout)
             if self._vector_input == 'euler':
                 return euler_to_quat(vector, self._axes, self._degrees)
             return rotvec_to_quat(vector)
-        return quat_canonical(messages.quat_of(msg, layout))
+        return messages.quat_of(msg, layout)
 
     @staticmethod
     def _numbers_of(slot: InputSlot, msg: Any) -> str:
