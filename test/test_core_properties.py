@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rotation_oracle import ROUND_TRIP_TOLERANCE, rotation_distance
+from rotation_oracle import ROUND_TRIP_TOLERANCE, angle_difference, rotation_distance
 
 import rotation_converter.core as rc
 
@@ -76,4 +76,5 @@ def test_rotvec_quat_rotvec_is_identity_inside_the_ball_of_radius_pi(r):
 def test_batch_equals_single_items(qs, axes):
     batch = rc.quat_to_euler(np.array(qs), axes, normalize=True)
     for row, q in enumerate(qs):
-        np.testing.assert_allclose(rc.quat_to_euler(q, axes, normalize=True), batch[row], atol=1e-15, rtol=0)
+        # compared modulo 2 pi: at the +-pi branch cut a 1-ulp difference may land on either side
+        assert angle_difference(rc.quat_to_euler(q, axes, normalize=True), batch[row]).max() <= 1e-15

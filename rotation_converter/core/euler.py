@@ -101,10 +101,14 @@ def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, in
         ac, bd, bc, ad = a * c, b * d, b * c, a * d
         first = atan2(bc - ad + 0.0, ac + bd)
         third = atan2((bc + ad if proper or sign == 1 else -(bc + ad)) + 0.0, ac - bd)
-    if first == -PI:  # atan2 of a tiny negative sine and a negative cosine rounds to -pi
+    # atan2 of a tiny negative sine and a negative cosine rounds to -pi (or, in some
+    # libms, an ulp beyond +-pi): the canonical range is (-pi, pi].
+    if not -PI < first <= PI:
         first = PI
-    if third == -PI:
+    if not -PI < third <= PI:
         third = PI
+    if middle > PI:
+        middle = PI
     if not proper:
         middle -= HALF_PI
     if intrinsic:
@@ -139,8 +143,9 @@ def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
         first[at], third[at] = _locked_angles(
             a[at], b[at], c[at], d[at], middle[at] < GIMBAL_LOCK_TOLERANCE, conv, np.arctan2
         )
-    for angle in (first, third):  # atan2 of a tiny negative sine and a negative cosine rounds to -pi
-        np.copyto(angle, PI, where=angle == -PI)
+    for angle in (first, third):  # see _quat_to_euler_scalar: into (-pi, pi]
+        np.copyto(angle, PI, where=(angle <= -PI) | (angle > PI))
+    np.minimum(middle, PI, out=middle)
     norm2 = ab2
     norm2 += cd2
     if not conv.proper:
