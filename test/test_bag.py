@@ -4,7 +4,6 @@ Every expected value comes from the core on the quaternions the test wrote;
 the command runs as a subprocess, as a user runs it.
 """
 
-import csv
 import math
 import os
 import signal
@@ -16,21 +15,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-rosbags = pytest.importorskip("rosbags")
+from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
 
-from rosbags.highlevel import AnyReader  # noqa: E402
-from rosbags.rosbag1 import Writer as Writer1  # noqa: E402
-from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
-
-from rotation_converter import core  # noqa: E402
-from rotation_converter.bag import BagError, read_orientations  # noqa: E402
-from rotation_converter.bag import cdr  # noqa: E402
-from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE  # noqa: E402
+from rotation_converter import core
+from rotation_converter.bag import BagError, read_orientations
+from rotation_converter.bag import cdr
+from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE
 
 REPO = Path(__file__).resolve().parents[1]
-STORE = get_typestore(Stores.ROS2_JAZZY)
-T = STORE.types
 NAN4 = (math.nan,) * 4
 S2 = math.sqrt(0.5)
 # Known orientations (x, y, z, w): identity, yaw 90, a generic one, pitch +-90 (gimbal lock), 180 degrees
@@ -55,36 +51,20 @@ BASE_SEC = 1_700_000_000
 ROUNDS = 3  # every orientation list is written this many times
 
 
-def _header(sec, nanosec, frame):
-    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=frame)
-
-
-def _quat(q):
-    return T["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])
-
-
-def _vec(v):
-    return T["geometry_msgs/msg/Vector3"](x=v[0], y=v[1], z=v[2])
-
-
-def _pose(q):
-    return T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=1.0, y=2.0, z=3.0), orientation=_quat(q))
-
-
 def _imu(header, q):
     zero9 = np.zeros(9)
     return T["sensor_msgs/msg/Imu"](
-        header=header, orientation=_quat(q), orientation_covariance=zero9, angular_velocity=_vec((0, 0, 0)),
-        angular_velocity_covariance=zero9, linear_acceleration=_vec((0, 0, 9.8)), linear_acceleration_covariance=zero9,
+        header=header, orientation=quat(q), orientation_covariance=zero9, angular_velocity=vec((0, 0, 0)),
+        angular_velocity_covariance=zero9, linear_acceleration=vec((0, 0, 9.8)), linear_acceleration_covariance=zero9,
     )
 
 
 def _odometry(header, q):
     return T["nav_msgs/msg/Odometry"](
         header=header, child_frame_id="base_link",
-        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=np.zeros(36)),
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=np.zeros(36)),
         twist=T["geometry_msgs/msg/TwistWithCovariance"](
-            twist=T["geometry_msgs/msg/Twist"](linear=_vec((0, 0, 0)), angular=_vec((0, 0, 0))), covariance=np.zeros(36)
+            twist=T["geometry_msgs/msg/Twist"](linear=vec((0, 0, 0)), angular=vec((0, 0, 0))), covariance=np.zeros(36)
         ),
     )
 
@@ -92,7 +72,7 @@ def _odometry(header, q):
 def _transform(header, child, q):
     return T["geometry_msgs/msg/TransformStamped"](
         header=header, child_frame_id=child,
-        transform=T["geometry_msgs/msg/Transform"](translation=_vec((1, 2, 3)), rotation=_quat(q)),
+        transform=T["geometry_msgs/msg/Transform"](translation=vec((1, 2, 3)), rotation=quat(q)),
     )
 
 
@@ -107,18 +87,18 @@ def expected_messages():
             receive = (BASE_SEC + t) * 10**9 + 123_456_789
             # Frame ids of varying length on /pose exercise the per-message CDR path.
             pose_frame = "map" if (i + round_) % 2 else "odom_long_frame"
-            out.append(("/imu", "sensor_msgs/msg/Imu", receive, _imu(_header(sec, nanosec, "imu_link"), q)))
-            out.append(("/odom", "nav_msgs/msg/Odometry", receive + 1, _odometry(_header(sec, nanosec, "odom"), q)))
+            out.append(("/imu", "sensor_msgs/msg/Imu", receive, _imu(header(sec, nanosec, "imu_link"), q)))
+            out.append(("/odom", "nav_msgs/msg/Odometry", receive + 1, _odometry(header(sec, nanosec, "odom"), q)))
             out.append(("/pose", "geometry_msgs/msg/PoseStamped", receive + 2,
-                        T["geometry_msgs/msg/PoseStamped"](header=_header(sec, nanosec, pose_frame), pose=_pose(q))))
+                        T["geometry_msgs/msg/PoseStamped"](header=header(sec, nanosec, pose_frame), pose=pose(q))))
             other = QUATS[(i + 1) % len(QUATS)]
             out.append(("/tf", "tf2_msgs/msg/TFMessage", receive + 3, T["tf2_msgs/msg/TFMessage"](transforms=[
-                _transform(_header(sec, nanosec, "odom"), "base_link", q),
-                _transform(_header(sec, nanosec, "base_link"), "camera", other),
+                _transform(header(sec, nanosec, "odom"), "base_link", q),
+                _transform(header(sec, nanosec, "base_link"), "camera", other),
             ])))
             if i < len(ROTVECS):
                 out.append(("/rotvec", "geometry_msgs/msg/Vector3Stamped", receive + 4,
-                            T["geometry_msgs/msg/Vector3Stamped"](header=_header(sec, nanosec, "imu_link"), vector=_vec(ROTVECS[i]))))
+                            T["geometry_msgs/msg/Vector3Stamped"](header=header(sec, nanosec, "imu_link"), vector=vec(ROTVECS[i]))))
             out.append(("/chatter", "std_msgs/msg/String", receive + 5, T["std_msgs/msg/String"](data="hello")))
     return out
 
@@ -142,16 +122,6 @@ def bag(request, tmp_path_factory):
 @pytest.fixture(scope="module")
 def sqlite_bag(tmp_path_factory):
     return write_bag(tmp_path_factory.mktemp("bags") / "test_sqlite3", "sqlite3")
-
-
-def run_bag(*args, timeout=60):
-    return subprocess.run([sys.executable, "-m", "rotation_converter", "bag", *map(str, args)],
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def read_csv(path):
-    with open(path, newline="") as stream:
-        return list(csv.DictReader(stream))
 
 
 def stamp_text(sec, nanosec):
@@ -332,18 +302,18 @@ def test_cdr_decoder_matches_rosbags(little_endian):
     for _topic, type_name, _r, msg in expected_messages():
         by_type.setdefault(type_name, []).append(msg)
     extra = {
-        "geometry_msgs/msg/Pose": [_pose(q) for q in QUATS],
-        "geometry_msgs/msg/Quaternion": [_quat(q) for q in QUATS],
+        "geometry_msgs/msg/Pose": [pose(q) for q in QUATS],
+        "geometry_msgs/msg/Quaternion": [quat(q) for q in QUATS],
         "geometry_msgs/msg/QuaternionStamped": [
-            T["geometry_msgs/msg/QuaternionStamped"](header=_header(1, i, "f" * i), quaternion=_quat(q)) for i, q in enumerate(QUATS)],
-        "geometry_msgs/msg/Transform": [T["geometry_msgs/msg/Transform"](translation=_vec((1, 2, 3)), rotation=_quat(q)) for q in QUATS],
-        "geometry_msgs/msg/TransformStamped": [_transform(_header(2, i, "p"), "c" * i, q) for i, q in enumerate(QUATS)],
+            T["geometry_msgs/msg/QuaternionStamped"](header=header(1, i, "f" * i), quaternion=quat(q)) for i, q in enumerate(QUATS)],
+        "geometry_msgs/msg/Transform": [T["geometry_msgs/msg/Transform"](translation=vec((1, 2, 3)), rotation=quat(q)) for q in QUATS],
+        "geometry_msgs/msg/TransformStamped": [_transform(header(2, i, "p"), "c" * i, q) for i, q in enumerate(QUATS)],
         "geometry_msgs/msg/PoseWithCovariance": [
-            T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=np.arange(36.0)) for q in QUATS],
+            T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=np.arange(36.0)) for q in QUATS],
         "geometry_msgs/msg/PoseWithCovarianceStamped": [T["geometry_msgs/msg/PoseWithCovarianceStamped"](
-            header=_header(-3, 7, "x" * (i % 3)),
-            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=np.zeros(36))) for i, q in enumerate(QUATS)],
-        "geometry_msgs/msg/Vector3": [_vec(v) for v in ROTVECS],
+            header=header(-3, 7, "x" * (i % 3)),
+            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=np.zeros(36))) for i, q in enumerate(QUATS)],
+        "geometry_msgs/msg/Vector3": [vec(v) for v in ROTVECS],
     }
     by_type.update(extra)
     by_type.pop("std_msgs/msg/String")
@@ -372,7 +342,7 @@ def test_cdr_decoder_matches_rosbags(little_endian):
 
 
 def test_cdr_decoder_rejects_truncated_bytes():
-    raw = bytes(STORE.serialize_cdr(_imu(_header(1, 2, "imu"), QUATS[0]), "sensor_msgs/msg/Imu"))
+    raw = bytes(STORE.serialize_cdr(_imu(header(1, 2, "imu"), QUATS[0]), "sensor_msgs/msg/Imu"))
     with pytest.raises(cdr.CdrError):
         cdr.decode([raw[:30]], "sensor_msgs/msg/Imu")
 
@@ -380,31 +350,22 @@ def test_cdr_decoder_rejects_truncated_bytes():
 # ---- bad input: one line, exit 2, no traceback ----------------------------------------------------
 
 
-def _one_line_error(result, *needles):
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
-
-
 def test_bad_inputs(sqlite_bag, tmp_path):
-    _one_line_error(run_bag(tmp_path / "missing", "--csv", tmp_path / "x.csv"), "missing", "no such file")
+    one_line_error(run_bag(tmp_path / "missing", "--csv", tmp_path / "x.csv"), "missing", "no such file")
     text = tmp_path / "notes.txt"
     text.write_text("not a bag\n")
-    _one_line_error(run_bag(text, "--csv", tmp_path / "x.csv"), "notes.txt", "not a readable bag")
+    one_line_error(run_bag(text, "--csv", tmp_path / "x.csv"), "notes.txt", "not a readable bag")
     fake = tmp_path / "fake.db3"
     fake.write_bytes(os.urandom(4096))
-    _one_line_error(run_bag(fake), "fake.db3")
-    _one_line_error(run_bag(tmp_path), str(tmp_path), "not a readable bag")  # a folder without metadata.yaml
-    _one_line_error(run_bag(sqlite_bag, "--topics", "/nope"), "/nope", "no topic")
-    _one_line_error(run_bag(sqlite_bag, "--topics", "/chatter"), "/chatter", "carries no orientation")
-    _one_line_error(run_bag(sqlite_bag, "--topics", "/rotvec"), "/rotvec", "--vector-input")
-    _one_line_error(run_bag(sqlite_bag, "--csv", tmp_path / "no_dir" / "x.csv"), "no_dir", "cannot write")
-    _one_line_error(run_bag(sqlite_bag, "--plot", text / "x.png"), "x.png", "cannot write")
-    _one_line_error(run_bag(sqlite_bag, "--out-bag", sqlite_bag), str(sqlite_bag), "exists already")
-    _one_line_error(run_bag(sqlite_bag, "--axes", "abc"), "--axes")
+    one_line_error(run_bag(fake), "fake.db3")
+    one_line_error(run_bag(tmp_path), str(tmp_path), "not a readable bag")  # a folder without metadata.yaml
+    one_line_error(run_bag(sqlite_bag, "--topics", "/nope"), "/nope", "no topic")
+    one_line_error(run_bag(sqlite_bag, "--topics", "/chatter"), "/chatter", "carries no orientation")
+    one_line_error(run_bag(sqlite_bag, "--topics", "/rotvec"), "/rotvec", "--vector-input")
+    one_line_error(run_bag(sqlite_bag, "--csv", tmp_path / "no_dir" / "x.csv"), "no_dir", "cannot write")
+    one_line_error(run_bag(sqlite_bag, "--plot", text / "x.png"), "x.png", "cannot write")
+    one_line_error(run_bag(sqlite_bag, "--out-bag", sqlite_bag), str(sqlite_bag), "exists already")
+    one_line_error(run_bag(sqlite_bag, "--axes", "abc"), "--axes")
     assert not (tmp_path / "x.csv").exists()
 
 
@@ -414,7 +375,7 @@ def test_truncated_bag(storage, tmp_path):
     data_file = next(p for p in path.iterdir() if p.suffix in (".db3", ".mcap"))
     data = data_file.read_bytes()
     data_file.write_bytes(data[: len(data) // 2])
-    line = _one_line_error(run_bag(path, "--csv", tmp_path / "x.csv"), str(path))
+    line = one_line_error(run_bag(path, "--csv", tmp_path / "x.csv"), str(path))
     assert "bag" in line
     assert not (tmp_path / "x.csv").exists()
 
@@ -430,7 +391,7 @@ def large_bag(tmp_path_factory):
     rng = np.random.default_rng(3)
     q = rng.normal(size=(1000, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
-    raws = [bytes(STORE.serialize_cdr(_imu(_header(BASE_SEC, i, "imu_link"), row), "sensor_msgs/msg/Imu")) for i, row in enumerate(q)]
+    raws = [bytes(STORE.serialize_cdr(_imu(header(BASE_SEC, i, "imu_link"), row), "sensor_msgs/msg/Imu")) for i, row in enumerate(q)]
     with Writer(path, version=9) as writer:
         conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=STORE)
         for i in range(LARGE_MESSAGES):

@@ -4,7 +4,6 @@ Real bags written with rosbags' Writer (custom types registered in the bag),
 the command run as a subprocess; expected values come from the core.
 """
 
-import csv
 import math
 import subprocess
 import sys
@@ -13,36 +12,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-rosbags = pytest.importorskip("rosbags")
+from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import Writer
 
-from rosbags.highlevel import AnyReader  # noqa: E402
-from rosbags.rosbag2 import Writer  # noqa: E402
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore  # noqa: E402
-
-from rotation_converter import core, messages  # noqa: E402
-from rotation_converter.bag import BagError, read_orientations  # noqa: E402
-from rotation_converter.bag import cdr, reading  # noqa: E402
-from rotation_converter.bag.definitions import (  # noqa: E402
+from rotation_converter import core, messages
+from rotation_converter.bag import BagError, read_orientations
+from rotation_converter.bag import cdr, reading
+from rotation_converter.bag.definitions import (
     EULER_WITH_COVARIANCE_STAMPED_MSG,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
 )
-from rotation_converter.fieldpaths import parse_field_path  # noqa: E402
+from rotation_converter.fieldpaths import parse_field_path
 
 REPO = Path(__file__).resolve().parents[1]
 BASE_SEC = 1_700_000_000
 S2 = math.sqrt(0.5)
-# Custom types the package has never heard of: nested, in arrays, one with a single quaternion, one with several.
-CUSTOM = {
-    "test_msgs/msg/Tool": "string name\ngeometry_msgs/Pose pose\n",
-    "test_msgs/msg/RobotState": "std_msgs/Header header\ngeometry_msgs/Pose base\ntest_msgs/Tool[] tools\nfloat64 battery\n",
-    "test_msgs/msg/Gripper": "std_msgs/Header header\ntest_msgs/Tool tool\nfloat64 opening\n",
-    "test_msgs/msg/ModelStates": "string[] name\ngeometry_msgs/Pose[] pose\n",
-}
-STORE = get_typestore(Stores.ROS2_JAZZY)
-for _name, _text in CUSTOM.items():
-    STORE.register(get_types_from_msg(_text, _name))
-T = STORE.types
-
 # Covariance test samples (quaternion, 3x3 rotational covariance in rad^2).
 SPD = np.array([[0.010, 0.002, -0.001], [0.002, 0.020, 0.003], [-0.001, 0.003, 0.040]])
 MARKER = np.array([[-1.0, 0, 0], [0, 0, 0], [0, 0, 0]])
@@ -59,29 +44,12 @@ COV_SAMPLES = [
 ]
 
 
-def _header(sec, nanosec, frame):
-    return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=frame)
-
-
-def _quat(q):
-    return T["geometry_msgs/msg/Quaternion"](x=q[0], y=q[1], z=q[2], w=q[3])
-
-
-def _vec(v):
-    return T["geometry_msgs/msg/Vector3"](x=v[0], y=v[1], z=v[2])
-
-
-def _pose(q, position=(1.0, 2.0, 3.0)):
-    return T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=position[0], y=position[1], z=position[2]),
-                                       orientation=_quat(q))
-
-
 def _imu(header, q, cov3):
     other = np.full(9, 0.5)  # not the orientation covariance: must not be read
     return T["sensor_msgs/msg/Imu"](
-        header=header, orientation=_quat(q), orientation_covariance=np.asarray(cov3, dtype=np.float64).reshape(9),
-        angular_velocity=_vec((0, 0, 0)), angular_velocity_covariance=other,
-        linear_acceleration=_vec((0, 0, 9.8)), linear_acceleration_covariance=other,
+        header=header, orientation=quat(q), orientation_covariance=np.asarray(cov3, dtype=np.float64).reshape(9),
+        angular_velocity=vec((0, 0, 0)), angular_velocity_covariance=other,
+        linear_acceleration=vec((0, 0, 9.8)), linear_acceleration_covariance=other,
     )
 
 
@@ -95,14 +63,14 @@ def _pose_covariance(cov3):
 def _odometry(header, q, cov3):
     return T["nav_msgs/msg/Odometry"](
         header=header, child_frame_id="base_link",
-        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=_pose_covariance(cov3)),
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=_pose_covariance(cov3)),
         twist=T["geometry_msgs/msg/TwistWithCovariance"](
-            twist=T["geometry_msgs/msg/Twist"](linear=_vec((0, 0, 0)), angular=_vec((0, 0, 0))), covariance=np.ones(36)),
+            twist=T["geometry_msgs/msg/Twist"](linear=vec((0, 0, 0)), angular=vec((0, 0, 0))), covariance=np.ones(36)),
     )
 
 
 def _tool(name, q):
-    return T["test_msgs/msg/Tool"](name=name, pose=_pose(q))
+    return T["test_msgs/msg/Tool"](name=name, pose=pose(q))
 
 
 TOOL_QUATS = [(0.0, 0.0, S2, S2), GENERIC, (1.0, 0.0, 0.0, 0.0)]
@@ -114,27 +82,27 @@ def messages_of_test_bag():
     out = []
     for i, (q, cov) in enumerate(COV_SAMPLES):
         receive = (BASE_SEC + i) * 10**9 + 7
-        header = _header(BASE_SEC + i, 11 + i, "imu_link")
-        out.append(("/imu", "sensor_msgs/msg/Imu", receive, _imu(header, q, cov)))
+        imu_header = header(BASE_SEC + i, 11 + i, "imu_link")
+        out.append(("/imu", "sensor_msgs/msg/Imu", receive, _imu(imu_header, q, cov)))
         odom_cov = SPD if np.array_equal(cov, MARKER) else cov  # the -1 marker is Imu's, not Odometry's
-        out.append(("/odom", "nav_msgs/msg/Odometry", receive + 1, _odometry(_header(BASE_SEC + i, 11 + i, "odom"), q, odom_cov)))
+        out.append(("/odom", "nav_msgs/msg/Odometry", receive + 1, _odometry(header(BASE_SEC + i, 11 + i, "odom"), q, odom_cov)))
         out.append(("/pose", "geometry_msgs/msg/PoseStamped", receive + 2,
-                    T["geometry_msgs/msg/PoseStamped"](header=_header(BASE_SEC + i, 0, "map"), pose=_pose(q))))
+                    T["geometry_msgs/msg/PoseStamped"](header=header(BASE_SEC + i, 0, "map"), pose=pose(q))))
         tools = [_tool(f"t{k}", TOOL_QUATS[(k + i) % len(TOOL_QUATS)]) for k in range(2)]
         out.append(("/robot_state", "test_msgs/msg/RobotState", receive + 3, T["test_msgs/msg/RobotState"](
-            header=_header(BASE_SEC + i, 3, "base"), base=_pose(q), tools=tools, battery=0.5)))
+            header=header(BASE_SEC + i, 3, "base"), base=pose(q), tools=tools, battery=0.5)))
         out.append(("/gripper", "test_msgs/msg/Gripper", receive + 4, T["test_msgs/msg/Gripper"](
-            header=_header(BASE_SEC + i, 4, "gripper"), tool=_tool("g", q), opening=0.1)))
+            header=header(BASE_SEC + i, 4, "gripper"), tool=_tool("g", q), opening=0.1)))
         out.append(("/model_states", "test_msgs/msg/ModelStates", receive + 5, T["test_msgs/msg/ModelStates"](
-            name=["a", "b"], pose=[_pose(MODEL_QUATS[0]), _pose(q)])))
+            name=["a", "b"], pose=[pose(MODEL_QUATS[0]), pose(q)])))
         count = 3 if i % 2 == 0 else 2  # every other message is too short for poses[2]
         out.append(("/poses", "geometry_msgs/msg/PoseArray", receive + 6, T["geometry_msgs/msg/PoseArray"](
-            header=_header(BASE_SEC + i, 6, "map"), poses=[_pose(TOOL_QUATS[k % 3]) for k in range(count)])))
+            header=header(BASE_SEC + i, 6, "map"), poses=[pose(TOOL_QUATS[k % 3]) for k in range(count)])))
         # TF with a different stamp per transform: each row must take its transform's header.
         out.append(("/tf", "tf2_msgs/msg/TFMessage", receive + 8, T["tf2_msgs/msg/TFMessage"](transforms=[
             T["geometry_msgs/msg/TransformStamped"](
-                header=_header(BASE_SEC + i, 100 + k, "odom" if k == 0 else "base_link"), child_frame_id=child,
-                transform=T["geometry_msgs/msg/Transform"](translation=_vec((1, 2, 3)), rotation=_quat(rot)))
+                header=header(BASE_SEC + i, 100 + k, "odom" if k == 0 else "base_link"), child_frame_id=child,
+                transform=T["geometry_msgs/msg/Transform"](translation=vec((1, 2, 3)), rotation=quat(rot)))
             for k, (child, rot) in enumerate((("base_link", q), ("camera", GENERIC)))
         ])))
     return out
@@ -152,25 +120,6 @@ def bag(request, tmp_path_factory):
                 conns[topic] = writer.add_connection(topic, type_name, typestore=STORE)
             writer.write(conns[topic], receive, bytes(STORE.serialize_cdr(msg, type_name)))
     return path
-
-
-def run_bag(*args):
-    return subprocess.run([sys.executable, "-m", "rotation_converter", "bag", *map(str, args)],
-                          capture_output=True, text=True, timeout=120)
-
-
-def read_csv(path):
-    with open(path, newline="") as stream:
-        return list(csv.DictReader(stream))
-
-
-def one_line_error(result, *needles):
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
 
 
 def expected_covariance(topic, axes="sxyz", degrees=True, interpretation="fixed_axes"):
@@ -262,13 +211,13 @@ def test_cdr_covariance_matches_rosbags(little_endian):
     cov3 = [SPD, MARKER, ZERO, SPD * 2]
     quats = [q for q, _c in COV_SAMPLES[:4]]
     by_type = {
-        "sensor_msgs/msg/Imu": [_imu(_header(1, i, "i" * i), q, c) for i, (q, c) in enumerate(zip(quats, cov3))],
-        "nav_msgs/msg/Odometry": [_odometry(_header(1, i, "o"), q, c) for i, (q, c) in enumerate(zip(quats, cov3))],
+        "sensor_msgs/msg/Imu": [_imu(header(1, i, "i" * i), q, c) for i, (q, c) in enumerate(zip(quats, cov3))],
+        "nav_msgs/msg/Odometry": [_odometry(header(1, i, "o"), q, c) for i, (q, c) in enumerate(zip(quats, cov3))],
         "geometry_msgs/msg/PoseWithCovariance": [
-            T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=_pose_covariance(c)) for q, c in zip(quats, cov3)],
+            T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=_pose_covariance(c)) for q, c in zip(quats, cov3)],
         "geometry_msgs/msg/PoseWithCovarianceStamped": [T["geometry_msgs/msg/PoseWithCovarianceStamped"](
-            header=_header(2, i, "p" * (i % 2)),
-            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(q), covariance=_pose_covariance(c)))
+            header=header(2, i, "p" * (i % 2)),
+            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose(q), covariance=_pose_covariance(c)))
             for i, (q, c) in enumerate(zip(quats, cov3))],
     }
     for type_name, msgs in by_type.items():

@@ -1,6 +1,5 @@
 """Shapes, input types, bad input and the batch policy of the core."""
 
-import math
 import subprocess
 import sys
 import textwrap

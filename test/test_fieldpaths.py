@@ -112,7 +112,6 @@ def test_element_header_and_child_frame(typestore):
     from rotation_converter.fieldpaths import element_child_frame, element_header, element_series_name
 
     t = typestore.types
-    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=1, nanosec=2), frame_id="odom")
     own = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=3, nanosec=4), frame_id="base")
     transform = t["geometry_msgs/msg/TransformStamped"](
         header=own, child_frame_id="camera",

@@ -36,7 +36,6 @@ from .quaternion import (
     canonical_quat_array,
     canonical_quat_scalar,
     matrix_to_quat,
-    validated_quat_scalar,
 )
 from .tolerances import GIMBAL_LOCK_TOLERANCE, HALF_PI, PI, QUAT_NORM2_HIGH, QUAT_NORM2_LOW
 
