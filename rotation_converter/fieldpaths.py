@@ -22,6 +22,11 @@ QUATERNION_TYPE = "geometry_msgs/msg/Quaternion"
 HEADER_FIELD = "header"
 CHILD_FRAME_FIELD = "child_frame_id"
 EVERY = "*"
+# Separates topic and field path where both are given in one string: '/robot_state:base.orientation'.
+FIELD_SEPARATOR = ":"
+# An element's topic without a child frame: '<topic>/element_<i>' ('<i>_<j>' for two [*] steps).
+ELEMENT_PREFIX = "element_"
+_NOT_IN_NAME = re.compile(r"[^A-Za-z0-9_/]")
 # Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search stops.
 MAX_FIELD_DEPTH = 16
 
@@ -182,6 +187,19 @@ def element_child_frame(msg: Any, owner: Any) -> Optional[str]:
 def element_series_name(topic: str, indices: Sequence[int]) -> str:
     """The name of an element's series when it has no child frame: '/poses' and (2,) -> '/poses[2]'."""
     return topic + "".join(f"[{index}]" for index in indices)
+
+
+def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str] = None) -> str:
+    """The topic prefix of one element's outputs: '<topic>/<child_frame>' (made a valid ROS name), else '<topic>/element_<i>'.
+
+    Shared by the node and the bag tool, so an element has the same topic names live and in a converted bag.
+    """
+    base = topic.rstrip("/")
+    if child_frame is None:
+        return f"{base}/{ELEMENT_PREFIX}{'_'.join(map(str, indices))}"
+    name = _NOT_IN_NAME.sub("_", child_frame).strip("/") or "_"
+    name = "/".join(f"_{part}" if part[:1].isdigit() else part for part in name.split("/") if part)
+    return f"{base}/{name}"
 
 
 _ARRAY_SUFFIX = re.compile(r"^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$")

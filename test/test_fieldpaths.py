@@ -124,3 +124,12 @@ def test_element_header_and_child_frame(typestore):
     assert element_header(pose, pose.poses[0]) is pose.header  # a Pose has no header: the message's
     assert element_header(pose, pose) is pose.header and element_child_frame(pose, pose) is None
     assert element_series_name("/poses", (2,)) == "/poses[2]" and element_series_name("/a", (1, 0)) == "/a[1][0]"
+
+
+def test_element_topic_names_an_element_by_child_frame_else_by_index():
+    from rotation_converter.fieldpaths import element_topic
+    assert element_topic('/poses', (2,)) == '/poses/element_2'
+    assert element_topic('/grid/', (1, 3)) == '/grid/element_1_3'
+    assert element_topic('/tf', (0,), 'base_link') == '/tf/base_link'
+    assert element_topic('/tf', (0,), '/robot1/2nd-wheel') == '/tf/robot1/_2nd_wheel'
+    assert element_topic('/tf', (0,), '') == '/tf/_'

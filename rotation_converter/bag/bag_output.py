@@ -13,7 +13,6 @@ radians, as its definition says.
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 from typing import Optional
 
@@ -23,6 +22,7 @@ from rosbags.interfaces import Connection, MessageDefinitionFormat
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .. import core, messages
+from ..fieldpaths import element_topic
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
@@ -39,10 +39,8 @@ BAG_VERSION = 9
 EULER_SUFFIX = "euler"
 AXIS_ANGLE_SUFFIX = "axis_angle"
 EULER_COVARIANCE_SUFFIX = "euler_covariance"
-ELEMENT_PREFIX = "element_"
 COVARIANCE_ENTRIES = 9  # float64[9], row-major 3x3
 CUSTOM_DATA_PREFIX = "rotation_converter."
-_NOT_IN_NAME = re.compile(r"[^A-Za-z0-9_/]")
 
 
 def input_storage(paths: list[Path]) -> str:
@@ -60,13 +58,11 @@ def input_storage(paths: list[Path]) -> str:
 def series_topic(key: SeriesKey, element: Optional[tuple[int, ...]] = None, topic: Optional[str] = None) -> str:
     """The topic prefix of a series: the topic, topic/child_frame (made a valid ROS name), or topic/element_<i>."""
     if element is not None:
-        return f"{topic.rstrip('/')}/{ELEMENT_PREFIX}{'_'.join(map(str, element))}"
+        return element_topic(topic, element)
     if isinstance(key, str):
         return key
     topic, child = key
-    name = _NOT_IN_NAME.sub("_", child).strip("/") or "_"
-    name = "/".join(f"_{part}" if part[:1].isdigit() else part for part in name.split("/") if part)
-    return f"{topic.rstrip('/')}/{name}"
+    return element_topic(topic, (), child)
 
 
 class BagOutput:
