@@ -26,6 +26,8 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-scipy</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <!-- test_node_covariance_fields: a standard type with several quaternions. -->
+  <test_depend>visualization_msgs</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -15,10 +15,20 @@
     # More input topics, types discovered from the graph (Pose, PoseStamped,
     # PoseWithCovariance[Stamped], Quaternion[Stamped], Transform[Stamped],
     # Vector3[Stamped], sensor_msgs/Imu, nav_msgs/Odometry), e.g. [imu/data, odom].
+    # Any other type with one geometry_msgs/Quaternion field is found by introspection;
+    # topic:field.path names the field, e.g. "/robot_state:base.orientation",
+    # "/poses:poses[2].orientation", "/model_states:pose[*].orientation" ([*]: one set of
+    # outputs per element, <topic>/<child_frame_id>/... or <topic>/element_<i>/...).
     # An empty list leaves the parameter unset, which means no extra inputs.
     inputs: []
-    # Outputs of every input, as <input>/<output>: euler, axis_angle, rotation_vector, quaternion.
+    # Outputs of every input, as <input>/<output>: euler, axis_angle, rotation_vector,
+    # quaternion, euler_covariance (inputs with a rotational covariance only: Imu, Odometry,
+    # PoseWithCovariance[Stamped]).
     outputs: [euler, axis_angle]
+    # What the inputs' rotational covariance means, for euler_covariance: fixed_axes
+    # (rotation about the fixed axes, the geometry_msgs reading), body_axes, or rpy (already
+    # a covariance of roll, pitch, yaw). See docs/conventions.md, "Orientation uncertainty".
+    covariance_interpretation: fixed_axes
     # auto (match the publishers' reliability and durability), sensor_data, reliable, best_effort.
     qos: auto
     # Keep-last history depth of every subscription and publisher, 1..10000.

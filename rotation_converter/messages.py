@@ -191,6 +191,44 @@ def euler_with_covariance_stamped(
     )
 
 
+def fill_vector3_stamped(out: Any, header: Any, values: Sequence[float]) -> Any:
+    """Write header and (x, y, z) into ``out``, a Vector3Stamped of the caller's own (reused between messages)."""
+    out.header = header
+    vector = out.vector
+    vector.x, vector.y, vector.z = values
+    return out
+
+
+def fill_quaternion_stamped(out: Any, header: Any, values: Sequence[float]) -> Any:
+    """Write header and (x, y, z, w) into ``out``, a QuaternionStamped of the caller's own."""
+    out.header = header
+    q = out.quaternion
+    q.x, q.y, q.z, q.w = values
+    return out
+
+
+def fill_axis_angle_stamped(out: Any, header: Any, axis: Sequence[float], angle: float) -> Any:
+    """Write header, unit axis and angle into ``out``, an AxisAngleStamped of the caller's own."""
+    out.header = header
+    vector = out.axis
+    vector.x, vector.y, vector.z = axis
+    out.angle = angle
+    return out
+
+
+def fill_euler_with_covariance_stamped(
+    out: Any, header: Any, angles: Sequence[float], axes: str, degrees: bool, covariance: Any
+) -> Any:
+    """Write into ``out``, an EulerWithCovarianceStamped of the caller's own: angles in the order of axes, covariance 9 numbers row-major."""
+    out.header = header
+    vector = out.angles
+    vector.x, vector.y, vector.z = angles
+    out.axes = axes
+    out.degrees = degrees
+    out.covariance = covariance
+    return out
+
+
 def convert_request_values(request: Any) -> tuple[str, list[float]]:
     """(representation, numbers) of a Convert.srv request, in the order the core expects."""
     representation = request.representation.strip().lower()
