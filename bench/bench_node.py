@@ -14,6 +14,11 @@ process: ``relay`` (PoseStamped pose -> pose/relay, unchanged) and ``node``
 * idle CPU of the SUT (1 s without traffic) and how long it takes to exit
   on SIGINT (an executor that ignores shutdown is killed after SHUTDOWN_TIMEOUT_S).
 
+Throughput on two shared cores varies by tens of percent from one run to the
+next, so relay and node are measured in alternating rounds (``--rounds``,
+default 3) and the table gives each metric's median over the rounds (the
+node's "of relay" is the median of the per-round ratios, listed after the table).
+
 Prints a markdown table.  Run: ``make bench`` or ``.venv/bin/python bench/bench_node.py``.
 DDS stays on shared memory in a private random domain.
 """
@@ -24,6 +29,7 @@ import argparse
 import os
 import random
 import signal
+import statistics
 import subprocess
 import sys
 import time
@@ -39,6 +45,7 @@ SHUTDOWN_TIMEOUT_S = 5.0
 PHASE_TIMEOUT_S = 20.0     # a system under test that stops answering fails its row
 STALL_S = 0.5               # a round trip lost (never expected: reliable, window < depth): re-prime
 EXECUTORS = ('single', 'multi', 'events')
+DEFAULT_ROUNDS = 3
 NODE_EXECUTABLE = os.path.join(sys.prefix, 'bin', 'rotation_converter_node')
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 
@@ -252,6 +259,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--executor', choices=EXECUTORS, action='append',
                         help='executor(s) to measure (default: all)')
+    parser.add_argument('--rounds', type=int, default=DEFAULT_ROUNDS,
+                        help=f'alternating relay/node rounds per executor (default {DEFAULT_ROUNDS}); medians are shown')
     parser.add_argument('--relay', action='store_true', help='run the identity relay (used by the benchmark)')
     options = parser.parse_args(argv)
     if options.relay:
@@ -266,30 +275,61 @@ def main(argv=None):
     rows = []
     try:
         for executor_name in options.executor or EXECUTORS:
-            results = {}
-            for kind in ('relay', 'node'):
-                results[kind] = measure(rclpy, kind, executor_name, env)
-                results[kind]['shutdown'] = measure.last_shutdown
-            rows.append((executor_name, results))
-            print(f'measured {executor_name}: {results}', file=sys.stderr, flush=True)
+            rounds = []
+            for number in range(max(1, options.rounds)):
+                results = {}
+                for kind in ('relay', 'node'):
+                    results[kind] = measure(rclpy, kind, executor_name, env)
+                    results[kind]['shutdown'] = measure.last_shutdown
+                rounds.append(results)
+                print(f'measured {executor_name} round {number + 1}: {results}', file=sys.stderr, flush=True)
+                if results['relay']['error'] and results['node']['error']:
+                    break  # an executor that does not work: one round says so
+            rows.append((executor_name, _medians(rounds), _ratios(rounds)))
     finally:
         rclpy.try_shutdown()
     print(f'\n{os.cpu_count()} CPUs; closed loop with {WINDOW} in flight for {THROUGHPUT_S:g} s; '
           f'latency at {LATENCY_RATE_HZ:g} Hz for {LATENCY_S:g} s; DDS shared memory; '
-          'driver, relay/node each one process.\n')
+          f'driver, relay/node each one process; medians of {max(1, options.rounds)} alternating rounds.\n')
     print('| executor | SUT | throughput (msg/s) | of relay | SUT CPU per msg (us) | latency p50 (ms) | p99 (ms) '
           '| added p50 / p99 (ms) | received at 1 kHz | idle CPU | SIGINT exit | error |')
     print('| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |')
-    for executor_name, results in rows:
+    for executor_name, results, ratios in rows:
         relay, node = results['relay'], results['node']
         for kind, r in (('relay', relay), ('node', node)):
-            share = f'{100 * r["throughput"] / relay["throughput"]:.0f}%'
+            share = '100%' if kind == 'relay' else f'{100 * statistics.median(ratios):.0f}%'
             added = (f'{node["p50"] - relay["p50"]:+.3f} / {node["p99"] - relay["p99"]:+.3f}'
                      if kind == 'node' else '')
             print(f'| {executor_name} | {kind} | {r["throughput"]:.0f} | {share} | {r["cpu_us"]:.0f} '
                   f'| {r["p50"]:.3f} | {r["p99"]:.3f} '
                   f'| {added} | {r["received"]} | {r["idle_cpu"]:.0f}% | {r["shutdown"]} | {r["error"]} |')
+    print()
+    for executor_name, _results, ratios in rows:
+        print(f'{executor_name}: node throughput of relay per round: '
+              + ', '.join(f'{100 * ratio:.0f}%' for ratio in ratios))
     return 0
+
+
+def _medians(rounds):
+    """Per SUT, the median of each numeric metric over the rounds; the text fields of the last round."""
+    medians = {}
+    for kind in ('relay', 'node'):
+        last = dict(rounds[-1][kind])
+        for key, value in last.items():
+            if isinstance(value, float) or isinstance(value, int):
+                last[key] = statistics.median(r[kind][key] for r in rounds)
+        last['received'] = min((r[kind]['received'] for r in rounds), key=_received_count)
+        medians[kind] = last
+    return medians
+
+
+def _received_count(text):
+    return int(text.split('/')[0]) if '/' in text else -1
+
+
+def _ratios(rounds):
+    """The node's throughput over the relay's, per round (same executor, measured back to back)."""
+    return [r['node']['throughput'] / r['relay']['throughput'] for r in rounds]
 
 
 if __name__ == '__main__':

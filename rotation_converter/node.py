@@ -34,6 +34,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     SetParametersResult,
 )
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -97,6 +98,10 @@ DISCOVERY_PERIOD_S = 0.25
 DIAGNOSTICS_TICKS = 4  # diagnostics every 4 discovery periods: about once a second
 # At most one dropped-message warning per input topic per this many seconds.
 WARNING_THROTTLE_S = 2.0
+# Our publishers get no rclpy event handlers: each is a waitable that the executor puts in the wait set
+# for every message (about 30 us per message for the outputs and /diagnostics, see README). An
+# incompatible subscriber still logs the QoS mismatch on its own side.
+QUIET_PUBLISHER = PublisherEventCallbacks(use_default_callbacks=False)
 EXECUTORS: tuple[str, ...] = ('single', 'multi', 'events')
 # Chosen by bench/bench_node.py (see README): the highest sustained rate at the lowest p99.
 DEFAULT_EXECUTOR = 'single'
@@ -251,7 +256,8 @@ class RotationConverter(Node):
         self._read_parameters()
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self._diagnostics_publisher = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self._diagnostics_publisher = self.create_publisher(
+            DiagnosticArray, DIAGNOSTICS_TOPIC, 10, event_callbacks=QUIET_PUBLISHER)
         if self._convert_class is not None:
             self._service = self.create_service(self._convert_class, CONVERT_SERVICE, self._on_convert)
         self._sync_slots()
@@ -590,7 +596,8 @@ class RotationConverter(Node):
         for name, kind in kinds.items():
             if name not in output_set.publishers:
                 output_set.publishers[name] = self.create_publisher(
-                    self._classes[kind.type_name], f'{output_set.prefix}/{name}', profile)
+                    self._classes[kind.type_name], f'{output_set.prefix}/{name}', profile,
+                    event_callbacks=QUIET_PUBLISHER)
         # In place: the message callbacks hold this list.
         output_set.outputs[:] = [(output_set.publishers[name], self._writer(kind, slot.covariance))
                                  for name, kind in kinds.items()]
