@@ -57,11 +57,11 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
     from rclpy.utilities import remove_ros_args
 
     from .core import euler_to_quat
-    from .node import RotationConverter, _load_interfaces
+    from .node import OUTPUT_KINDS, RotationConverter, _load_interfaces
 
     argv = list(sys.argv[1:] if argv is None else argv)
     options = _parser().parse_args(remove_ros_args(args=argv))
-    axis_angle_class = _load_interfaces()[0]
+    axis_angle_class = _load_interfaces()[0].get(OUTPUT_KINDS['axis_angle'].type_name)
     rclpy.init(args=argv)
     nodes = []
     latest: dict[str, Any] = {'euler': None, 'axis_angle': None}
