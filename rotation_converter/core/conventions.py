@@ -64,13 +64,14 @@ for _name in AXES_STRINGS:
     ALIASES[_name[1:] if _name[0] == "s" else _name[1:].upper()] = _name
 del _name
 
-_LOOKUP: dict[str, EulerConvention] = {**CONVENTIONS, **{a: CONVENTIONS[n] for a, n in ALIASES.items()}}
+# Every accepted spelling (the 24 strings and their aliases) -> its convention.
+CONVENTION_LOOKUP: dict[str, EulerConvention] = {**CONVENTIONS, **{a: CONVENTIONS[n] for a, n in ALIASES.items()}}
 
 
 def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
     """Return the convention for an axes string ('sxyz', 'rzyx', 'xyz', 'ZYX', 'rpy', ...)."""
     try:
-        return _LOOKUP[axes]
+        return CONVENTION_LOOKUP[axes]
     except (KeyError, TypeError):
         raise ConversionError(
             f"unknown Euler axes {axes!r}: expected one of {', '.join(AXES_STRINGS)} "

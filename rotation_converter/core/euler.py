@@ -29,7 +29,7 @@ from ._inputs import (
     quat_norm_check,
     scalar_components,
 )
-from .conventions import DEFAULT_AXES, EulerConvention, euler_convention
+from .conventions import CONVENTION_LOOKUP, DEFAULT_AXES, EulerConvention, euler_convention
 from .errors import ConversionError
 from .quaternion import (
     _quat_to_matrix_kernel,
@@ -77,44 +77,6 @@ def _locked_angles(a, b, c, d, at_zero, conv: EulerConvention, atan2):
     return atan2(y + 0.0, x), 0.0 * a + 0.0
 
 
-def _quat_to_euler_scalar(x, y, z, w, conv: EulerConvention, normalize: bool, invalid: str):
-    """(first, second, third, locked) in radians for one quaternion given as numbers."""
-    norm2 = x * x + y * y + z * z + w * w
-    if not QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH and not quat_is_valid(norm2, normalize):
-        if invalid == "raise":
-            raise ConversionError(describe_quat((x, y, z, w), normalize))
-        return _NAN, _NAN, _NAN, False
-    # _abcd inlined, and the convention unpacked once: this is the node's per-message path.
-    _name, _axes, i, j, k, sign, proper, intrinsic = conv
-    q = (x, y, z)
-    qi, qj, qk = q[i], q[j], q[k]
-    if proper:
-        a, b, c, d = w, qi, qj, sign * qk
-    else:
-        a, b, c, d = w - qj, qi + sign * qk, qj + w, sign * qk - qi
-    middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
-    locked = not GIMBAL_LOCK_TOLERANCE <= middle <= _LOCK_HIGH
-    if locked:
-        first, third = _locked_angles(a, b, c, d, middle < GIMBAL_LOCK_TOLERANCE, conv, atan2)
-    else:
-        ac, bd, bc, ad = a * c, b * d, b * c, a * d
-        first = atan2(bc - ad + 0.0, ac + bd)
-        third = atan2((bc + ad if proper or sign == 1 else -(bc + ad)) + 0.0, ac - bd)
-    # atan2 of a tiny negative sine and a negative cosine rounds to -pi (or, in some
-    # libms, an ulp beyond +-pi): the canonical range is (-pi, pi].
-    if not -PI < first <= PI:
-        first = PI
-    if not -PI < third <= PI:
-        third = PI
-    if middle > PI:
-        middle = PI
-    if not proper:
-        middle -= HALF_PI
-    if intrinsic:
-        return third, middle, first, locked
-    return first, middle, third, locked
-
-
 def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
     """((first, second, third), locked, norm2) in radians for 1-D arrays of components."""
     a, b, c, d = _abcd(x, y, z, w, conv)
@@ -142,7 +104,7 @@ def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
         first[at], third[at] = _locked_angles(
             a[at], b[at], c[at], d[at], middle[at] < GIMBAL_LOCK_TOLERANCE, conv, np.arctan2
         )
-    for angle in (first, third):  # see _quat_to_euler_scalar: into (-pi, pi]
+    for angle in (first, third):  # see quat_to_euler's single-item path: into (-pi, pi]
         np.copyto(angle, PI, where=(angle <= -PI) | (angle > PI))
     np.minimum(middle, PI, out=middle)
     norm2 = ab2
@@ -192,7 +154,9 @@ def quat_to_euler(
     (Tait-Bryan) or [0, pi] (proper Euler).  At gimbal lock the third angle
     is 0; with ``return_gimbal_lock=True`` the result is (angles, locked).
     """
-    conv = euler_convention(axes)
+    conv = CONVENTION_LOOKUP.get(axes) if type(axes) is str else None
+    if conv is None:
+        conv = euler_convention(axes)  # aliases are in the lookup too: this raises, naming the valid strings
     if invalid != "raise":
         check_policy(invalid)
     kind = type(quat)
@@ -204,10 +168,43 @@ def quat_to_euler(
         if (type(x) is float and type(y) is float and type(z) is float and type(w) is float) or all_floats(
             x, y, z, w
         ):
-            a1, a2, a3, locked = _quat_to_euler_scalar(x, y, z, w, conv, normalize, invalid)
+            # The single-item kernel, inline (a call costs ~10% here): the node's per-message path.
+            norm2 = x * x + y * y + z * z + w * w
+            if not QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH and not quat_is_valid(norm2, normalize):
+                if invalid == "raise":
+                    raise ConversionError(describe_quat((x, y, z, w), normalize))
+                angles = np.full(3, np.nan)
+                return (angles, False) if return_gimbal_lock else angles
+            _name, _axes, i, j, k, sign, proper, intrinsic = conv
+            q = (x, y, z)
+            qi, qj, qk = q[i], q[j], q[k]
+            if proper:  # as _abcd
+                a, b, c, d = w, qi, qj, sign * qk
+            else:
+                a, b, c, d = w - qj, qi + sign * qk, qj + w, sign * qk - qi
+            middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
+            locked = not GIMBAL_LOCK_TOLERANCE <= middle <= _LOCK_HIGH
+            if locked:
+                first, third = _locked_angles(a, b, c, d, middle < GIMBAL_LOCK_TOLERANCE, conv, atan2)
+            else:
+                ac, bd, bc, ad = a * c, b * d, b * c, a * d
+                first = atan2(bc - ad + 0.0, ac + bd)
+                third = atan2((bc + ad if proper or sign == 1 else -(bc + ad)) + 0.0, ac - bd)
+            # atan2 of a tiny negative sine and a negative cosine rounds to -pi (or, in some
+            # libms, an ulp beyond +-pi): the canonical range is (-pi, pi].
+            if not -PI < first <= PI:
+                first = PI
+            if not -PI < third <= PI:
+                third = PI
+            if middle > PI:
+                middle = PI
+            if not proper:
+                middle -= HALF_PI
+            if intrinsic:
+                first, third = third, first
             if degrees:
-                a1, a2, a3 = a1 * _DEG, a2 * _DEG, a3 * _DEG
-            angles = np.array((a1, a2, a3))
+                first, middle, third = first * _DEG, middle * _DEG, third * _DEG
+            angles = np.array((first, middle, third))
             return (angles, locked) if return_gimbal_lock else angles
     q = float_array(quat, "quaternion", (4,))
     flat = q.reshape(-1, 4)
