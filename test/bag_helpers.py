@@ -4,6 +4,7 @@ import csv
 import subprocess
 import sys
 
+from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 # Custom types the package has never heard of: nested, in arrays, one with a single quaternion, one with several.
@@ -34,6 +35,17 @@ def vec(v):
 def pose(q, position=(1.0, 2.0, 3.0)):
     point = T["geometry_msgs/msg/Point"](x=position[0], y=position[1], z=position[2])
     return T["geometry_msgs/msg/Pose"](position=point, orientation=quat(q))
+
+
+def write_bag(path, storage, messages):
+    """A ROS 2 bag at ``path`` in ``storage`` ('sqlite3' or 'mcap') of (topic, type, receive ns, message)."""
+    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        connections = {}
+        for topic, type_name, receive, msg in messages:
+            if topic not in connections:
+                connections[topic] = writer.add_connection(topic, type_name, typestore=STORE)
+            writer.write(connections[topic], receive, bytes(STORE.serialize_cdr(msg, type_name)))
+    return path
 
 
 def run_bag(*args, timeout=120):

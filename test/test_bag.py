@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec
+from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec, write_bag
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import Writer
 from rosbags.typesys import Stores, get_typestore
 
 from rotation_converter import core
@@ -103,25 +103,19 @@ def expected_messages():
     return out
 
 
-def write_bag(path, storage):
+def write_test_bag(path, storage):
     """A ROS 2 bag with every test topic, in the given storage ('sqlite3' or 'mcap')."""
-    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
-        conns = {}
-        for topic, type_name, receive, msg in expected_messages():
-            if topic not in conns:
-                conns[topic] = writer.add_connection(topic, type_name, typestore=STORE)
-            writer.write(conns[topic], receive, bytes(STORE.serialize_cdr(msg, type_name)))
-    return path
+    return write_bag(path, storage, expected_messages())
 
 
 @pytest.fixture(scope="module", params=["sqlite3", "mcap"])
 def bag(request, tmp_path_factory):
-    return write_bag(tmp_path_factory.mktemp("bags") / f"test_{request.param}", request.param)
+    return write_test_bag(tmp_path_factory.mktemp("bags") / f"test_{request.param}", request.param)
 
 
 @pytest.fixture(scope="module")
 def sqlite_bag(tmp_path_factory):
-    return write_bag(tmp_path_factory.mktemp("bags") / "test_sqlite3", "sqlite3")
+    return write_test_bag(tmp_path_factory.mktemp("bags") / "test_sqlite3", "sqlite3")
 
 
 def stamp_text(sec, nanosec):
@@ -371,7 +365,7 @@ def test_bad_inputs(sqlite_bag, tmp_path):
 
 @pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
 def test_truncated_bag(storage, tmp_path):
-    path = write_bag(tmp_path / "bag", storage)
+    path = write_test_bag(tmp_path / "bag", storage)
     data_file = next(p for p in path.iterdir() if p.suffix in (".db3", ".mcap"))
     data = data_file.read_bytes()
     data_file.write_bytes(data[: len(data) // 2])

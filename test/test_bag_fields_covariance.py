@@ -12,9 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec
+from bag_helpers import STORE, T, header, one_line_error, pose, quat, read_csv, run_bag, vec, write_bag
 from rosbags.highlevel import AnyReader
-from rosbags.rosbag2 import Writer
 
 from rotation_converter import core, messages
 from rotation_converter.bag import BagError, read_orientations
@@ -110,16 +109,7 @@ def messages_of_test_bag():
 
 @pytest.fixture(scope="module", params=["sqlite3", "mcap"])
 def bag(request, tmp_path_factory):
-    from rosbags.rosbag2 import StoragePlugin
-
-    path = tmp_path_factory.mktemp("bags") / f"issue6_{request.param}"
-    with Writer(path, version=9, storage_plugin=StoragePlugin[request.param.upper()]) as writer:
-        conns = {}
-        for topic, type_name, receive, msg in messages_of_test_bag():
-            if topic not in conns:
-                conns[topic] = writer.add_connection(topic, type_name, typestore=STORE)
-            writer.write(conns[topic], receive, bytes(STORE.serialize_cdr(msg, type_name)))
-    return path
+    return write_bag(tmp_path_factory.mktemp("bags") / f"issue6_{request.param}", request.param, messages_of_test_bag())
 
 
 def expected_covariance(topic, axes="sxyz", degrees=True, interpretation="fixed_axes"):
