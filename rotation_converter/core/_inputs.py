@@ -64,9 +64,12 @@ def scalar_components(value: Any, size: int) -> Optional[tuple]:
     """
     kind = type(value)
     if kind is tuple or kind is list:
-        if len(value) == size and all(type(v) in FAST_FLOAT_TYPES for v in value):
-            return tuple(value)
-        return None
+        if len(value) != size:
+            return None
+        for v in value:  # a plain loop: all() over a generator costs a microsecond here
+            if type(v) not in FAST_FLOAT_TYPES:
+                return None
+        return value if kind is tuple else tuple(value)
     if kind is np.ndarray and value.shape == (size,) and value.dtype.kind == "f":
         return tuple(value.tolist())
     return None
