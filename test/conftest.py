@@ -138,15 +138,15 @@ def start_process():
 def rclpy():
     """rclpy, initialised once for the test process (try_shutdown at the end).
 
-    Skips only when rclpy is not installed at all; a broken rclpy (e.g. no
-    middleware library) fails the test instead of hiding behind a skip.
+    A missing rclpy fails the test (with a hint) rather than skipping it: in
+    .venv it is always there, so a skip would only hide a broken setup.
     """
     try:
         import rclpy as rclpy_module
     except ModuleNotFoundError as error:
         if error.name != 'rclpy':
             raise
-        pytest.skip('rclpy is not installed (run the tests in .venv: make test)')
+        pytest.fail('rclpy is not installed: run the tests in .venv (make test)')
     rclpy_module.init()
     yield rclpy_module
     rclpy_module.try_shutdown()

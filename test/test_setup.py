@@ -53,8 +53,7 @@ def test_console_scripts_in_the_environment_bin():
     site_packages = sysconfig.get_path('purelib')
     found = [d for d in importlib.metadata.distributions(path=[site_packages])
              if (d.metadata['Name'] or '').lower().replace('_', '-') == 'rotation-converter']
-    if not found:
-        pytest.skip(f'rotation_converter is not pip-installed in {site_packages}')
+    assert found, f'rotation_converter is not pip-installed in {site_packages} (make setup installs it)'
     distribution = found[0]
     scripts = [e.name for e in distribution.entry_points if e.group == 'console_scripts']
     assert sorted(scripts) == ['rotation_converter', 'rotation_converter_bag',
