@@ -31,9 +31,6 @@ _INF = math.inf
 class Backend(NamedTuple):
     """The few functions a kernel needs, for Python floats or for numpy arrays."""
 
-    atan2: Callable[..., Any]
-    hypot: Callable[..., Any]
-    sqrt: Callable[..., Any]
     sin: Callable[..., Any]
     cos: Callable[..., Any]
     select: Callable[..., Any]
@@ -43,8 +40,8 @@ def _select_scalar(condition: bool, if_true: float, if_false: float) -> float:
     return if_true if condition else if_false
 
 
-SCALAR = Backend(math.atan2, math.hypot, math.sqrt, math.sin, math.cos, _select_scalar)
-ARRAY = Backend(np.arctan2, np.hypot, np.sqrt, np.sin, np.cos, np.where)
+SCALAR = Backend(math.sin, math.cos, _select_scalar)
+ARRAY = Backend(np.sin, np.cos, np.where)
 # Batches are converted in blocks of this many rows, so temporaries stay in cache.
 BLOCK_ROWS = 8192
 

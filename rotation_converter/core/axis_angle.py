@@ -26,7 +26,7 @@ from .errors import ConversionError
 from .euler import EulerResult, euler_to_quat, quat_to_euler
 from .quaternion import (
     _quat_to_matrix_kernel,
-    canonical_quat_array,
+    canonical_unit_quat,
     canonical_quat_scalar,
     canonical_sign,
     matrix_to_quat,
@@ -168,7 +168,7 @@ def axis_angle_to_quat(axis: Any, angle: Any, degrees: bool = False, *, invalid:
         u[~usable] = (1.0, 0.0, 0.0)  # a zero axis only passes validation with a zero angle
         x, y, z, w = _axis_angle_to_quat_kernel(u[..., 0], u[..., 1], u[..., 2], theta, ARRAY)
         q = np.stack((x, y, z, w), axis=-1)
-        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+        out = canonical_unit_quat(q)
     if bad is not None:
         out[bad] = np.nan
     return out
@@ -197,7 +197,7 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise"
         q = np.concatenate(
             (r * _half_angle_sinc(theta, ARRAY)[..., np.newaxis], np.cos(0.5 * theta)[..., np.newaxis]), axis=-1
         )
-        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+        out = canonical_unit_quat(q)
     if bad is not None:
         out[bad] = np.nan
     return out

@@ -33,7 +33,7 @@ from .conventions import CONVENTION_LOOKUP, DEFAULT_AXES, EulerConvention, euler
 from .errors import ConversionError
 from .quaternion import (
     _quat_to_matrix_kernel,
-    canonical_quat_array,
+    canonical_unit_quat,
     canonical_quat_scalar,
     matrix_to_quat,
 )
@@ -253,7 +253,7 @@ def euler_to_quat(
     with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
         x, y, z, w = _euler_to_quat_kernel(e[..., 0], e[..., 1], e[..., 2], conv, ARRAY)
         q = np.stack((x, y, z, w), axis=-1)
-        out = canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+        out = canonical_unit_quat(q)
     if bad is not None:
         out[bad] = np.nan
     return out

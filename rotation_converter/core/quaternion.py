@@ -52,6 +52,11 @@ def canonical_quat_array(q: np.ndarray, norm2: np.ndarray) -> np.ndarray:
     return q * scale[..., np.newaxis] + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
+def canonical_unit_quat(q: np.ndarray) -> np.ndarray:
+    """canonical_quat_array of quaternions (..., 4) whose squared norms are not known yet."""
+    return canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+
+
 def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[tuple, float]:
     """One quaternion as floats and its squared norm; NaNs (norm2 NaN) when invalid='nan'."""
     x, y, z, w = quat
