@@ -23,7 +23,7 @@ import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-OUT = Path(__file__).resolve().parent / "out"
+OUT = Path(__file__).resolve().parent / 'out'
 DISTINCT_MESSAGES = 4096
 RATE_HZ = 200
 BASE_SEC = 1_700_000_000
@@ -47,20 +47,31 @@ def generate(path: Path, messages: int, storage: str) -> None:
     q = rng.normal(size=(DISTINCT_MESSAGES, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     zero9 = np.zeros(9)
-    vec = t["geometry_msgs/msg/Vector3"](x=0.1, y=0.2, z=9.8)
+    vec = t['geometry_msgs/msg/Vector3'](x=0.1, y=0.2, z=9.8)
     templates = [
-        bytes(store.serialize_cdr(t["sensor_msgs/msg/Imu"](
-            header=t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id="imu_link"),
-            orientation=t["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w), orientation_covariance=zero9,
-            angular_velocity=vec, angular_velocity_covariance=zero9, linear_acceleration=vec,
-            linear_acceleration_covariance=zero9,
-        ), "sensor_msgs/msg/Imu"))
+        bytes(
+            store.serialize_cdr(
+                t['sensor_msgs/msg/Imu'](
+                    header=t['std_msgs/msg/Header'](
+                        stamp=t['builtin_interfaces/msg/Time'](sec=0, nanosec=0),
+                        frame_id='imu_link',
+                    ),
+                    orientation=t['geometry_msgs/msg/Quaternion'](x=x, y=y, z=z, w=w),
+                    orientation_covariance=zero9,
+                    angular_velocity=vec,
+                    angular_velocity_covariance=zero9,
+                    linear_acceleration=vec,
+                    linear_acceleration_covariance=zero9,
+                ),
+                'sensor_msgs/msg/Imu',
+            )
+        )
         for x, y, z, w in q.tolist()
     ]
     period_ns = 1_000_000_000 // RATE_HZ
-    stamp = struct.Struct("<iI")
+    stamp = struct.Struct('<iI')
     with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
-        conn = writer.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=store)
         for i in range(messages):
             ns = BASE_SEC * 1_000_000_000 + i * period_ns
             raw = bytearray(templates[i % DISTINCT_MESSAGES])
@@ -75,42 +86,69 @@ def measure(args: list[str]) -> tuple[float, float]:
     _pid, status, usage = os.wait4(proc.pid, 0)
     seconds = time.perf_counter() - started
     if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f"failed: {' '.join(args)}")
+        raise SystemExit(f'failed: {" ".join(args)}')
     return seconds, usage.ru_maxrss / 1024
 
 
 def main() -> int:
     """Generate, measure, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", nargs="+", type=int, default=[1_000_000, 5_000_000])
-    parser.add_argument("--storages", nargs="+", default=["sqlite3", "mcap"], choices=["sqlite3", "mcap"])
-    parser.add_argument("--keep", action="store_true", help="keep the generated bags in bench/out")
+    parser.add_argument('--sizes', nargs='+', type=int, default=[1_000_000, 5_000_000])
+    parser.add_argument(
+        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
+    )
+    parser.add_argument('--keep', action='store_true', help='keep the generated bags in bench/out')
     args = parser.parse_args()
     OUT.mkdir(exist_ok=True)
     rows = []
     for storage in args.storages:
         for size in args.sizes:
-            bag = OUT / f"imu_{storage}_{size}"
-            csv = OUT / f"imu_{storage}_{size}.csv"
+            bag = OUT / f'imu_{storage}_{size}'
+            csv = OUT / f'imu_{storage}_{size}.csv'
             shutil.rmtree(bag, ignore_errors=True)
             started = time.perf_counter()
             generate(bag, size, storage)
-            print(f"generated {bag.name} ({size} messages) in {time.perf_counter() - started:.1f} s", file=sys.stderr, flush=True)
-            alone = measure([sys.executable, "-c", ROSBAGS_ALONE, str(bag)])
-            ours = measure([sys.executable, "-m", "rotation_converter", "bag", str(bag), "--csv", str(csv), "--quiet"])
+            print(
+                f'generated {bag.name} ({size} messages) in {time.perf_counter() - started:.1f} s',
+                file=sys.stderr,
+                flush=True,
+            )
+            alone = measure([sys.executable, '-c', ROSBAGS_ALONE, str(bag)])
+            ours = measure(
+                [
+                    sys.executable,
+                    '-m',
+                    'rotation_converter',
+                    'bag',
+                    str(bag),
+                    '--csv',
+                    str(csv),
+                    '--quiet',
+                ]
+            )
             rows.append((storage, size, alone, ours))
-            print(f"{storage} {size}: rosbags {alone[0]:.1f} s, bag tool {ours[0]:.1f} s", file=sys.stderr, flush=True)
+            print(
+                f'{storage} {size}: rosbags {alone[0]:.1f} s, bag tool {ours[0]:.1f} s',
+                file=sys.stderr,
+                flush=True,
+            )
             if not args.keep:
                 shutil.rmtree(bag, ignore_errors=True)
                 csv.unlink(missing_ok=True)
-    print(f"\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs; Imu messages of {324} bytes\n")
-    print("| storage | messages | (a) rosbags read + deserialize | (b) bag tool to CSV | (b) / (a) speed | peak RSS (a) | peak RSS (b) |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    print(
+        f'\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs; Imu messages of {324} bytes\n'
+    )
+    print(
+        '| storage | messages | (a) rosbags read + deserialize | (b) bag tool to CSV | (b) / (a) speed | peak RSS (a) | peak RSS (b) |'
+    )
+    print('| --- | ---: | ---: | ---: | ---: | ---: | ---: |')
     for storage, size, (a_s, a_mb), (b_s, b_mb) in rows:
-        print(f"| {storage} | {size:,} | {a_s:.1f} s ({size / a_s / 1000:.0f} k/s) | {b_s:.1f} s ({size / b_s / 1000:.0f} k/s) "
-              f"| {a_s / b_s:.1f}x | {a_mb:.0f} MiB | {b_mb:.0f} MiB |")
+        print(
+            f'| {storage} | {size:,} | {a_s:.1f} s ({size / a_s / 1000:.0f} k/s) | {b_s:.1f} s ({size / b_s / 1000:.0f} k/s) '
+            f'| {a_s / b_s:.1f}x | {a_mb:.0f} MiB | {b_mb:.0f} MiB |'
+        )
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

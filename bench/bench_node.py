@@ -34,7 +34,7 @@ import subprocess
 import sys
 import time
 
-WINDOW = 8                  # in flight; below the node's default queue_depth (10), so nothing is dropped
+WINDOW = 8  # in flight; below the node's default queue_depth (10), so nothing is dropped
 WARMUP_MESSAGES = 500
 THROUGHPUT_S = 4.0
 LATENCY_RATE_HZ = 1000.0
@@ -42,8 +42,8 @@ LATENCY_S = 5.0
 IDLE_S = 1.0
 CONNECT_TIMEOUT_S = 30.0
 SHUTDOWN_TIMEOUT_S = 5.0
-PHASE_TIMEOUT_S = 20.0     # a system under test that stops answering fails its row
-STALL_S = 0.5               # a round trip lost (never expected: reliable, window < depth): re-prime
+PHASE_TIMEOUT_S = 20.0  # a system under test that stops answering fails its row
+STALL_S = 0.5  # a round trip lost (never expected: reliable, window < depth): re-prime
 EXECUTORS = ('single', 'multi', 'events')
 DEFAULT_ROUNDS = 3
 NODE_EXECUTABLE = os.path.join(sys.prefix, 'bin', 'rotation_converter_node')
@@ -52,10 +52,12 @@ CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 
 def make_executor(name):
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+
     if name == 'multi':
         return MultiThreadedExecutor()
     if name == 'events':
         from rclpy.experimental import EventsExecutor
+
         return EventsExecutor()
     return SingleThreadedExecutor()
 
@@ -111,12 +113,20 @@ class Driver:
         self.publisher = self.node.create_publisher(PoseStamped, 'pose', profile)
         self.subscriptions = []
         if kind == 'relay':
-            self.subscriptions.append(self.node.create_subscription(PoseStamped, 'pose/relay', self._done, profile))
+            self.subscriptions.append(
+                self.node.create_subscription(PoseStamped, 'pose/relay', self._done, profile)
+            )
         else:
-            self.subscriptions.append(self.node.create_subscription(
-                Vector3Stamped, 'pose/euler', lambda msg: None, profile))
-            self.subscriptions.append(self.node.create_subscription(
-                AxisAngleStamped, 'pose/axis_angle', self._done, profile))
+            self.subscriptions.append(
+                self.node.create_subscription(
+                    Vector3Stamped, 'pose/euler', lambda msg: None, profile
+                )
+            )
+            self.subscriptions.append(
+                self.node.create_subscription(
+                    AxisAngleStamped, 'pose/axis_angle', self._done, profile
+                )
+            )
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
         self.msg = PoseStamped()
@@ -140,14 +150,18 @@ class Driver:
         self.completed += 1
         if self.latencies is not None:
             stamp = msg.header.stamp
-            self.latencies.append(self.clock.now().nanoseconds - (stamp.sec * 10**9 + stamp.nanosec))
+            self.latencies.append(
+                self.clock.now().nanoseconds - (stamp.sec * 10**9 + stamp.nanosec)
+            )
         if self.closed_loop:
             self.publish()
 
     def wait_connected(self, process):
         deadline = time.monotonic() + CONNECT_TIMEOUT_S
-        while not (self.publisher.get_subscription_count() > 0
-                   and all(s.get_publisher_count() > 0 for s in self.subscriptions)):
+        while not (
+            self.publisher.get_subscription_count() > 0
+            and all(s.get_publisher_count() > 0 for s in self.subscriptions)
+        ):
             if time.monotonic() > deadline or process.poll() is not None:
                 raise RuntimeError('the system under test did not connect')
             self.executor.spin_once(timeout_sec=0.05)
@@ -167,7 +181,9 @@ class Driver:
             elif now - last_progress > STALL_S:
                 self.publish()
                 last_progress = now
-            if (seconds is not None and now - start >= seconds) or (messages is not None and seen >= messages):
+            if (seconds is not None and now - start >= seconds) or (
+                messages is not None and seen >= messages
+            ):
                 break
             if now - start > PHASE_TIMEOUT_S:
                 raise RuntimeError(f'only {seen} round trips in {PHASE_TIMEOUT_S:g} s')
@@ -213,11 +229,23 @@ def stop(process):
 
 def measure(rclpy, kind, executor_name, env):
     if kind == 'relay':
-        command = [sys.executable, os.path.abspath(__file__), '--relay', '--executor', executor_name]
+        command = [
+            sys.executable,
+            os.path.abspath(__file__),
+            '--relay',
+            '--executor',
+            executor_name,
+        ]
     else:
         command = [NODE_EXECUTABLE, '--executor', executor_name]
-    process = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL, start_new_session=True)
+    process = subprocess.Popen(
+        command,
+        env=env,
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     driver = Driver(rclpy, kind)
     try:
         try:
@@ -226,8 +254,11 @@ def measure(rclpy, kind, executor_name, env):
         except RuntimeError as error:
             cpu_before = cpu_seconds(process.pid)
             driver.drain(IDLE_S)
-            return dict(FAILED, idle_cpu=100.0 * (cpu_seconds(process.pid) - cpu_before) / IDLE_S,
-                        error=str(error))
+            return dict(
+                FAILED,
+                idle_cpu=100.0 * (cpu_seconds(process.pid) - cpu_before) / IDLE_S,
+                error=str(error),
+            )
         cpu_before = cpu_seconds(process.pid)
         driver.drain(IDLE_S)
         idle_cpu = (cpu_seconds(process.pid) - cpu_before) / IDLE_S
@@ -251,26 +282,45 @@ def measure(rclpy, kind, executor_name, env):
         measure.last_shutdown = shutdown
 
 
-FAILED = {'throughput': float('nan'), 'cpu_us': float('nan'), 'p50': float('nan'), 'p99': float('nan'),
-          'received': '-'}
+FAILED = {
+    'throughput': float('nan'),
+    'cpu_us': float('nan'),
+    'p50': float('nan'),
+    'p99': float('nan'),
+    'received': '-',
+}
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--executor', choices=EXECUTORS, action='append',
-                        help='executor(s) to measure (default: all)')
-    parser.add_argument('--rounds', type=int, default=DEFAULT_ROUNDS,
-                        help=f'alternating relay/node rounds per executor (default {DEFAULT_ROUNDS}); medians are shown')
-    parser.add_argument('--relay', action='store_true', help='run the identity relay (used by the benchmark)')
+    parser.add_argument(
+        '--executor',
+        choices=EXECUTORS,
+        action='append',
+        help='executor(s) to measure (default: all)',
+    )
+    parser.add_argument(
+        '--rounds',
+        type=int,
+        default=DEFAULT_ROUNDS,
+        help=f'alternating relay/node rounds per executor (default {DEFAULT_ROUNDS}); medians are shown',
+    )
+    parser.add_argument(
+        '--relay', action='store_true', help='run the identity relay (used by the benchmark)'
+    )
     options = parser.parse_args(argv)
     if options.relay:
         run_relay(options.executor[0])
         return 0
-    env = dict(os.environ, FASTDDS_BUILTIN_TRANSPORTS='SHM',
-               ROS_DOMAIN_ID=os.environ.get('ROTATION_CONVERTER_BENCH_DOMAIN_ID')
-               or str(random.SystemRandom().randint(20, 99)))
+    env = dict(
+        os.environ,
+        FASTDDS_BUILTIN_TRANSPORTS='SHM',
+        ROS_DOMAIN_ID=os.environ.get('ROTATION_CONVERTER_BENCH_DOMAIN_ID')
+        or str(random.SystemRandom().randint(20, 99)),
+    )
     os.environ.update(env)
     import rclpy
+
     rclpy.init()
     rows = []
     try:
@@ -282,31 +332,46 @@ def main(argv=None):
                     results[kind] = measure(rclpy, kind, executor_name, env)
                     results[kind]['shutdown'] = measure.last_shutdown
                 rounds.append(results)
-                print(f'measured {executor_name} round {number + 1}: {results}', file=sys.stderr, flush=True)
+                print(
+                    f'measured {executor_name} round {number + 1}: {results}',
+                    file=sys.stderr,
+                    flush=True,
+                )
                 if results['relay']['error'] and results['node']['error']:
                     break  # an executor that does not work: one round says so
             rows.append((executor_name, _medians(rounds), _ratios(rounds)))
     finally:
         rclpy.try_shutdown()
-    print(f'\n{os.cpu_count()} CPUs; closed loop with {WINDOW} in flight for {THROUGHPUT_S:g} s; '
-          f'latency at {LATENCY_RATE_HZ:g} Hz for {LATENCY_S:g} s; DDS shared memory; '
-          f'driver, relay/node each one process; medians of {max(1, options.rounds)} alternating rounds.\n')
-    print('| executor | SUT | throughput (msg/s) | of relay | SUT CPU per msg (us) | latency p50 (ms) | p99 (ms) '
-          '| added p50 / p99 (ms) | received at 1 kHz | idle CPU | SIGINT exit | error |')
+    print(
+        f'\n{os.cpu_count()} CPUs; closed loop with {WINDOW} in flight for {THROUGHPUT_S:g} s; '
+        f'latency at {LATENCY_RATE_HZ:g} Hz for {LATENCY_S:g} s; DDS shared memory; '
+        f'driver, relay/node each one process; medians of {max(1, options.rounds)} alternating rounds.\n'
+    )
+    print(
+        '| executor | SUT | throughput (msg/s) | of relay | SUT CPU per msg (us) | latency p50 (ms) | p99 (ms) '
+        '| added p50 / p99 (ms) | received at 1 kHz | idle CPU | SIGINT exit | error |'
+    )
     print('| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |')
     for executor_name, results, ratios in rows:
         relay, node = results['relay'], results['node']
         for kind, r in (('relay', relay), ('node', node)):
             share = '100%' if kind == 'relay' else f'{100 * statistics.median(ratios):.0f}%'
-            added = (f'{node["p50"] - relay["p50"]:+.3f} / {node["p99"] - relay["p99"]:+.3f}'
-                     if kind == 'node' else '')
-            print(f'| {executor_name} | {kind} | {r["throughput"]:.0f} | {share} | {r["cpu_us"]:.0f} '
-                  f'| {r["p50"]:.3f} | {r["p99"]:.3f} '
-                  f'| {added} | {r["received"]} | {r["idle_cpu"]:.0f}% | {r["shutdown"]} | {r["error"]} |')
+            added = (
+                f'{node["p50"] - relay["p50"]:+.3f} / {node["p99"] - relay["p99"]:+.3f}'
+                if kind == 'node'
+                else ''
+            )
+            print(
+                f'| {executor_name} | {kind} | {r["throughput"]:.0f} | {share} | {r["cpu_us"]:.0f} '
+                f'| {r["p50"]:.3f} | {r["p99"]:.3f} '
+                f'| {added} | {r["received"]} | {r["idle_cpu"]:.0f}% | {r["shutdown"]} | {r["error"]} |'
+            )
     print()
     for executor_name, _results, ratios in rows:
-        print(f'{executor_name}: node throughput of relay per round: '
-              + ', '.join(f'{100 * ratio:.0f}%' for ratio in ratios))
+        print(
+            f'{executor_name}: node throughput of relay per round: '
+            + ', '.join(f'{100 * ratio:.0f}%' for ratio in ratios)
+        )
     return 0
 
 

@@ -4,4 +4,4 @@ Importing this package imports nothing from ROS; the node and bag front ends
 live in their own modules.
 """
 
-__version__ = "0.1.0"
+__version__ = '0.1.0'

@@ -16,64 +16,83 @@ from typing import NoReturn, Optional, Sequence
 from .core import AXES_STRINGS, ConversionError, Representations, convert, euler_angle_names
 from .core.represent import REPRESENTATION_SIZES, REPRESENTATIONS
 
-PROG = "rotation_converter"
+PROG = 'rotation_converter'
 EXIT_USAGE = 2
 # Sub-command -> module whose main(argv) -> int runs it (imported on demand: they need ROS or rosbags).
-FRONT_ENDS = {"node": "rotation_converter.node", "bag": "rotation_converter.bag", "demo": "rotation_converter.demo"}
-OUTPUTS = REPRESENTATIONS + ("all",)
+FRONT_ENDS = {
+    'node': 'rotation_converter.node',
+    'bag': 'rotation_converter.bag',
+    'demo': 'rotation_converter.demo',
+}
+OUTPUTS = REPRESENTATIONS + ('all',)
 
 
 class _OneLineParser(argparse.ArgumentParser):
     """argparse that reports a usage error as one line on stderr and exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
+        self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
 
 
 def _fail(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
+    print(f'{PROG}: error: {message}', file=sys.stderr)
     return EXIT_USAGE
 
 
 def _convert_parser() -> argparse.ArgumentParser:
     parser = _OneLineParser(
-        prog=f"{PROG} convert",
-        description="Convert one rotation to other representations (no ROS needed).",
-        epilog="Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; "
-        "matrix is 9 numbers, row-major; angles are radians unless --degrees.",
+        prog=f'{PROG} convert',
+        description='Convert one rotation to other representations (no ROS needed).',
+        epilog='Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; '
+        'matrix is 9 numbers, row-major; angles are radians unless --degrees.',
     )
-    parser.add_argument("--from", dest="source", required=True, choices=REPRESENTATIONS, help="input representation")
-    parser.add_argument("values", nargs="+", type=float, metavar="N", help="the input numbers")
-    parser.add_argument("--to", default="all", choices=OUTPUTS, help="what to print (default: all)")
     parser.add_argument(
-        "--axes", default="sxyz", metavar="AXES",
-        help=f"Euler convention for input and output (default sxyz = roll, pitch, yaw; one of {', '.join(AXES_STRINGS)}, "
+        '--from',
+        dest='source',
+        required=True,
+        choices=REPRESENTATIONS,
+        help='input representation',
+    )
+    parser.add_argument('values', nargs='+', type=float, metavar='N', help='the input numbers')
+    parser.add_argument(
+        '--to', default='all', choices=OUTPUTS, help='what to print (default: all)'
+    )
+    parser.add_argument(
+        '--axes',
+        default='sxyz',
+        metavar='AXES',
+        help=f'Euler convention for input and output (default sxyz = roll, pitch, yaw; one of {", ".join(AXES_STRINGS)}, '
         "scipy's xyz/XYZ spellings, or rpy)",
     )
-    parser.add_argument("--degrees", action="store_true", help="Euler angles and angle in degrees")
-    parser.add_argument("--normalize", action="store_true", help="accept a quaternion whose norm is far from 1")
-    parser.add_argument("--json", action="store_true", help="print one JSON object with every representation")
+    parser.add_argument('--degrees', action='store_true', help='Euler angles and angle in degrees')
+    parser.add_argument(
+        '--normalize', action='store_true', help='accept a quaternion whose norm is far from 1'
+    )
+    parser.add_argument(
+        '--json', action='store_true', help='print one JSON object with every representation'
+    )
     return parser
 
 
 def _numbers(values: Sequence[float]) -> str:
-    return " ".join(f"{value:.10g}" for value in values)
+    return ' '.join(f'{value:.10g}' for value in values)
 
 
-def format_representations(result: Representations, which: str = "all") -> str:
+def format_representations(result: Representations, which: str = 'all') -> str:
     """Readable lines, one per representation (or only ``which``)."""
-    unit = "deg" if result.degrees else "rad"
-    names = ", ".join(euler_angle_names(result.axes))
+    unit = 'deg' if result.degrees else 'rad'
+    names = ', '.join(euler_angle_names(result.axes))
     lines = {
-        "quaternion": f"quaternion (x y z w):       {_numbers(result.quaternion)}",
-        "euler": f"euler {result.axes} ({names}) [{unit}]: {_numbers(result.euler)}"
-        + ("   (gimbal lock: third angle set to 0)" if result.gimbal_lock else ""),
-        "axis_angle": f"axis_angle (axis; angle {unit}): {_numbers(result.axis)}; {result.angle:.10g}",
-        "rotation_vector": f"rotation_vector [{unit}]:     {_numbers(result.rotation_vector)}",
-        "matrix": "matrix (row-major):\n" + "\n".join("  " + _numbers(row) for row in result.matrix),
+        'quaternion': f'quaternion (x y z w):       {_numbers(result.quaternion)}',
+        'euler': f'euler {result.axes} ({names}) [{unit}]: {_numbers(result.euler)}'
+        + ('   (gimbal lock: third angle set to 0)' if result.gimbal_lock else ''),
+        'axis_angle': f'axis_angle (axis; angle {unit}): {_numbers(result.axis)}; {result.angle:.10g}',
+        'rotation_vector': f'rotation_vector [{unit}]:     {_numbers(result.rotation_vector)}',
+        'matrix': 'matrix (row-major):\n'
+        + '\n'.join('  ' + _numbers(row) for row in result.matrix),
     }
-    if which == "all":
-        return "\n".join(lines.values())
+    if which == 'all':
+        return '\n'.join(lines.values())
     return lines[which]
 
 
@@ -82,9 +101,13 @@ def run_convert(argv: Sequence[str]) -> int:
     args = _convert_parser().parse_args(argv)
     size = REPRESENTATION_SIZES[args.source]
     if len(args.values) != size:
-        return _fail(f"--from {args.source} takes {size} numbers, got {len(args.values)}: {_numbers(args.values)}")
+        return _fail(
+            f'--from {args.source} takes {size} numbers, got {len(args.values)}: {_numbers(args.values)}'
+        )
     try:
-        result = convert(args.source, args.values, args.axes, args.degrees, normalize=args.normalize)
+        result = convert(
+            args.source, args.values, args.axes, args.degrees, normalize=args.normalize
+        )
     except ConversionError as exc:
         return _fail(str(exc))
     if args.json:
@@ -97,13 +120,13 @@ def run_convert(argv: Sequence[str]) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``python -m rotation_converter`` and the ``rotation_converter`` command."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    commands = ", ".join(("convert",) + tuple(FRONT_ENDS))
-    if not argv or argv[0] in ("-h", "--help"):
-        print(f"usage: {PROG} {{{commands}}} ...\n\n{__doc__}")
+    commands = ', '.join(('convert',) + tuple(FRONT_ENDS))
+    if not argv or argv[0] in ('-h', '--help'):
+        print(f'usage: {PROG} {{{commands}}} ...\n\n{__doc__}')
         return 0 if argv else EXIT_USAGE
     command, rest = argv[0], argv[1:]
-    if command == "convert":
+    if command == 'convert':
         return run_convert(rest)
     if command in FRONT_ENDS:
         return int(import_module(FRONT_ENDS[command]).main(rest) or 0)
-    return _fail(f"unknown command {command!r}: expected one of {commands}")
+    return _fail(f'unknown command {command!r}: expected one of {commands}')

@@ -27,7 +27,11 @@ YAW_RATE = 0.5
 def synthetic_euler(t: float) -> tuple[float, float, float]:
     """Roll, pitch, yaw (sxyz, rad) of the demo pose at time ``t`` seconds."""
     yaw = math.remainder(YAW_RATE * t, 2.0 * math.pi)
-    return ROLL_AMPLITUDE * math.sin(ROLL_RATE * t), PITCH_AMPLITUDE * math.sin(PITCH_RATE * t), yaw
+    return (
+        ROLL_AMPLITUDE * math.sin(ROLL_RATE * t),
+        PITCH_AMPLITUDE * math.sin(PITCH_RATE * t),
+        yaw,
+    )
 
 
 def format_line(euler: Optional[Any], axis_angle: Optional[Any]) -> str:
@@ -38,14 +42,23 @@ def format_line(euler: Optional[Any], axis_angle: Optional[Any]) -> str:
         parts.append(f'pose/euler roll {v.x:+.3f} pitch {v.y:+.3f} yaw {v.z:+.3f} rad')
     if axis_angle is not None:
         a = axis_angle.axis
-        parts.append(f'pose/axis_angle axis ({a.x:+.3f}, {a.y:+.3f}, {a.z:+.3f}) angle {axis_angle.angle:.3f} rad')
+        parts.append(
+            f'pose/axis_angle axis ({a.x:+.3f}, {a.y:+.3f}, {a.z:+.3f}) angle {axis_angle.angle:.3f} rad'
+        )
     return ' | '.join(parts) if parts else 'waiting for the first converted values...'
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='rotation_converter demo', description=__doc__.splitlines()[0])
-    parser.add_argument('--duration', type=float, default=None, metavar='S',
-                        help='stop after S seconds (default: run until Ctrl-C)')
+    parser = argparse.ArgumentParser(
+        prog='rotation_converter demo', description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        '--duration',
+        type=float,
+        default=None,
+        metavar='S',
+        help='stop after S seconds (default: run until Ctrl-C)',
+    )
     return parser
 
 
@@ -78,21 +91,33 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
             msg.header.stamp = source.get_clock().now().to_msg()
             msg.header.frame_id = 'demo'
             o = msg.pose.orientation
-            o.x, o.y, o.z, o.w = euler_to_quat(synthetic_euler(time.monotonic() - started)).tolist()
+            o.x, o.y, o.z, o.w = euler_to_quat(
+                synthetic_euler(time.monotonic() - started)
+            ).tolist()
             publisher.publish(msg)
 
         source.create_timer(1.0 / SOURCE_RATE_HZ, publish_pose)
-        display.create_subscription(Vector3Stamped, 'pose/euler', lambda m: latest.__setitem__('euler', m), 10)
+        display.create_subscription(
+            Vector3Stamped, 'pose/euler', lambda m: latest.__setitem__('euler', m), 10
+        )
         if axis_angle_class is not None:
             display.create_subscription(
-                axis_angle_class, 'pose/axis_angle', lambda m: latest.__setitem__('axis_angle', m), 10)
+                axis_angle_class,
+                'pose/axis_angle',
+                lambda m: latest.__setitem__('axis_angle', m),
+                10,
+            )
         executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
         tty = out.isatty()
-        print('rotation_converter demo: a pose turning about x, y and z on pose, converted by the node '
-              '(defaults: sxyz, radians)' + ('; Ctrl-C to stop' if options.duration is None else
-                                             f' for {options.duration:g} s'), file=out, flush=True)
+        print(
+            'rotation_converter demo: a pose turning about x, y and z on pose, converted by the node '
+            '(defaults: sxyz, radians)'
+            + ('; Ctrl-C to stop' if options.duration is None else f' for {options.duration:g} s'),
+            file=out,
+            flush=True,
+        )
         deadline = None if options.duration is None else started + options.duration
         next_print = started
         while rclpy.ok() and (deadline is None or time.monotonic() < deadline):

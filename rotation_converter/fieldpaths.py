@@ -18,19 +18,19 @@ from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
 from .messages import canonical_type_name
 
-QUATERNION_TYPE = "geometry_msgs/msg/Quaternion"
-HEADER_FIELD = "header"
-CHILD_FRAME_FIELD = "child_frame_id"
-EVERY = "*"
+QUATERNION_TYPE = 'geometry_msgs/msg/Quaternion'
+HEADER_FIELD = 'header'
+CHILD_FRAME_FIELD = 'child_frame_id'
+EVERY = '*'
 # Separates topic and field path where both are given in one string: '/robot_state:base.orientation'.
-FIELD_SEPARATOR = ":"
+FIELD_SEPARATOR = ':'
 # An element's topic without a child frame: '<topic>/element_<i>' ('<i>_<j>' for two [*] steps).
-ELEMENT_PREFIX = "element_"
-_NOT_IN_NAME = re.compile(r"[^A-Za-z0-9_/]")
+ELEMENT_PREFIX = 'element_'
+_NOT_IN_NAME = re.compile(r'[^A-Za-z0-9_/]')
 # Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search stops.
 MAX_FIELD_DEPTH = 16
 
-_STEP = re.compile(r"([A-Za-z][A-Za-z0-9_]*)(?:\[(\*|\d+)\])?$")
+_STEP = re.compile(r'([A-Za-z][A-Za-z0-9_]*)(?:\[(\*|\d+)\])?$')
 
 
 class FieldPathError(ValueError):
@@ -45,7 +45,7 @@ class FieldStep:
     index: Union[None, int, str] = None
 
     def __str__(self) -> str:
-        return self.name if self.index is None else f"{self.name}[{self.index}]"
+        return self.name if self.index is None else f'{self.name}[{self.index}]'
 
 
 FieldPath = tuple[FieldStep, ...]
@@ -56,20 +56,22 @@ FieldLister = Callable[[str], Sequence[tuple[str, str, bool]]]
 def parse_field_path(text: str) -> FieldPath:
     """'poses[2].orientation' -> (FieldStep('poses', 2), FieldStep('orientation'))."""
     steps = []
-    for part in text.strip().split("."):
+    for part in text.strip().split('.'):
         match = _STEP.match(part)
         if not match:
             raise FieldPathError(
-                f"field path {text!r}: {part!r} is not a field name with an optional [index] or [*]"
+                f'field path {text!r}: {part!r} is not a field name with an optional [index] or [*]'
             )
         name, index = match.groups()
-        steps.append(FieldStep(name, None if index is None else (EVERY if index == EVERY else int(index))))
+        steps.append(
+            FieldStep(name, None if index is None else (EVERY if index == EVERY else int(index)))
+        )
     return tuple(steps)
 
 
 def format_field_path(path: FieldPath) -> str:
     """The text form of a parsed field path."""
-    return ".".join(map(str, path))
+    return '.'.join(map(str, path))
 
 
 def has_every(path: FieldPath) -> bool:
@@ -93,7 +95,9 @@ def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, .
         try:
             value = getattr(node, step.name)
         except AttributeError:
-            raise FieldPathError(f"field path {format_field_path(path)!r}: no field {step.name!r} here") from None
+            raise FieldPathError(
+                f'field path {format_field_path(path)!r}: no field {step.name!r} here'
+            ) from None
         if step.index is None:
             yield from walk(value, rest, indices, owner)
         elif step.index == EVERY:
@@ -104,7 +108,7 @@ def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, .
                 element = value[step.index]
             except (IndexError, TypeError):
                 raise FieldPathError(
-                    f"field path {format_field_path(path)!r}: {step.name} has no element {step.index}"
+                    f'field path {format_field_path(path)!r}: {step.name} has no element {step.index}'
                 ) from None
             yield from walk(element, rest, indices, element)
 
@@ -119,19 +123,21 @@ def find_quaternion_paths(type_name: str, list_fields: FieldLister) -> list[str]
         if depth > MAX_FIELD_DEPTH:
             return
         for field_name, field_type, is_array in list_fields(name):
-            step = f"{prefix}{field_name}{'[*]' if is_array else ''}"
+            step = f'{prefix}{field_name}{"[*]" if is_array else ""}'
             if canonical_type_name(field_type) == QUATERNION_TYPE:
                 found.append(step)
             else:
-                search(canonical_type_name(field_type), step + ".", depth + 1)
+                search(canonical_type_name(field_type), step + '.', depth + 1)
 
     if canonical_type_name(type_name) == QUATERNION_TYPE:
-        return [""]
-    search(canonical_type_name(type_name), "", 0)
+        return ['']
+    search(canonical_type_name(type_name), '', 0)
     return found
 
 
-def choose_quaternion_path(type_name: str, list_fields: FieldLister, requested: Optional[str] = None) -> FieldPath:
+def choose_quaternion_path(
+    type_name: str, list_fields: FieldLister, requested: Optional[str] = None
+) -> FieldPath:
     """The one quaternion path to use: ``requested``, or the type's only one; else a clear error listing the choices."""
     if requested:
         return parse_field_path(requested)
@@ -139,9 +145,9 @@ def choose_quaternion_path(type_name: str, list_fields: FieldLister, requested: 
     if len(paths) == 1:
         return parse_field_path(paths[0]) if paths[0] else ()
     if not paths:
-        raise FieldPathError(f"{type_name} has no geometry_msgs/Quaternion field")
+        raise FieldPathError(f'{type_name} has no geometry_msgs/Quaternion field')
     raise FieldPathError(
-        f"{type_name} has {len(paths)} geometry_msgs/Quaternion fields; name one: {', '.join(paths)}"
+        f'{type_name} has {len(paths)} geometry_msgs/Quaternion fields; name one: {", ".join(paths)}'
     )
 
 
@@ -152,22 +158,28 @@ def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLis
     [index] or [*], other fields must not have one.
     """
     current = canonical_type_name(type_name)
-    where = format_field_path(path) or "(the message itself)"
+    where = format_field_path(path) or '(the message itself)'
     for step in path:
-        fields = {name: (field_type, is_array) for name, field_type, is_array in list_fields(current)}
+        fields = {
+            name: (field_type, is_array) for name, field_type, is_array in list_fields(current)
+        }
         if step.name not in fields:
-            known = ", ".join(sorted(fields)) or "none"
+            known = ', '.join(sorted(fields)) or 'none'
             raise FieldPathError(
-                f"field path {where!r}: {current} has no message field {step.name!r} (its message fields: {known})"
+                f'field path {where!r}: {current} has no message field {step.name!r} (its message fields: {known})'
             )
         field_type, is_array = fields[step.name]
         if is_array and step.index is None:
-            raise FieldPathError(f"field path {where!r}: {step.name} is an array: say {step.name}[N] or {step.name}[*]")
+            raise FieldPathError(
+                f'field path {where!r}: {step.name} is an array: say {step.name}[N] or {step.name}[*]'
+            )
         if not is_array and step.index is not None:
-            raise FieldPathError(f"field path {where!r}: {step.name} is not an array: no [{step.index}]")
+            raise FieldPathError(
+                f'field path {where!r}: {step.name} is not an array: no [{step.index}]'
+            )
         current = canonical_type_name(field_type)
     if current != QUATERNION_TYPE:
-        raise FieldPathError(f"field path {where!r} leads to a {current}, not a {QUATERNION_TYPE}")
+        raise FieldPathError(f'field path {where!r} leads to a {current}, not a {QUATERNION_TYPE}')
 
 
 def element_header(msg: Any, owner: Any) -> Optional[Any]:
@@ -186,7 +198,7 @@ def element_child_frame(msg: Any, owner: Any) -> Optional[str]:
 
 def element_series_name(topic: str, indices: Sequence[int]) -> str:
     """The name of an element's series when it has no child frame: '/poses' and (2,) -> '/poses[2]'."""
-    return topic + "".join(f"[{index}]" for index in indices)
+    return topic + ''.join(f'[{index}]' for index in indices)
 
 
 def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str] = None) -> str:
@@ -194,15 +206,15 @@ def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str]
 
     Shared by the node and the bag tool, so an element has the same topic names live and in a converted bag.
     """
-    base = topic.rstrip("/")
+    base = topic.rstrip('/')
     if child_frame is None:
-        return f"{base}/{ELEMENT_PREFIX}{'_'.join(map(str, indices))}"
-    name = _NOT_IN_NAME.sub("_", child_frame).strip("/") or "_"
-    name = "/".join(f"_{part}" if part[:1].isdigit() else part for part in name.split("/") if part)
-    return f"{base}/{name}"
+        return f'{base}/{ELEMENT_PREFIX}{"_".join(map(str, indices))}'
+    name = _NOT_IN_NAME.sub('_', child_frame).strip('/') or '_'
+    name = '/'.join(f'_{part}' if part[:1].isdigit() else part for part in name.split('/') if part)
+    return f'{base}/{name}'
 
 
-_ARRAY_SUFFIX = re.compile(r"^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$")
+_ARRAY_SUFFIX = re.compile(r'^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$')
 
 
 def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
@@ -211,19 +223,19 @@ def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
     fields = []
     for field_name, field_type in cls.get_fields_and_field_types().items():
         match = _ARRAY_SUFFIX.match(field_type)
-        inner = (match.group("seq") or match.group("arr")) if match else field_type
-        if "/" in inner:
+        inner = (match.group('seq') or match.group('arr')) if match else field_type
+        if '/' in inner:
             fields.append((field_name, inner, match is not None))
     return fields
 
 
 def message_class(type_name: str) -> Any:
     """The generated Python class of 'pkg/msg/Name' (or 'pkg/Name'); ImportError if it is not installed."""
-    package, _, name = canonical_type_name(type_name).split("/")
+    package, _, name = canonical_type_name(type_name).split('/')
     try:
-        return getattr(import_module(f"{package}.msg"), name)
+        return getattr(import_module(f'{package}.msg'), name)
     except AttributeError:
-        raise ImportError(f"{package}.msg has no message {name}") from None
+        raise ImportError(f'{package}.msg has no message {name}') from None
 
 
 def typestore_field_lister(typestore: Any) -> FieldLister:
@@ -233,12 +245,12 @@ def typestore_field_lister(typestore: Any) -> FieldLister:
         _constants, definition = typestore.fielddefs[type_name]
         fields = []
         for field_name, (nodetype, detail) in definition:
-            kind = getattr(nodetype, "name", str(nodetype))
-            if kind == "NAME":
+            kind = getattr(nodetype, 'name', str(nodetype))
+            if kind == 'NAME':
                 fields.append((field_name, detail, False))
-            elif kind in ("ARRAY", "SEQUENCE"):
+            elif kind in ('ARRAY', 'SEQUENCE'):
                 (sub_kind, sub_detail), _count = detail
-                if getattr(sub_kind, "name", str(sub_kind)) == "NAME":
+                if getattr(sub_kind, 'name', str(sub_kind)) == 'NAME':
                     fields.append((field_name, sub_detail, True))
         return fields
 

@@ -52,35 +52,54 @@ class Layout:
     get_header: Optional[Callable[[Any], Any]] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "get_value", _getter(self.value))
-        object.__setattr__(self, "get_header", _getter(self.header) if self.header is not None else None)
+        object.__setattr__(self, 'get_value', _getter(self.value))
+        object.__setattr__(
+            self, 'get_header', _getter(self.header) if self.header is not None else None
+        )
 
 
 # Types whose value is a geometry_msgs/Quaternion.
 ORIENTATION_LAYOUTS: dict[str, Layout] = {
     layout.type_name: layout
     for layout in (
-        Layout("geometry_msgs/msg/Pose", "orientation"),
-        Layout("geometry_msgs/msg/PoseStamped", "pose.orientation", "header"),
+        Layout('geometry_msgs/msg/Pose', 'orientation'),
+        Layout('geometry_msgs/msg/PoseStamped', 'pose.orientation', 'header'),
         Layout(
-            "geometry_msgs/msg/PoseWithCovariance", "pose.orientation", covariance="covariance",
+            'geometry_msgs/msg/PoseWithCovariance',
+            'pose.orientation',
+            covariance='covariance',
             covariance_size=POSE_COVARIANCE_SIZE,
         ),
         Layout(
-            "geometry_msgs/msg/PoseWithCovarianceStamped", "pose.pose.orientation", "header",
-            covariance="pose.covariance", covariance_size=POSE_COVARIANCE_SIZE,
+            'geometry_msgs/msg/PoseWithCovarianceStamped',
+            'pose.pose.orientation',
+            'header',
+            covariance='pose.covariance',
+            covariance_size=POSE_COVARIANCE_SIZE,
         ),
-        Layout("geometry_msgs/msg/Quaternion", ""),
-        Layout("geometry_msgs/msg/QuaternionStamped", "quaternion", "header"),
-        Layout("geometry_msgs/msg/Transform", "rotation"),
-        Layout("geometry_msgs/msg/TransformStamped", "transform.rotation", "header", child_frame="child_frame_id"),
+        Layout('geometry_msgs/msg/Quaternion', ''),
+        Layout('geometry_msgs/msg/QuaternionStamped', 'quaternion', 'header'),
+        Layout('geometry_msgs/msg/Transform', 'rotation'),
         Layout(
-            "sensor_msgs/msg/Imu", "orientation", "header", covariance="orientation_covariance",
+            'geometry_msgs/msg/TransformStamped',
+            'transform.rotation',
+            'header',
+            child_frame='child_frame_id',
+        ),
+        Layout(
+            'sensor_msgs/msg/Imu',
+            'orientation',
+            'header',
+            covariance='orientation_covariance',
             covariance_size=ORIENTATION_COVARIANCE_SIZE,
         ),
         Layout(
-            "nav_msgs/msg/Odometry", "pose.pose.orientation", "header", child_frame="child_frame_id",
-            covariance="pose.covariance", covariance_size=POSE_COVARIANCE_SIZE,
+            'nav_msgs/msg/Odometry',
+            'pose.pose.orientation',
+            'header',
+            child_frame='child_frame_id',
+            covariance='pose.covariance',
+            covariance_size=POSE_COVARIANCE_SIZE,
         ),
     )
 }
@@ -88,18 +107,20 @@ ORIENTATION_LAYOUTS: dict[str, Layout] = {
 VECTOR_LAYOUTS: dict[str, Layout] = {
     layout.type_name: layout
     for layout in (
-        Layout("geometry_msgs/msg/Vector3", ""),
-        Layout("geometry_msgs/msg/Vector3Stamped", "vector", "header"),
+        Layout('geometry_msgs/msg/Vector3', ''),
+        Layout('geometry_msgs/msg/Vector3Stamped', 'vector', 'header'),
     )
 }
-SUPPORTED_TYPES: tuple[str, ...] = tuple(sorted(ORIENTATION_LAYOUTS)) + tuple(sorted(VECTOR_LAYOUTS))
+SUPPORTED_TYPES: tuple[str, ...] = tuple(sorted(ORIENTATION_LAYOUTS)) + tuple(
+    sorted(VECTOR_LAYOUTS)
+)
 
 
 def canonical_type_name(name: str) -> str:
     """'geometry_msgs/PoseStamped' or 'geometry_msgs/msg/PoseStamped' -> 'geometry_msgs/msg/PoseStamped'."""
-    parts = name.split("/")
+    parts = name.split('/')
     if len(parts) == 2:
-        return f"{parts[0]}/msg/{parts[1]}"
+        return f'{parts[0]}/msg/{parts[1]}'
     return name
 
 
@@ -145,7 +166,7 @@ def rotation_block_indices(covariance_size: int) -> tuple[int, ...]:
         return POSE_ROTATION_BLOCK
     if covariance_size == ORIENTATION_COVARIANCE_SIZE:
         return tuple(range(ORIENTATION_COVARIANCE_SIZE))
-    raise ValueError(f"no rotational block in a covariance of {covariance_size} entries")
+    raise ValueError(f'no rotational block in a covariance of {covariance_size} entries')
 
 
 def stamp_seconds(stamp: Any) -> float:
@@ -156,38 +177,53 @@ def stamp_seconds(stamp: Any) -> float:
 def vector3(classes: MessageClasses, values: Sequence[float]) -> Any:
     """A geometry_msgs/Vector3 of three numbers."""
     x, y, z = values
-    return classes["geometry_msgs/msg/Vector3"](x=float(x), y=float(y), z=float(z))
+    return classes['geometry_msgs/msg/Vector3'](x=float(x), y=float(y), z=float(z))
 
 
 def quaternion(classes: MessageClasses, values: Sequence[float]) -> Any:
     """A geometry_msgs/Quaternion of (x, y, z, w)."""
     x, y, z, w = values
-    return classes["geometry_msgs/msg/Quaternion"](x=float(x), y=float(y), z=float(z), w=float(w))
+    return classes['geometry_msgs/msg/Quaternion'](x=float(x), y=float(y), z=float(z), w=float(w))
 
 
 def vector3_stamped(classes: MessageClasses, header: Any, values: Sequence[float]) -> Any:
     """A geometry_msgs/Vector3Stamped with the given header (kept, not copied)."""
-    return classes["geometry_msgs/msg/Vector3Stamped"](header=header, vector=vector3(classes, values))
+    return classes['geometry_msgs/msg/Vector3Stamped'](
+        header=header, vector=vector3(classes, values)
+    )
 
 
 def quaternion_stamped(classes: MessageClasses, header: Any, values: Sequence[float]) -> Any:
     """A geometry_msgs/QuaternionStamped with the given header."""
-    return classes["geometry_msgs/msg/QuaternionStamped"](header=header, quaternion=quaternion(classes, values))
+    return classes['geometry_msgs/msg/QuaternionStamped'](
+        header=header, quaternion=quaternion(classes, values)
+    )
 
 
-def axis_angle_stamped(classes: MessageClasses, header: Any, axis: Sequence[float], angle: float) -> Any:
+def axis_angle_stamped(
+    classes: MessageClasses, header: Any, axis: Sequence[float], angle: float
+) -> Any:
     """A rotation_converter_interfaces/AxisAngleStamped (unit axis, angle)."""
-    return classes["rotation_converter_interfaces/msg/AxisAngleStamped"](
+    return classes['rotation_converter_interfaces/msg/AxisAngleStamped'](
         header=header, axis=vector3(classes, axis), angle=float(angle)
     )
 
 
 def euler_with_covariance_stamped(
-    classes: MessageClasses, header: Any, angles: Sequence[float], axes: str, degrees: bool, covariance: Any
+    classes: MessageClasses,
+    header: Any,
+    angles: Sequence[float],
+    axes: str,
+    degrees: bool,
+    covariance: Any,
 ) -> Any:
     """A rotation_converter_interfaces/EulerWithCovarianceStamped: angles in the order of axes, covariance[9] row-major."""
-    return classes["rotation_converter_interfaces/msg/EulerWithCovarianceStamped"](
-        header=header, angles=vector3(classes, angles), axes=axes, degrees=bool(degrees), covariance=covariance
+    return classes['rotation_converter_interfaces/msg/EulerWithCovarianceStamped'](
+        header=header,
+        angles=vector3(classes, angles),
+        axes=axes,
+        degrees=bool(degrees),
+        covariance=covariance,
     )
 
 
@@ -232,16 +268,16 @@ def fill_euler_with_covariance_stamped(
 def convert_request_values(request: Any) -> tuple[str, list[float]]:
     """(representation, numbers) of a Convert.srv request, in the order the core expects."""
     representation = request.representation.strip().lower()
-    if representation == "quaternion":
+    if representation == 'quaternion':
         q = request.quaternion
         return representation, [q.x, q.y, q.z, q.w]
-    if representation == "euler":
+    if representation == 'euler':
         e = request.euler
         return representation, [e.x, e.y, e.z]
-    if representation == "axis_angle":
+    if representation == 'axis_angle':
         a = request.axis
         return representation, [a.x, a.y, a.z, request.angle]
-    if representation == "rotation_vector":
+    if representation == 'rotation_vector':
         r = request.rotation_vector
         return representation, [r.x, r.y, r.z]
     return representation, list(request.matrix)
@@ -251,12 +287,16 @@ def fill_convert_response(response: Any, result: Representations) -> Any:
     """Write every representation into a Convert.srv response (success=True) and return it."""
     q = response.quaternion
     q.x, q.y, q.z, q.w = result.quaternion
-    for name, values in (("euler", result.euler), ("axis", result.axis), ("rotation_vector", result.rotation_vector)):
+    for name, values in (
+        ('euler', result.euler),
+        ('axis', result.axis),
+        ('rotation_vector', result.rotation_vector),
+    ):
         target = getattr(response, name)
         target.x, target.y, target.z = values
     response.angle = result.angle
     response.matrix = [value for row in result.matrix for value in row]
     response.gimbal_lock = result.gimbal_lock
     response.success = True
-    response.message = ""
+    response.message = ''
     return response

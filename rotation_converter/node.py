@@ -35,7 +35,11 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.event_handler import PublisherEventCallbacks
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.executors import (
+    ExternalShutdownException,
+    MultiThreadedExecutor,
+    SingleThreadedExecutor,
+)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.utilities import remove_ros_args
@@ -131,24 +135,44 @@ class OutputKind:
 OUTPUT_KINDS: dict[str, OutputKind] = {
     kind.name: kind
     for kind in (
-        OutputKind('euler', 'geometry_msgs/msg/Vector3Stamped',
-                   description='x, y, z = first, second, third angle of euler_axes'),
-        OutputKind('axis_angle', 'rotation_converter_interfaces/msg/AxisAngleStamped', needs_interfaces=True,
-                   description='unit axis and angle in [0, pi] rad'),
-        OutputKind('rotation_vector', 'geometry_msgs/msg/Vector3Stamped', description='axis * angle, rad'),
-        OutputKind('quaternion', 'geometry_msgs/msg/QuaternionStamped',
-                   description='canonical (w >= 0) unit quaternion'),
-        OutputKind('euler_covariance', 'rotation_converter_interfaces/msg/EulerWithCovarianceStamped',
-                   needs_interfaces=True, needs_covariance=True,
-                   description='Euler angles and their 3x3 covariance in the angles\' units squared'),
+        OutputKind(
+            'euler',
+            'geometry_msgs/msg/Vector3Stamped',
+            description='x, y, z = first, second, third angle of euler_axes',
+        ),
+        OutputKind(
+            'axis_angle',
+            'rotation_converter_interfaces/msg/AxisAngleStamped',
+            needs_interfaces=True,
+            description='unit axis and angle in [0, pi] rad',
+        ),
+        OutputKind(
+            'rotation_vector', 'geometry_msgs/msg/Vector3Stamped', description='axis * angle, rad'
+        ),
+        OutputKind(
+            'quaternion',
+            'geometry_msgs/msg/QuaternionStamped',
+            description='canonical (w >= 0) unit quaternion',
+        ),
+        OutputKind(
+            'euler_covariance',
+            'rotation_converter_interfaces/msg/EulerWithCovarianceStamped',
+            needs_interfaces=True,
+            needs_covariance=True,
+            description="Euler angles and their 3x3 covariance in the angles' units squared",
+        ),
     )
 }
 # Errors a conversion may raise on hostile numbers (ConversionError is a ValueError).
 CONVERSION_ERRORS = (ValueError, ArithmeticError)
 
 STRING_ARRAY_PARAMETERS = ('inputs', 'outputs')
-EMPTY_ARRAY_TYPES = (Parameter.Type.BYTE_ARRAY, Parameter.Type.BOOL_ARRAY, Parameter.Type.INTEGER_ARRAY,
-                     Parameter.Type.DOUBLE_ARRAY)
+EMPTY_ARRAY_TYPES = (
+    Parameter.Type.BYTE_ARRAY,
+    Parameter.Type.BOOL_ARRAY,
+    Parameter.Type.INTEGER_ARRAY,
+    Parameter.Type.DOUBLE_ARRAY,
+)
 
 # (input message, quaternion (x, y, z, w), header) -> the output message (the writer's own, reused).
 Writer = Callable[[Any, Any, Any], Any]
@@ -221,13 +245,17 @@ def parse_input_entry(text: str) -> tuple[str, Optional[FieldPath]]:
     if not separator:
         return text, None
     if not topic or not path.strip():
-        raise FieldPathError(f'{text!r} is not TOPIC or TOPIC{FIELD_SEPARATOR}FIELD.PATH '
-                             '(e.g. /robot_state:base.orientation)')
+        raise FieldPathError(
+            f'{text!r} is not TOPIC or TOPIC{FIELD_SEPARATOR}FIELD.PATH '
+            '(e.g. /robot_state:base.orientation)'
+        )
     return topic, parse_field_path(path)
 
 
 def _descriptor(description: str, constraints: str = '', **kwargs: Any) -> ParameterDescriptor:
-    return ParameterDescriptor(description=description, additional_constraints=constraints, **kwargs)
+    return ParameterDescriptor(
+        description=description, additional_constraints=constraints, **kwargs
+    )
 
 
 class RotationConverter(Node):
@@ -257,9 +285,12 @@ class RotationConverter(Node):
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._diagnostics_publisher = self.create_publisher(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, 10, event_callbacks=QUIET_PUBLISHER)
+            DiagnosticArray, DIAGNOSTICS_TOPIC, 10, event_callbacks=QUIET_PUBLISHER
+        )
         if self._convert_class is not None:
-            self._service = self.create_service(self._convert_class, CONVERT_SERVICE, self._on_convert)
+            self._service = self.create_service(
+                self._convert_class, CONVERT_SERVICE, self._on_convert
+            )
         self._sync_slots()
         # One timer for both: every entity costs the executor time on each message (see README, bench).
         self._ticks = 0
@@ -269,42 +300,86 @@ class RotationConverter(Node):
     # ----------------------------------------------------------------- parameters
 
     def _declare_parameters(self) -> None:
-        self.declare_parameter('euler_axes', DEFAULT_AXES, _descriptor(
-            'Euler convention of the euler outputs and of vector_input=euler: s (static axes) or r (rotating '
-            'axes) then the axes in the order of the angles; sxyz = roll, pitch, yaw',
-            f'one of {", ".join(AXES_STRINGS)}, or an alias: {", ".join(sorted(ALIASES))}'))
-        self.declare_parameter('degrees', False, _descriptor(
-            'Euler angles (outputs, and vector_input=euler) in degrees instead of radians; axis-angle and '
-            'rotation vectors stay in radians'))
-        self.declare_parameter('vector_input', VECTOR_INPUTS[0], _descriptor(
-            'What the vector input (Vector3 and Vector3Stamped topics) holds',
-            f'one of {", ".join(VECTOR_INPUTS)}'))
+        self.declare_parameter(
+            'euler_axes',
+            DEFAULT_AXES,
+            _descriptor(
+                'Euler convention of the euler outputs and of vector_input=euler: s (static axes) or r (rotating '
+                'axes) then the axes in the order of the angles; sxyz = roll, pitch, yaw',
+                f'one of {", ".join(AXES_STRINGS)}, or an alias: {", ".join(sorted(ALIASES))}',
+            ),
+        )
+        self.declare_parameter(
+            'degrees',
+            False,
+            _descriptor(
+                'Euler angles (outputs, and vector_input=euler) in degrees instead of radians; axis-angle and '
+                'rotation vectors stay in radians'
+            ),
+        )
+        self.declare_parameter(
+            'vector_input',
+            VECTOR_INPUTS[0],
+            _descriptor(
+                'What the vector input (Vector3 and Vector3Stamped topics) holds',
+                f'one of {", ".join(VECTOR_INPUTS)}',
+            ),
+        )
         # rclpy cannot declare an empty array as a default: declare the type, then set [] if unset,
         # so that get_parameters (ros2 param get/dump) answers for it.
-        inputs = self.declare_parameter('inputs', Parameter.Type.STRING_ARRAY, _descriptor(
-            'More input topics (relative names resolve in the node namespace), each optionally with the field '
-            'path of its orientation as topic:field.path; each type is discovered from the graph when a '
-            'publisher appears; without a path, a type other than the standard ones is searched for its one '
-            'geometry_msgs/Quaternion field',
-            f'topic names, or topic{FIELD_SEPARATOR}path with [N] or [*] (every element) for arrays, e.g. '
-            f'/robot_state:base.orientation, /model_states:pose[*].orientation; standard types: '
-            f'{", ".join(messages.SUPPORTED_TYPES)}'))
+        inputs = self.declare_parameter(
+            'inputs',
+            Parameter.Type.STRING_ARRAY,
+            _descriptor(
+                'More input topics (relative names resolve in the node namespace), each optionally with the field '
+                'path of its orientation as topic:field.path; each type is discovered from the graph when a '
+                'publisher appears; without a path, a type other than the standard ones is searched for its one '
+                'geometry_msgs/Quaternion field',
+                f'topic names, or topic{FIELD_SEPARATOR}path with [N] or [*] (every element) for arrays, e.g. '
+                f'/robot_state:base.orientation, /model_states:pose[*].orientation; standard types: '
+                f'{", ".join(messages.SUPPORTED_TYPES)}',
+            ),
+        )
         if inputs.type_ == Parameter.Type.NOT_SET:
             self.set_parameters([Parameter('inputs', Parameter.Type.STRING_ARRAY, [])])
-        self.declare_parameter('outputs', list(DEFAULT_OUTPUTS), _descriptor(
-            'Outputs of every input, published as <input>/<output>',
-            f'any of {", ".join(OUTPUT_KINDS)}; vector inputs also publish quaternion and never what they hold'))
-        self.declare_parameter('covariance_interpretation', DEFAULT_INTERPRETATION, _descriptor(
-            'What the rotational covariance of the inputs means, for the euler_covariance outputs: fixed_axes '
-            '(small rotation about the fixed axes, the geometry_msgs reading), body_axes (about the body axes) or '
-            'rpy (already a covariance of sxyz roll, pitch, yaw); see docs/conventions.md',
-            f'one of {", ".join(INTERPRETATIONS)}'))
-        self.declare_parameter('qos', qos.DEFAULT_QOS, _descriptor(
-            'QoS of subscriptions and publishers: auto matches the publishers reliability and durability',
-            f'one of {", ".join(qos.QOS_CHOICES)}'))
-        self.declare_parameter('queue_depth', qos.DEFAULT_QUEUE_DEPTH, _descriptor(
-            'History depth (keep last) of every subscription and publisher', integer_range=[
-                IntegerRange(from_value=qos.MIN_QUEUE_DEPTH, to_value=qos.MAX_QUEUE_DEPTH, step=1)]))
+        self.declare_parameter(
+            'outputs',
+            list(DEFAULT_OUTPUTS),
+            _descriptor(
+                'Outputs of every input, published as <input>/<output>',
+                f'any of {", ".join(OUTPUT_KINDS)}; vector inputs also publish quaternion and never what they hold',
+            ),
+        )
+        self.declare_parameter(
+            'covariance_interpretation',
+            DEFAULT_INTERPRETATION,
+            _descriptor(
+                'What the rotational covariance of the inputs means, for the euler_covariance outputs: fixed_axes '
+                '(small rotation about the fixed axes, the geometry_msgs reading), body_axes (about the body axes) or '
+                'rpy (already a covariance of sxyz roll, pitch, yaw); see docs/conventions.md',
+                f'one of {", ".join(INTERPRETATIONS)}',
+            ),
+        )
+        self.declare_parameter(
+            'qos',
+            qos.DEFAULT_QOS,
+            _descriptor(
+                'QoS of subscriptions and publishers: auto matches the publishers reliability and durability',
+                f'one of {", ".join(qos.QOS_CHOICES)}',
+            ),
+        )
+        self.declare_parameter(
+            'queue_depth',
+            qos.DEFAULT_QUEUE_DEPTH,
+            _descriptor(
+                'History depth (keep last) of every subscription and publisher',
+                integer_range=[
+                    IntegerRange(
+                        from_value=qos.MIN_QUEUE_DEPTH, to_value=qos.MAX_QUEUE_DEPTH, step=1
+                    )
+                ],
+            ),
+        )
 
     def _parameter_value(self, name: str) -> Any:
         return self.get_parameter_or(name).value
@@ -336,7 +411,9 @@ class RotationConverter(Node):
         elif name == 'inputs':
             return self._inputs_error(value or [])
         elif name == 'covariance_interpretation' and value not in INTERPRETATIONS:
-            return f'covariance_interpretation {value!r} is not one of {", ".join(INTERPRETATIONS)}'
+            return (
+                f'covariance_interpretation {value!r} is not one of {", ".join(INTERPRETATIONS)}'
+            )
         elif name == 'qos':
             return qos.qos_choice_error(value)
         elif name == 'queue_depth':
@@ -360,7 +437,9 @@ class RotationConverter(Node):
             except Exception as error:  # rclpy raises several exception types for bad names
                 return f'input {topic!r} is not a valid topic name: {error}'
             if resolved in seen:
-                return f'input {entry!r}: topic {resolved} is given twice (one field path per topic)'
+                return (
+                    f'input {entry!r}: topic {resolved} is given twice (one field path per topic)'
+                )
             seen.add(resolved)
             if path is None:
                 continue
@@ -381,7 +460,10 @@ class RotationConverter(Node):
         """
         return [
             Parameter(p.name, Parameter.Type.STRING_ARRAY, [])
-            if p.name in STRING_ARRAY_PARAMETERS and p.type_ in EMPTY_ARRAY_TYPES and len(p.value) == 0 else p
+            if p.name in STRING_ARRAY_PARAMETERS
+            and p.type_ in EMPTY_ARRAY_TYPES
+            and len(p.value) == 0
+            else p
             for p in parameters
         ]
 
@@ -396,13 +478,20 @@ class RotationConverter(Node):
         try:
             self._read_parameters()
             changed = {parameter.name for parameter in parameters}
-            self.get_logger().info('parameters changed: ' + ', '.join(
-                f'{p.name}={p.value!r}' for p in parameters))
+            self.get_logger().info(
+                'parameters changed: ' + ', '.join(f'{p.name}={p.value!r}' for p in parameters)
+            )
             if changed & {'qos', 'queue_depth'}:
                 for slot in self._slots.values():
                     self._unsubscribe(slot)
             self._sync_slots()
-            if changed & {'euler_axes', 'degrees', 'vector_input', 'outputs', 'covariance_interpretation'}:
+            if changed & {
+                'euler_axes',
+                'degrees',
+                'vector_input',
+                'outputs',
+                'covariance_interpretation',
+            }:
                 for slot in self._slots.values():
                     if slot.subscription is not None:
                         self._build_outputs(slot)
@@ -434,7 +523,9 @@ class RotationConverter(Node):
                 self._unsubscribe(self._slots.pop(topic))
         for topic, (name, fixed_type, path) in wanted.items():
             if topic not in self._slots:
-                self._slots[topic] = InputSlot(name=name, topic=topic, fixed_type=fixed_type, requested_path=path)
+                self._slots[topic] = InputSlot(
+                    name=name, topic=topic, fixed_type=fixed_type, requested_path=path
+                )
 
     def _report_once(self, slot: InputSlot, key: str, text: str) -> None:
         slot.status = text
@@ -466,8 +557,11 @@ class RotationConverter(Node):
                 if not found:
                     continue
                 if len(found) > 1:
-                    self._report_once(slot, 'types:' + ','.join(found),
-                                      f'several types on this topic ({", ".join(found)}): skipped')
+                    self._report_once(
+                        slot,
+                        'types:' + ','.join(found),
+                        f'several types on this topic ({", ".join(found)}): skipped',
+                    )
                     continue
                 type_name = messages.canonical_type_name(found[0])
             if type_name == slot.skipped_type:
@@ -484,10 +578,16 @@ class RotationConverter(Node):
             policies = self._policies(slot, type_name)
             if policies is None:
                 continue
-            if (type_name, policies, self._queue_depth) != (slot.type_name, slot.policies, slot.depth):
+            if (type_name, policies, self._queue_depth) != (
+                slot.type_name,
+                slot.policies,
+                slot.depth,
+            ):
                 self._subscribe(slot, type_name, source, policies)
 
-    def _source(self, slot: InputSlot, type_name: str) -> tuple[Optional[messages.Layout], Optional[FieldPath]]:
+    def _source(
+        self, slot: InputSlot, type_name: str
+    ) -> tuple[Optional[messages.Layout], Optional[FieldPath]]:
         """Where the type keeps its rotation: (standard layout, None), or (None, field path).
 
         The ``inputs`` entry's path if it has one (checked against the type), else the
@@ -497,8 +597,11 @@ class RotationConverter(Node):
         layout = messages.layout_for(type_name)
         path = slot.requested_path
         if path is not None:
-            if (layout is not None and layout.type_name in messages.ORIENTATION_LAYOUTS
-                    and format_field_path(path) == layout.value):
+            if (
+                layout is not None
+                and layout.type_name in messages.ORIENTATION_LAYOUTS
+                and format_field_path(path) == layout.value
+            ):
                 return layout, None  # the standard place: the fast path, with the covariance
             check_quaternion_path(type_name, path, rclpy_field_lister)
             return None, path
@@ -507,24 +610,31 @@ class RotationConverter(Node):
         try:
             paths = find_quaternion_paths(type_name, rclpy_field_lister)
         except ImportError as error:
-            raise ImportError(f'unsupported type {type_name}: its Python classes are not installed ({error})') from None
+            raise ImportError(
+                f'unsupported type {type_name}: its Python classes are not installed ({error})'
+            ) from None
         if not paths:
             raise FieldPathError(
                 f'unsupported type {type_name}: it has no geometry_msgs/Quaternion field; supported are types '
                 f'with one (or a field path, {slot.topic}{FIELD_SEPARATOR}PATH in inputs), and '
-                f'{", ".join(messages.SUPPORTED_TYPES)}')
+                f'{", ".join(messages.SUPPORTED_TYPES)}'
+            )
         if len(paths) > 1:
             raise FieldPathError(
                 f'{type_name} has {len(paths)} geometry_msgs/Quaternion fields; choose one in inputs as '
-                f'{slot.topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(paths)}')
+                f'{slot.topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(paths)}'
+            )
         return None, parse_field_path(paths[0])
 
     def _policies(self, slot: InputSlot, type_name: str) -> Optional[qos.QosPolicies]:
         """The QoS policies for the slot now, or None while qos=auto has no publisher to match."""
         if self._qos_choice != qos.QOS_AUTO:
             return qos.policies_for(self._qos_choice)
-        profiles = [info.qos_profile for info in self.get_publishers_info_by_topic(slot.topic)
-                    if messages.canonical_type_name(info.topic_type) == type_name]
+        profiles = [
+            info.qos_profile
+            for info in self.get_publishers_info_by_topic(slot.topic)
+            if messages.canonical_type_name(info.topic_type) == type_name
+        ]
         if not profiles:
             return slot.policies  # keep the current subscription (None: none yet)
         return qos.matching_policies(profiles)
@@ -545,37 +655,59 @@ class RotationConverter(Node):
         slot.noted = set()
         slot.status = 'waiting for a publisher'
 
-    def _subscribe(self, slot: InputSlot, type_name: str,
-                   source: tuple[Optional[messages.Layout], Optional[FieldPath]], policies: qos.QosPolicies) -> None:
+    def _subscribe(
+        self,
+        slot: InputSlot,
+        type_name: str,
+        source: tuple[Optional[messages.Layout], Optional[FieldPath]],
+        policies: qos.QosPolicies,
+    ) -> None:
         self._unsubscribe(slot)
         slot.type_name, slot.skipped_type = type_name, None
         slot.layout, slot.path = source
-        slot.covariance = slot.layout if slot.layout is not None and slot.layout.covariance else None
+        slot.covariance = (
+            slot.layout if slot.layout is not None and slot.layout.covariance else None
+        )
         slot.policies, slot.depth = policies, self._queue_depth
         elementwise = slot.path is not None and has_every(slot.path)
         slot.main = None if elementwise else OutputSet(slot.topic)
         self._build_outputs(slot)
-        callback = self._path_callback(slot) if slot.path is not None else self._message_callback(slot)
+        callback = (
+            self._path_callback(slot) if slot.path is not None else self._message_callback(slot)
+        )
         slot.subscription = self.create_subscription(
-            message_class(type_name), slot.name, callback, qos.profile(policies, self._queue_depth))
+            message_class(type_name), slot.name, callback, qos.profile(policies, self._queue_depth)
+        )
         where = f' at {format_field_path(slot.path)}' if slot.path is not None else ''
         if elementwise:
-            outputs = (f'per element: {slot.topic}/<child_frame_id>/... or {slot.topic}/element_<i>/... '
-                       f'({", ".join(kind.name for kind in slot.kinds) or "no outputs"})')
+            outputs = (
+                f'per element: {slot.topic}/<child_frame_id>/... or {slot.topic}/element_<i>/... '
+                f'({", ".join(kind.name for kind in slot.kinds) or "no outputs"})'
+            )
         else:
             outputs = ', '.join(slot.main.publishers) or 'no outputs'
-        self.get_logger().info(f'{slot.topic} ({type_name}{where}, {qos.describe(policies)}) -> {outputs}')
+        self.get_logger().info(
+            f'{slot.topic} ({type_name}{where}, {qos.describe(policies)}) -> {outputs}'
+        )
 
     def _output_kinds(self, slot: InputSlot) -> list[OutputKind]:
         names = list(self._outputs)
-        if slot.path is None and slot.layout is not None and slot.layout.type_name in messages.VECTOR_LAYOUTS:
+        if (
+            slot.path is None
+            and slot.layout is not None
+            and slot.layout.type_name in messages.VECTOR_LAYOUTS
+        ):
             names = [n for n in names + ['quaternion'] if n != self._vector_input]
         kinds = [OUTPUT_KINDS[n] for n in dict.fromkeys(names)]
         kinds = [k for k in kinds if not k.needs_interfaces or self._has_interfaces]
         if slot.covariance is None and any(k.needs_covariance for k in kinds):
             where = f' at {format_field_path(slot.path)}' if slot.path is not None else ''
-            self._note_once(slot, 'no covariance', f'{slot.type_name}{where} carries no rotational covariance: '
-                            'no euler_covariance output for this input')
+            self._note_once(
+                slot,
+                'no covariance',
+                f'{slot.type_name}{where} carries no rotational covariance: '
+                'no euler_covariance output for this input',
+            )
             kinds = [k for k in kinds if not k.needs_covariance]
         return kinds
 
@@ -585,7 +717,8 @@ class RotationConverter(Node):
         for output_set in self._output_sets(slot):
             self._build_output_set(slot, output_set)
         slot.status = f'converting {slot.type_name}' + (
-            f' at {format_field_path(slot.path)}' if slot.path is not None else '')
+            f' at {format_field_path(slot.path)}' if slot.path is not None else ''
+        )
 
     def _build_output_set(self, slot: InputSlot, output_set: OutputSet) -> None:
         kinds = {kind.name: kind for kind in slot.kinds}
@@ -596,26 +729,44 @@ class RotationConverter(Node):
         for name, kind in kinds.items():
             if name not in output_set.publishers:
                 output_set.publishers[name] = self.create_publisher(
-                    self._classes[kind.type_name], f'{output_set.prefix}/{name}', profile,
-                    event_callbacks=QUIET_PUBLISHER)
+                    self._classes[kind.type_name],
+                    f'{output_set.prefix}/{name}',
+                    profile,
+                    event_callbacks=QUIET_PUBLISHER,
+                )
         # In place: the message callbacks hold this list.
-        output_set.outputs[:] = [(output_set.publishers[name], self._writer(kind, slot.covariance))
-                                 for name, kind in kinds.items()]
+        output_set.outputs[:] = [
+            (output_set.publishers[name], self._writer(kind, slot.covariance))
+            for name, kind in kinds.items()
+        ]
 
-    def _element_outputs(self, slot: InputSlot, key: ElementKey, indices: tuple[int, ...],
-                         child_frame: Optional[str]) -> Optional[OutputSet]:
+    def _element_outputs(
+        self,
+        slot: InputSlot,
+        key: ElementKey,
+        indices: tuple[int, ...],
+        child_frame: Optional[str],
+    ) -> Optional[OutputSet]:
         """The outputs of one element of a [*] path, made when the element first appears; None past the limit."""
         output_set = slot.elements.get(key)
         if output_set is not None:
             return output_set
         if len(slot.elements) >= MAX_ELEMENT_OUTPUTS:
-            self._note_once(slot, 'too many elements', f'more than {MAX_ELEMENT_OUTPUTS} elements: only the first '
-                            f'{MAX_ELEMENT_OUTPUTS} to appear get outputs')
+            self._note_once(
+                slot,
+                'too many elements',
+                f'more than {MAX_ELEMENT_OUTPUTS} elements: only the first '
+                f'{MAX_ELEMENT_OUTPUTS} to appear get outputs',
+            )
             return None
-        output_set = slot.elements[key] = OutputSet(element_topic(slot.topic, indices, child_frame))
+        output_set = slot.elements[key] = OutputSet(
+            element_topic(slot.topic, indices, child_frame)
+        )
         self._build_output_set(slot, output_set)
-        self.get_logger().info(f'{slot.topic}: new element -> {output_set.prefix}/'
-                               + ('{' + ', '.join(output_set.publishers) + '}'))
+        self.get_logger().info(
+            f'{slot.topic}: new element -> {output_set.prefix}/'
+            + ('{' + ', '.join(output_set.publishers) + '}')
+        )
         return output_set
 
     # ----------------------------------------------------------------- conversion
@@ -637,6 +788,7 @@ class RotationConverter(Node):
             def axis_angle(msg: Any, q: Any, header: Any) -> Any:
                 axis, angle = quat_to_axis_angle(q)
                 return fill_axis_angle(out, header, axis, angle)
+
             return axis_angle
         if kind.name == 'rotation_vector':
             fill_vector = messages.fill_vector3_stamped
@@ -645,12 +797,23 @@ class RotationConverter(Node):
             fill_quaternion = messages.fill_quaternion_stamped
             return lambda msg, q, header: fill_quaternion(out, header, quat_canonical(q))
         if kind.name == 'euler_covariance':
-            interpretation, fill_covariance = self._interpretation, messages.fill_euler_with_covariance_stamped
+            interpretation, fill_covariance = (
+                self._interpretation,
+                messages.fill_euler_with_covariance_stamped,
+            )
 
             def with_covariance(msg: Any, q: Any, header: Any) -> Any:
-                angles, cov = euler_covariance(q, messages.rotation_covariance_of(msg, covariance), axes, degrees,
-                                               interpretation=interpretation)
-                return fill_covariance(out, header, angles, axes, degrees, cov.reshape(COVARIANCE_ENTRIES))
+                angles, cov = euler_covariance(
+                    q,
+                    messages.rotation_covariance_of(msg, covariance),
+                    axes,
+                    degrees,
+                    interpretation=interpretation,
+                )
+                return fill_covariance(
+                    out, header, angles, axes, degrees, cov.reshape(COVARIANCE_ENTRIES)
+                )
+
             return with_covariance
         raise ValueError(f'no writer for output {kind.name!r}')
 
@@ -681,8 +844,11 @@ class RotationConverter(Node):
         def make_outputs(msg: Any) -> list[tuple[Any, Any]]:
             value = get_value(msg)
             # Orientation inputs give the numbers as they are (the core's tuple fast path validates them).
-            quat = self._vector_quat((value.x, value.y, value.z)) if is_vector else (
-                value.x, value.y, value.z, value.w)
+            quat = (
+                self._vector_quat((value.x, value.y, value.z))
+                if is_vector
+                else (value.x, value.y, value.z, value.w)
+            )
             header = get_header(msg) if get_header is not None else self._now_header()
             return [(publisher, write(msg, quat, header)) for publisher, write in outputs]
 
@@ -717,14 +883,19 @@ class RotationConverter(Node):
                 if header is None:
                     header = now_header = now_header or self._now_header()
                 quat = (value.x, value.y, value.z, value.w)
-                out.extend((publisher, write(msg, quat, header)) for publisher, write in output_set.outputs)
+                out.extend(
+                    (publisher, write(msg, quat, header))
+                    for publisher, write in output_set.outputs
+                )
             return out
 
         return self._converting_callback(slot, make_outputs)
 
-    def _converting_callback(self, slot: InputSlot,
-                             make_outputs: Callable[[Any], list[tuple[Any, Any]]]) -> Callable[[Any], None]:
+    def _converting_callback(
+        self, slot: InputSlot, make_outputs: Callable[[Any], list[tuple[Any, Any]]]
+    ) -> Callable[[Any], None]:
         """A subscription callback: make every output of a message, then publish them; count and report."""
+
         def on_message(msg: Any) -> None:
             slot.received_in_period += 1
             try:
@@ -737,7 +908,9 @@ class RotationConverter(Node):
                 self._reject(slot, str(error))
                 return
             except CONVERSION_ERRORS as error:  # math errors of huge values: name the numbers
-                self._reject(slot, f'{self._numbers_of(slot, msg)} could not be converted: {error}')
+                self._reject(
+                    slot, f'{self._numbers_of(slot, msg)} could not be converted: {error}'
+                )
                 return
             except Exception as error:
                 self._reject(slot, f'internal error: {error!r}')
@@ -749,6 +922,7 @@ class RotationConverter(Node):
             except Exception as error:
                 self._callback_error(f'publishing the outputs of {slot.topic}', error)
             slot.converted += 1
+
         return on_message
 
     def _reject(self, slot: InputSlot, problem: str) -> None:
@@ -758,13 +932,19 @@ class RotationConverter(Node):
         if now - slot.last_warning < WARNING_THROTTLE_S:
             slot.suppressed_warnings += 1
             return
-        more = f' ({slot.suppressed_warnings} more dropped since the last warning)' if slot.suppressed_warnings else ''
+        more = (
+            f' ({slot.suppressed_warnings} more dropped since the last warning)'
+            if slot.suppressed_warnings
+            else ''
+        )
         self.get_logger().warning(f'{slot.topic}: dropped a message: {problem}{more}')
         slot.last_warning, slot.suppressed_warnings = now, 0
 
     def _callback_error(self, what: str, error: BaseException) -> None:
         self._callback_errors += 1
-        self.get_logger().error(f'error while {what}: {error!r}', throttle_duration_sec=WARNING_THROTTLE_S)
+        self.get_logger().error(
+            f'error while {what}: {error!r}', throttle_duration_sec=WARNING_THROTTLE_S
+        )
 
     def _guarded(self, callback: Callable[[], None]) -> Callable[[], None]:
         def guarded() -> None:
@@ -772,6 +952,7 @@ class RotationConverter(Node):
                 callback()
             except Exception as error:
                 self._callback_error(callback.__name__.strip('_'), error)
+
         return guarded
 
     # ----------------------------------------------------------------- service
@@ -801,16 +982,29 @@ class RotationConverter(Node):
         node_name = self.get_fully_qualified_name()
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
-        array.status.append(DiagnosticStatus(
-            level=DiagnosticStatus.OK if self._has_interfaces and not self._callback_errors
-            else DiagnosticStatus.WARN,
-            name=f'{self.get_name()}: node', hardware_id=node_name,
-            message='running' if self._has_interfaces else INTERFACES_HINT,
-            values=[KeyValue(key=k, value=str(v)) for k, v in (
-                ('euler_axes', self._axes), ('degrees', self._degrees), ('vector_input', self._vector_input),
-                ('covariance_interpretation', self._interpretation),
-                ('qos', self._qos_choice), ('queue_depth', self._queue_depth),
-                ('interfaces', self._has_interfaces), ('callback_errors', self._callback_errors))]))
+        array.status.append(
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK
+                if self._has_interfaces and not self._callback_errors
+                else DiagnosticStatus.WARN,
+                name=f'{self.get_name()}: node',
+                hardware_id=node_name,
+                message='running' if self._has_interfaces else INTERFACES_HINT,
+                values=[
+                    KeyValue(key=k, value=str(v))
+                    for k, v in (
+                        ('euler_axes', self._axes),
+                        ('degrees', self._degrees),
+                        ('vector_input', self._vector_input),
+                        ('covariance_interpretation', self._interpretation),
+                        ('qos', self._qos_choice),
+                        ('queue_depth', self._queue_depth),
+                        ('interfaces', self._has_interfaces),
+                        ('callback_errors', self._callback_errors),
+                    )
+                ],
+            )
+        )
         for slot in self._slots.values():
             rate = slot.received_in_period / elapsed
             level = DiagnosticStatus.OK
@@ -818,17 +1012,38 @@ class RotationConverter(Node):
                 level = DiagnosticStatus.ERROR
             elif slot.rejected > slot.rejected_at_last_report:
                 level = DiagnosticStatus.WARN
-            array.status.append(DiagnosticStatus(
-                level=level, name=f'{self.get_name()}: {slot.topic}', hardware_id=node_name,
-                message=slot.status,
-                values=[KeyValue(key=k, value=str(v)) for k, v in (
-                    ('topic', slot.topic), ('type', slot.type_name or ''),
-                    ('field', format_field_path(slot.path) if slot.path is not None else ''),
-                    ('qos', qos.describe(slot.policies) if slot.policies else ''),
-                    ('outputs', ' '.join(p.topic_name for output_set in self._output_sets(slot)
-                                         for p in output_set.publishers.values())),
-                    ('converted', slot.converted), ('rejected', slot.rejected),
-                    ('rate_hz', f'{rate:.1f}'), ('last_problem', slot.last_problem))]))
+            array.status.append(
+                DiagnosticStatus(
+                    level=level,
+                    name=f'{self.get_name()}: {slot.topic}',
+                    hardware_id=node_name,
+                    message=slot.status,
+                    values=[
+                        KeyValue(key=k, value=str(v))
+                        for k, v in (
+                            ('topic', slot.topic),
+                            ('type', slot.type_name or ''),
+                            (
+                                'field',
+                                format_field_path(slot.path) if slot.path is not None else '',
+                            ),
+                            ('qos', qos.describe(slot.policies) if slot.policies else ''),
+                            (
+                                'outputs',
+                                ' '.join(
+                                    p.topic_name
+                                    for output_set in self._output_sets(slot)
+                                    for p in output_set.publishers.values()
+                                ),
+                            ),
+                            ('converted', slot.converted),
+                            ('rejected', slot.rejected),
+                            ('rate_hz', f'{rate:.1f}'),
+                            ('last_problem', slot.last_problem),
+                        )
+                    ],
+                )
+            )
             slot.received_in_period = 0
             slot.rejected_at_last_report = slot.rejected
         self._diagnostics_publisher.publish(array)
@@ -839,6 +1054,7 @@ def _make_executor(name: str) -> Any:
         return MultiThreadedExecutor()
     if name == 'events':
         from rclpy.experimental import EventsExecutor
+
         return EventsExecutor()
     return SingleThreadedExecutor()
 
@@ -846,9 +1062,15 @@ def _make_executor(name: str) -> Any:
 def main(args: Optional[Sequence[str]] = None) -> int:
     """Run the node: ``rotation_converter_node [--executor single|multi|events] [--ros-args ...]``."""
     argv = list(sys.argv[1:] if args is None else args)
-    parser = argparse.ArgumentParser(prog='rotation_converter_node', description=__doc__.splitlines()[0])
-    parser.add_argument('--executor', choices=EXECUTORS, default=DEFAULT_EXECUTOR,
-                        help=f'rclpy executor (default {DEFAULT_EXECUTOR}, chosen by bench/bench_node.py)')
+    parser = argparse.ArgumentParser(
+        prog='rotation_converter_node', description=__doc__.splitlines()[0]
+    )
+    parser.add_argument(
+        '--executor',
+        choices=EXECUTORS,
+        default=DEFAULT_EXECUTOR,
+        help=f'rclpy executor (default {DEFAULT_EXECUTOR}, chosen by bench/bench_node.py)',
+    )
     options = parser.parse_args(remove_ros_args(args=argv))
     rclpy.init(args=argv)
     node = None

@@ -46,7 +46,11 @@ def qos_choice_error(choice: object) -> Optional[str]:
 
 def queue_depth_error(depth: object) -> Optional[str]:
     """Why ``depth`` is not a valid ``queue_depth``, or None when it is."""
-    if isinstance(depth, int) and not isinstance(depth, bool) and MIN_QUEUE_DEPTH <= depth <= MAX_QUEUE_DEPTH:
+    if (
+        isinstance(depth, int)
+        and not isinstance(depth, bool)
+        and MIN_QUEUE_DEPTH <= depth <= MAX_QUEUE_DEPTH
+    ):
         return None
     return f'queue_depth {depth!r} is not an integer in [{MIN_QUEUE_DEPTH}, {MAX_QUEUE_DEPTH}]'
 
@@ -74,8 +78,10 @@ def policies_for(choice: str, publisher_profiles: Iterable[QoSProfile] = ()) -> 
 def profile(policies: QosPolicies, depth: int) -> QoSProfile:
     """A keep-last ``depth`` profile with the given policies."""
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=policies.reliability, durability=policies.durability,
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=policies.reliability,
+        durability=policies.durability,
     )
 
 

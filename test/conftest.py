@@ -29,7 +29,8 @@ import pytest
 
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 ROS_DOMAIN_ID = os.environ.get('ROTATION_CONVERTER_TEST_DOMAIN_ID') or str(
-    random.SystemRandom().randint(20, 99))
+    random.SystemRandom().randint(20, 99)
+)
 os.environ['ROS_DOMAIN_ID'] = ROS_DOMAIN_ID
 _ros_log_dir = tempfile.mkdtemp(prefix='rotation_converter_test_ros_log_')
 os.environ['ROS_LOG_DIR'] = _ros_log_dir
@@ -40,8 +41,10 @@ REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def pytest_report_header(config):
-    return (f"DDS: FASTDDS_BUILTIN_TRANSPORTS={os.environ['FASTDDS_BUILTIN_TRANSPORTS']} "
-            f"ROS_DOMAIN_ID={ROS_DOMAIN_ID}")
+    return (
+        f'DDS: FASTDDS_BUILTIN_TRANSPORTS={os.environ["FASTDDS_BUILTIN_TRANSPORTS"]} '
+        f'ROS_DOMAIN_ID={ROS_DOMAIN_ID}'
+    )
 
 
 class ManagedProcess:
@@ -55,13 +58,20 @@ class ManagedProcess:
         self.args = list(args)
         self.name = name or os.path.basename(str(self.args[0]))
         self._log = tempfile.NamedTemporaryFile(
-            prefix=f'rotation_converter_{self.name}_', suffix='.log', delete=False)
+            prefix=f'rotation_converter_{self.name}_', suffix='.log', delete=False
+        )
         full_env = dict(os.environ)
         if env:
             full_env.update(env)
         self.popen = subprocess.Popen(
-            self.args, env=full_env, cwd=cwd, stdin=subprocess.DEVNULL,
-            stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
+            self.args,
+            env=full_env,
+            cwd=cwd,
+            stdin=subprocess.DEVNULL,
+            stdout=self._log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
 
     @property
     def pid(self):

@@ -17,7 +17,9 @@ START_TIMEOUT_S = 30.0
 ARRIVAL_TIMEOUT_S = 10.0
 
 
-def start_node(*ros_args, env=None, name='rotation_converter_node', executable=NODE_EXECUTABLE, args=()):
+def start_node(
+    *ros_args, env=None, name='rotation_converter_node', executable=NODE_EXECUTABLE, args=()
+):
     """Start the node from its installed entry point; close() it when done."""
     command = [executable, *args]
     if ros_args:
@@ -27,8 +29,13 @@ def start_node(*ros_args, env=None, name='rotation_converter_node', executable=N
 
 def reliable(depth=1000):
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
-                      reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.VOLATILE,
+    )
 
 
 class Probe:
@@ -62,14 +69,17 @@ class Probe:
             self.check_alive()
             if time.monotonic() >= deadline:
                 output = self.node_process.output() if self.node_process else ''
-                raise AssertionError(f'timed out after {timeout} s waiting for {what}; node output:\n{output}')
+                raise AssertionError(
+                    f'timed out after {timeout} s waiting for {what}; node output:\n{output}'
+                )
             self.rclpy.spin_once(self.node, timeout_sec=0.02)
 
     def collect(self, msg_type, topic, qos=None):
         """Subscribe and return the list that receives the messages."""
         received = _Collected()
         received.subscription = self.node.create_subscription(
-            msg_type, topic, received.append, qos or reliable())
+            msg_type, topic, received.append, qos or reliable()
+        )
         return received
 
     def publisher(self, msg_type, topic, qos=None):
@@ -77,14 +87,20 @@ class Probe:
 
     def wait_connected(self, publishers=(), subscriptions=(), timeout=START_TIMEOUT_S):
         """Wait until every publisher has a subscriber and every subscription a publisher."""
+
         def connected():
-            return (all(p.get_subscription_count() > 0 for p in publishers)
-                    and all(s.subscription.get_publisher_count() > 0 for s in subscriptions))
+            return all(p.get_subscription_count() > 0 for p in publishers) and all(
+                s.subscription.get_publisher_count() > 0 for s in subscriptions
+            )
+
         self.spin_until(connected, timeout, 'publishers and subscriptions to connect to the node')
 
     def call(self, client, request, timeout=ARRIVAL_TIMEOUT_S):
-        self.spin_until(lambda: client.wait_for_service(timeout_sec=0.05), START_TIMEOUT_S,
-                        f'service {client.srv_name}')
+        self.spin_until(
+            lambda: client.wait_for_service(timeout_sec=0.05),
+            START_TIMEOUT_S,
+            f'service {client.srv_name}',
+        )
         future = client.call_async(request)
         self.spin_until(future.done, timeout, f'an answer from {client.srv_name}')
         return future.result()
@@ -92,6 +108,7 @@ class Probe:
     def set_parameters(self, *parameters, node_name=NODE_NAME):
         """rclpy's `ros2 param set`: SetParameters on <node>/set_parameters; returns the results."""
         from rcl_interfaces.srv import SetParameters
+
         client = self._client(SetParameters, f'{node_name}/set_parameters')
         request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
         return self.call(client, request).results
@@ -100,10 +117,13 @@ class Probe:
         """rclpy's `ros2 param get`: the values (rclpy.parameter.Parameter objects) by name."""
         from rcl_interfaces.srv import GetParameters
         from rclpy.parameter import Parameter, parameter_value_to_python
+
         client = self._client(GetParameters, f'{node_name}/get_parameters')
         values = self.call(client, GetParameters.Request(names=list(names))).values
-        return {name: (Parameter.Type(value.type), parameter_value_to_python(value))
-                for name, value in zip(names, values)}
+        return {
+            name: (Parameter.Type(value.type), parameter_value_to_python(value))
+            for name, value in zip(names, values)
+        }
 
     def _client(self, srv_type, name):
         key = ('_client', srv_type, name)
@@ -118,6 +138,9 @@ class _Collected(list):
     subscription = None
 
     def wait_count(self, probe, count, timeout=ARRIVAL_TIMEOUT_S):
-        probe.spin_until(lambda: len(self) >= count, timeout,
-                         f'{count} messages on {self.subscription.topic_name} (have {len(self)})')
+        probe.spin_until(
+            lambda: len(self) >= count,
+            timeout,
+            f'{count} messages on {self.subscription.topic_name} (have {len(self)})',
+        )
         return self

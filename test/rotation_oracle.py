@@ -8,13 +8,15 @@ from scipy.spatial.transform import Rotation
 import rotation_converter.core as rc
 
 # 24 axes strings -> scipy's spelling (lowercase extrinsic, uppercase intrinsic).
-SCIPY_SEQ = {name: (name[1:] if name[0] == "s" else name[1:].upper()) for name in rc.AXES_STRINGS}
+SCIPY_SEQ = {name: (name[1:] if name[0] == 's' else name[1:].upper()) for name in rc.AXES_STRINGS}
 ROUND_TRIP_TOLERANCE = 1e-12
 
 
 def rotation_distance(q1, q2):
     """Angle (rad) of the rotation between quaternions (x, y, z, w), computed by scipy."""
-    return (Rotation.from_quat(np.asarray(q1)).inv() * Rotation.from_quat(np.asarray(q2))).magnitude()
+    return (
+        Rotation.from_quat(np.asarray(q1)).inv() * Rotation.from_quat(np.asarray(q2))
+    ).magnitude()
 
 
 def random_quats(n, seed):
@@ -26,7 +28,7 @@ def random_quats(n, seed):
 def scipy_euler(q, axes):
     """scipy's Euler angles of quaternions for one of our axes strings (gimbal warnings silenced)."""
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+        warnings.simplefilter('ignore')
         return Rotation.from_quat(q).as_euler(SCIPY_SEQ[axes])
 
 

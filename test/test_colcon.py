@@ -18,11 +18,17 @@ import pytest
 from conftest import REPO_ROOT, wait_for
 
 # The command of README.md ("Real ROS 2 Jazzy install"), run in the workspace.
-COLCON_BUILD = ['colcon', 'build', '--base-paths',
-                'src/rotation_converter', 'src/rotation_converter/rotation_converter_interfaces']
+COLCON_BUILD = [
+    'colcon',
+    'build',
+    '--base-paths',
+    'src/rotation_converter',
+    'src/rotation_converter/rotation_converter_interfaces',
+]
 
-INSTALLED_NODE = os.path.join('install', 'rotation_converter', 'lib', 'rotation_converter',
-                              'rotation_converter_node')
+INSTALLED_NODE = os.path.join(
+    'install', 'rotation_converter', 'lib', 'rotation_converter', 'rotation_converter_node'
+)
 
 
 def _ros_prefix_env(tmp_root):
@@ -40,9 +46,13 @@ def _ros_prefix_env(tmp_root):
 def _repository_files():
     out = subprocess.run(
         ['git', 'ls-files', '-z', '--cached', '--others', '--exclude-standard'],
-        cwd=REPO_ROOT, check=True, capture_output=True).stdout
-    return [f for f in out.decode().split('\0')
-            if f and os.path.isfile(os.path.join(REPO_ROOT, f))]
+        cwd=REPO_ROOT,
+        check=True,
+        capture_output=True,
+    ).stdout
+    return [
+        f for f in out.decode().split('\0') if f and os.path.isfile(os.path.join(REPO_ROOT, f))
+    ]
 
 
 @pytest.fixture(scope='module')
@@ -57,10 +67,12 @@ def workspace(tmp_path_factory):
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(os.path.join(REPO_ROOT, name), target)
     env = _ros_prefix_env(tmp_root)
-    result = subprocess.run(COLCON_BUILD, cwd=ws, env=env, capture_output=True, text=True,
-                            timeout=600)
+    result = subprocess.run(
+        COLCON_BUILD, cwd=ws, env=env, capture_output=True, text=True, timeout=600
+    )
     assert result.returncode == 0, (
-        f'{shlex.join(COLCON_BUILD)} failed:\n{result.stdout}\n{result.stderr}')
+        f'{shlex.join(COLCON_BUILD)} failed:\n{result.stdout}\n{result.stderr}'
+    )
     return ws, env
 
 
@@ -69,8 +81,14 @@ def test_base_paths_src_alone_misses_the_nested_package(workspace):
     ws, env = workspace
 
     def listed(*base_paths):
-        out = subprocess.run(['colcon', 'list', '--names-only', '--base-paths', *base_paths],
-                             cwd=ws, env=env, check=True, capture_output=True, text=True).stdout
+        out = subprocess.run(
+            ['colcon', 'list', '--names-only', '--base-paths', *base_paths],
+            cwd=ws,
+            env=env,
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout
         return sorted(out.split())
 
     assert listed('src') == ['rotation_converter']
@@ -84,9 +102,9 @@ def test_rosdep_crawl_needs_both_paths_too(workspace):
 
     ws, _ = workspace
     assert sorted(p.name for p in find_packages(str(ws / 'src')).values()) == [
-        'rotation_converter']
-    names = [p.name for path in COLCON_BUILD[3:]
-             for p in find_packages(str(ws / path)).values()]
+        'rotation_converter'
+    ]
+    names = [p.name for path in COLCON_BUILD[3:] for p in find_packages(str(ws / path)).values()]
     assert sorted(names) == ['rotation_converter', 'rotation_converter_interfaces']
 
 
@@ -95,25 +113,44 @@ def test_installed_executables(workspace):
     for name in ('rotation_converter_node', 'rotation_converter', 'rotation_converter_bag'):
         path = ws / 'install' / 'rotation_converter' / 'lib' / 'rotation_converter' / name
         assert path.is_file() and os.access(path, os.X_OK), path
-    assert (ws / 'install' / 'rotation_converter' / 'share' / 'ament_index' / 'resource_index'
-            / 'packages' / 'rotation_converter').is_file()
-    assert (ws / 'install' / 'rotation_converter' / 'share' / 'rotation_converter'
-            / 'package.xml').is_file()
+    assert (
+        ws
+        / 'install'
+        / 'rotation_converter'
+        / 'share'
+        / 'ament_index'
+        / 'resource_index'
+        / 'packages'
+        / 'rotation_converter'
+    ).is_file()
+    assert (
+        ws / 'install' / 'rotation_converter' / 'share' / 'rotation_converter' / 'package.xml'
+    ).is_file()
 
 
 def test_install_space_has_every_subpackage(workspace):
     """setup.py's packages must list every package folder of the source tree."""
     ws, _ = workspace
-    site = ws / 'install' / 'rotation_converter' / 'lib' / f'python{sys.version_info[0]}.{sys.version_info[1]}' / 'site-packages'
+    site = (
+        ws
+        / 'install'
+        / 'rotation_converter'
+        / 'lib'
+        / f'python{sys.version_info[0]}.{sys.version_info[1]}'
+        / 'site-packages'
+    )
     source_root = os.path.join(REPO_ROOT, 'rotation_converter')
-    packages = [os.path.relpath(folder, REPO_ROOT) for folder, _, files in os.walk(source_root)
-                if '__init__.py' in files]
+    packages = [
+        os.path.relpath(folder, REPO_ROOT)
+        for folder, _, files in os.walk(source_root)
+        if '__init__.py' in files
+    ]
     assert packages
     missing = [p for p in packages if not (site / p / '__init__.py').is_file()]
     assert not missing, f'not installed by colcon (setup.py packages=): {missing}'
 
 
-IMPORT_FROM_INSTALL = '''
+IMPORT_FROM_INSTALL = """
 import rclpy
 import rotation_converter_interfaces.srv as srv
 from rotation_converter_interfaces.msg import AxisAngleStamped
@@ -130,15 +167,18 @@ print(rotation_converter.__file__)
 print(*libs, sep='\\n')
 node.destroy_node()
 rclpy.try_shutdown()
-'''
+"""
 
 
 def test_install_space_is_used_after_sourcing(workspace):
     ws, env = workspace
-    script = (f'source install/setup.bash && '
-              f'exec {shlex.quote(sys.executable)} -c {shlex.quote(IMPORT_FROM_INSTALL)}')
-    result = subprocess.run(['bash', '-c', script], cwd=ws, env=env, capture_output=True,
-                            text=True, timeout=120)
+    script = (
+        f'source install/setup.bash && '
+        f'exec {shlex.quote(sys.executable)} -c {shlex.quote(IMPORT_FROM_INSTALL)}'
+    )
+    result = subprocess.run(
+        ['bash', '-c', script], cwd=ws, env=env, capture_output=True, text=True, timeout=120
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     srv_file, package_file, *libs = result.stdout.split()
     install = str(ws / 'install') + os.sep
@@ -147,9 +187,16 @@ def test_install_space_is_used_after_sourcing(workspace):
     assert libs and all(lib.startswith(install) for lib in libs), libs
 
 
-def start_installed_node_and_call_convert(ws, start_process, rclpy, request, *,
-                                          service='/rotation_converter/convert',
-                                          ros_args=(), timeout=30.0):
+def start_installed_node_and_call_convert(
+    ws,
+    start_process,
+    rclpy,
+    request,
+    *,
+    service='/rotation_converter/convert',
+    ros_args=(),
+    timeout=30.0,
+):
     """Start the colcon-installed node (after sourcing install/setup.bash) and call Convert.
 
     Returns ``(response, node_process)``; the process is stopped at teardown by
@@ -167,10 +214,13 @@ def start_installed_node_and_call_convert(ws, start_process, rclpy, request, *,
 
         def ready():
             assert node_process.poll() is None, (
-                f'the node exited ({node_process.poll()}):\n{node_process.output()}')
+                f'the node exited ({node_process.poll()}):\n{node_process.output()}'
+            )
             return client.wait_for_service(timeout_sec=0.2)
+
         assert wait_for(ready, timeout, interval=0), (
-            f'{service} did not appear; node output:\n{node_process.output()}')
+            f'{service} did not appear; node output:\n{node_process.output()}'
+        )
         future = client.call_async(request)
         rclpy.spin_until_future_complete(client_node, future, timeout_sec=timeout)
         assert future.done(), f'no answer from {service}; node output:\n{node_process.output()}'

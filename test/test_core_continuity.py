@@ -12,10 +12,12 @@ def _wrap(angles, turn):
     return (angles + turn / 2) % turn - turn / 2
 
 
-@pytest.mark.parametrize("degrees", [False, True])
+@pytest.mark.parametrize('degrees', [False, True])
 def test_unwrap_removes_jumps_and_keeps_the_rotation(degrees):
     turn = 360.0 if degrees else 2 * math.pi
-    truth = np.column_stack((np.linspace(0, 3 * turn, 500), np.linspace(0, -2 * turn, 500), np.zeros(500)))
+    truth = np.column_stack(
+        (np.linspace(0, 3 * turn, 500), np.linspace(0, -2 * turn, 500), np.zeros(500))
+    )
     wrapped = _wrap(truth, turn)
     out = unwrap_angles(wrapped, degrees)
     np.testing.assert_allclose(out, truth, atol=1e-9)
@@ -30,7 +32,7 @@ def test_unwrap_in_chunks_equals_unwrap_at_once():
     whole = unwrap_angles(wrapped)
     parts, previous = [], None
     for start in range(0, 1000, 137):
-        part = unwrap_angles(wrapped[start:start + 137], previous=previous)
+        part = unwrap_angles(wrapped[start : start + 137], previous=previous)
         previous = part[-1]
         parts.append(part)
     np.testing.assert_allclose(np.concatenate(parts), whole, atol=1e-12)
@@ -54,15 +56,19 @@ def test_sign_continuity_flips_to_follow_the_previous_row():
     rng = np.random.default_rng(2)
     q = rng.normal(size=(200, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
-    steps = np.cumsum(rng.normal(scale=0.01, size=(200, 4)), axis=0) + np.array([0.0, 0.0, 0.0, 1.0])
+    steps = np.cumsum(rng.normal(scale=0.01, size=(200, 4)), axis=0) + np.array(
+        [0.0, 0.0, 0.0, 1.0]
+    )
     smooth = steps / np.linalg.norm(steps, axis=1, keepdims=True)
     flipped = smooth * rng.choice([-1.0, 1.0], size=(200, 1))
     before = flipped.copy()
     out = quat_sign_continuity(flipped)
     np.testing.assert_array_equal(flipped, before)
-    assert np.all(np.einsum("ij,ij->i", out[1:], out[:-1]) >= 0)
+    assert np.all(np.einsum('ij,ij->i', out[1:], out[:-1]) >= 0)
     np.testing.assert_allclose(np.abs(out), np.abs(smooth))
-    assert np.all(np.einsum("ij,ij->i", quat_sign_continuity(q)[1:], quat_sign_continuity(q)[:-1]) >= 0)
+    assert np.all(
+        np.einsum('ij,ij->i', quat_sign_continuity(q)[1:], quat_sign_continuity(q)[:-1]) >= 0
+    )
 
 
 def test_sign_continuity_with_previous_and_nan_rows():

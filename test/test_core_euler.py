@@ -28,27 +28,29 @@ def test_there_are_24_conventions_and_each_scipy_spelling_is_an_alias():
     assert len(rc.AXES_STRINGS) == 24
     for name, seq in SCIPY_SEQ.items():
         assert rc.euler_convention(seq) == rc.euler_convention(name)
-    assert rc.euler_convention("rpy").name == "sxyz"
+    assert rc.euler_convention('rpy').name == 'sxyz'
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
+@pytest.mark.parametrize('axes', ALL_AXES)
 def test_quat_to_euler_matches_scipy(axes):
     q = random_quats(5000, seed=1)
     ours = rc.quat_to_euler(q, axes)
     assert angle_difference(ours, scipy_euler(q, axes)).max() < 1e-12
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
+@pytest.mark.parametrize('axes', ALL_AXES)
 def test_euler_to_quat_matches_scipy(axes):
     angles = np.random.default_rng(2).uniform(-math.pi, math.pi, size=(5000, 3))
     expected = Rotation.from_euler(SCIPY_SEQ[axes], angles).as_quat()
     assert rotation_distance(rc.euler_to_quat(angles, axes), expected).max() < 1e-14
     np.testing.assert_allclose(
-        rc.euler_to_matrix(angles, axes), Rotation.from_euler(SCIPY_SEQ[axes], angles).as_matrix(), atol=2e-15
+        rc.euler_to_matrix(angles, axes),
+        Rotation.from_euler(SCIPY_SEQ[axes], angles).as_matrix(),
+        atol=2e-15,
     )
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
+@pytest.mark.parametrize('axes', ALL_AXES)
 def test_canonical_ranges(axes):
     angles = rc.quat_to_euler(random_quats(5000, seed=3), axes)
     first_third = angles[:, [0, 2]]
@@ -59,19 +61,21 @@ def test_canonical_ranges(axes):
         assert (angles[:, 1] >= -math.pi / 2).all() and (angles[:, 1] <= math.pi / 2).all()
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
+@pytest.mark.parametrize('axes', ALL_AXES)
 def test_round_trip_of_random_rotations_is_exact(axes):
     q = random_quats(5000, seed=4)
     back = rc.euler_to_quat(rc.quat_to_euler(q, axes), axes)
     assert rotation_distance(q, back).max() < ROUND_TRIP_TOLERANCE
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
-@pytest.mark.parametrize("which", [0, 1])
+@pytest.mark.parametrize('axes', ALL_AXES)
+@pytest.mark.parametrize('which', [0, 1])
 def test_gimbal_lock_sets_third_angle_to_zero_and_round_trips(axes, which):
     rng = np.random.default_rng(5)
     middle = singular_middles(axes)[which]
-    angles = np.column_stack([rng.uniform(-3, 3, 500), np.full(500, middle), rng.uniform(-3, 3, 500)])
+    angles = np.column_stack(
+        [rng.uniform(-3, 3, 500), np.full(500, middle), rng.uniform(-3, 3, 500)]
+    )
     q = rc.euler_to_quat(angles, axes)
     out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
     assert locked.all()
@@ -84,12 +88,14 @@ def test_gimbal_lock_sets_third_angle_to_zero_and_round_trips(axes, which):
         np.testing.assert_allclose(single, out[row], rtol=0, atol=1e-13)
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
-@pytest.mark.parametrize("offset", [1e-9, -1e-9, 1e-7])
+@pytest.mark.parametrize('axes', ALL_AXES)
+@pytest.mark.parametrize('offset', [1e-9, -1e-9, 1e-7])
 def test_near_gimbal_lock_is_not_locked_and_round_trips(axes, offset):
     rng = np.random.default_rng(6)
     for middle in singular_middles(axes):
-        angles = np.column_stack([rng.uniform(-3, 3, 300), np.full(300, middle + offset), rng.uniform(-3, 3, 300)])
+        angles = np.column_stack(
+            [rng.uniform(-3, 3, 300), np.full(300, middle + offset), rng.uniform(-3, 3, 300)]
+        )
         q = rc.euler_to_quat(angles, axes)
         out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
         assert not locked.any()
@@ -98,18 +104,25 @@ def test_near_gimbal_lock_is_not_locked_and_round_trips(axes, offset):
 
 def test_gimbal_lock_example_pitch_90():
     # sxyz at pitch +90 deg: only roll - yaw is defined; yaw (third) becomes 0, roll takes it all.
-    angles, locked = rc.quat_to_euler(rc.euler_to_quat((0.1, math.pi / 2, 0.3)), return_gimbal_lock=True)
+    angles, locked = rc.quat_to_euler(
+        rc.euler_to_quat((0.1, math.pi / 2, 0.3)), return_gimbal_lock=True
+    )
     assert locked
     np.testing.assert_allclose(angles, (-0.2, math.pi / 2, 0.0), atol=1e-15)
     assert rc.gimbal_lock(rc.euler_to_quat((0.1, 0.2, 0.3))) is False
 
 
-@pytest.mark.parametrize("axes", ["sxyz", "rzyx", "szxz", "rxyx"])
+@pytest.mark.parametrize('axes', ['sxyz', 'rzyx', 'szxz', 'rxyx'])
 def test_degrees_are_radians_times_180_over_pi(axes):
     q = random_quats(1000, seed=7)
-    np.testing.assert_allclose(rc.quat_to_euler(q, axes, degrees=True), np.degrees(rc.quat_to_euler(q, axes)), rtol=1e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_euler(q, axes, degrees=True), np.degrees(rc.quat_to_euler(q, axes)), rtol=1e-15
+    )
     deg = rc.quat_to_euler(q, axes, degrees=True)
-    assert rotation_distance(q, rc.euler_to_quat(deg, axes, degrees=True)).max() < ROUND_TRIP_TOLERANCE
+    assert (
+        rotation_distance(q, rc.euler_to_quat(deg, axes, degrees=True)).max()
+        < ROUND_TRIP_TOLERANCE
+    )
     single = rc.quat_to_euler(tuple(q[0]), axes, degrees=True)
     np.testing.assert_allclose(single, deg[0], rtol=1e-15)
 
@@ -120,7 +133,9 @@ def test_rpy_is_rz_ry_rx():
     ry = Rotation.from_rotvec([0, pitch, 0]).as_matrix()
     rz = Rotation.from_rotvec([0, 0, yaw]).as_matrix()
     np.testing.assert_allclose(rc.euler_to_matrix((roll, pitch, yaw)), rz @ ry @ rx, atol=1e-15)
-    np.testing.assert_allclose(rc.euler_to_matrix((roll, pitch, yaw), "rpy"), rz @ ry @ rx, atol=1e-15)
+    np.testing.assert_allclose(
+        rc.euler_to_matrix((roll, pitch, yaw), 'rpy'), rz @ ry @ rx, atol=1e-15
+    )
 
 
 def test_errata_second_row_of_the_blog_matrix():
@@ -129,27 +144,40 @@ def test_errata_second_row_of_the_blog_matrix():
     assert m[1, 1] == pytest.approx(0.657, abs=5e-4)
     assert m[1, 2] == pytest.approx(-0.466, abs=5e-4)
     x, y, z = 0.3, -0.4, 0.7
-    assert m[1, 1] == pytest.approx(math.sin(z) * math.sin(y) * math.sin(x) + math.cos(z) * math.cos(x), abs=1e-15)
-    assert m[1, 2] == pytest.approx(math.sin(z) * math.sin(y) * math.cos(x) - math.cos(z) * math.sin(x), abs=1e-15)
+    assert m[1, 1] == pytest.approx(
+        math.sin(z) * math.sin(y) * math.sin(x) + math.cos(z) * math.cos(x), abs=1e-15
+    )
+    assert m[1, 2] == pytest.approx(
+        math.sin(z) * math.sin(y) * math.cos(x) - math.cos(z) * math.sin(x), abs=1e-15
+    )
     # ...and matrix -> Euler inverts it (the reference's formulas return about (-0.417, 0.556, 0.326)).
     np.testing.assert_allclose(rc.matrix_to_euler(m), (0.3, -0.4, 0.7), atol=1e-15)
 
 
-@pytest.mark.parametrize("axes", ALL_AXES)
+@pytest.mark.parametrize('axes', ALL_AXES)
 def test_single_and_batch_paths_agree(axes):
     q = random_quats(200, seed=8)
     batch = rc.quat_to_euler(q, axes)
     for row in range(200):
-        np.testing.assert_allclose(rc.quat_to_euler(tuple(q[row]), axes), batch[row], rtol=0, atol=1e-15)
-        np.testing.assert_allclose(rc.quat_to_euler(list(q[row]), axes), batch[row], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(
+            rc.quat_to_euler(tuple(q[row]), axes), batch[row], rtol=0, atol=1e-15
+        )
+        np.testing.assert_allclose(
+            rc.quat_to_euler(list(q[row]), axes), batch[row], rtol=0, atol=1e-15
+        )
         np.testing.assert_allclose(rc.quat_to_euler(q[row], axes), batch[row], rtol=0, atol=1e-15)
     angles = rc.quat_to_euler(q, axes)
     qb = rc.euler_to_quat(angles, axes)
     for row in range(0, 200, 7):
-        np.testing.assert_allclose(rc.euler_to_quat(tuple(angles[row]), axes), qb[row], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(
+            rc.euler_to_quat(tuple(angles[row]), axes), qb[row], rtol=0, atol=1e-15
+        )
 
 
 def test_euler_to_euler_reexpresses_the_same_rotation():
     angles = np.random.default_rng(9).uniform(-1, 1, size=(100, 3))
-    other = rc.euler_to_euler(angles, "sxyz", "rzxz")
-    assert rotation_distance(rc.euler_to_quat(angles), rc.euler_to_quat(other, "rzxz")).max() < ROUND_TRIP_TOLERANCE
+    other = rc.euler_to_euler(angles, 'sxyz', 'rzxz')
+    assert (
+        rotation_distance(rc.euler_to_quat(angles), rc.euler_to_quat(other, 'rzxz')).max()
+        < ROUND_TRIP_TOLERANCE
+    )

@@ -10,7 +10,9 @@ from rotation_oracle import ROUND_TRIP_TOLERANCE, angle_difference, rotation_dis
 import rotation_converter.core as rc
 
 components = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False)
-quats = st.tuples(components, components, components, components).filter(lambda q: math.hypot(*q) > 1e-3)
+quats = st.tuples(components, components, components, components).filter(
+    lambda q: math.hypot(*q) > 1e-3
+)
 angles = st.floats(min_value=-math.pi, max_value=math.pi, allow_nan=False)
 axes_strings = st.sampled_from(rc.AXES_STRINGS)
 # Angles that land on or next to a singular middle value, where bugs live.
@@ -28,7 +30,10 @@ def unit(q):
 @given(quats, axes_strings)
 def test_quat_euler_quat(q, axes):
     q = unit(q)
-    assert rotation_distance(q, rc.euler_to_quat(rc.quat_to_euler(q, axes), axes)) < ROUND_TRIP_TOLERANCE
+    assert (
+        rotation_distance(q, rc.euler_to_quat(rc.quat_to_euler(q, axes), axes))
+        < ROUND_TRIP_TOLERANCE
+    )
 
 
 @settings(max_examples=400, deadline=None)
@@ -40,7 +45,10 @@ def test_euler_quat_euler_is_the_same_rotation(a, b, c, axes):
     if locked:
         assert out[2] == 0.0
     m = rc.euler_to_matrix((a, b, c), axes)
-    assert rotation_distance(q, rc.euler_to_quat(rc.matrix_to_euler(m, axes), axes)) < ROUND_TRIP_TOLERANCE
+    assert (
+        rotation_distance(q, rc.euler_to_quat(rc.matrix_to_euler(m, axes), axes))
+        < ROUND_TRIP_TOLERANCE
+    )
 
 
 @settings(max_examples=400, deadline=None)
@@ -66,7 +74,9 @@ def test_quat_axis_angle_quat_and_rotvec(q):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.tuples(angles, angles, angles).filter(lambda r: 1e-300 < math.hypot(*r) < math.pi - 1e-6))
+@given(
+    st.tuples(angles, angles, angles).filter(lambda r: 1e-300 < math.hypot(*r) < math.pi - 1e-6)
+)
 def test_rotvec_quat_rotvec_is_identity_inside_the_ball_of_radius_pi(r):
     np.testing.assert_allclose(rc.quat_to_rotvec(rc.rotvec_to_quat(r)), r, rtol=1e-12, atol=1e-15)
 
@@ -77,4 +87,6 @@ def test_batch_equals_single_items(qs, axes):
     batch = rc.quat_to_euler(np.array(qs), axes, normalize=True)
     for row, q in enumerate(qs):
         # compared modulo 2 pi: at the +-pi branch cut a 1-ulp difference may land on either side
-        assert angle_difference(rc.quat_to_euler(q, axes, normalize=True), batch[row]).max() <= 1e-15
+        assert (
+            angle_difference(rc.quat_to_euler(q, axes, normalize=True), batch[row]).max() <= 1e-15
+        )

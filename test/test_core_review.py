@@ -9,27 +9,41 @@ from scipy.spatial.transform import Rotation
 
 import rotation_converter.core as rc
 
-pytestmark = pytest.mark.filterwarnings("error")
+pytestmark = pytest.mark.filterwarnings('error')
 
 
 def test_first_and_third_angles_are_never_minus_pi():
-    assert rc.euler_to_euler([0, 0, -180], "sxyz", "sxyz", degrees=True).tolist() == [0.0, 0.0, 180.0]
-    assert rc.convert("euler", [0, 0, -180], degrees=True).euler == (0.0, 0.0, 180.0)
+    assert rc.euler_to_euler([0, 0, -180], 'sxyz', 'sxyz', degrees=True).tolist() == [
+        0.0,
+        0.0,
+        180.0,
+    ]
+    assert rc.convert('euler', [0, 0, -180], degrees=True).euler == (0.0, 0.0, 180.0)
     assert rc.quat_to_euler((0.0, 0.0, 1.0, -1e-20))[2] == math.pi
-    round_angles = np.radians(np.array(np.meshgrid(*[np.arange(-180, 181, 45)] * 3)).reshape(3, -1).T)
+    round_angles = np.radians(
+        np.array(np.meshgrid(*[np.arange(-180, 181, 45)] * 3)).reshape(3, -1).T
+    )
     for axes in rc.AXES_STRINGS:
         batch = rc.quat_to_euler(rc.euler_to_quat(round_angles, axes), axes)
         assert (batch[:, [0, 2]] > -math.pi).all()
         for row in range(0, len(round_angles), 37):
-            single = rc.quat_to_euler(tuple(rc.euler_to_quat(round_angles[row], axes).tolist()), axes)
+            single = rc.quat_to_euler(
+                tuple(rc.euler_to_quat(round_angles[row], axes).tolist()), axes
+            )
             assert single[0] > -math.pi and single[2] > -math.pi
 
 
 def test_zeroing_at_the_lock_boundary_stays_below_1e_12():
     for axes in rc.AXES_STRINGS:
         proper = rc.euler_convention(axes).proper
-        for middle in ((0.999 * rc.GIMBAL_LOCK_TOLERANCE, math.pi - 0.999 * rc.GIMBAL_LOCK_TOLERANCE) if proper
-                       else (math.pi / 2 - 0.999 * rc.GIMBAL_LOCK_TOLERANCE, -math.pi / 2 + 0.999 * rc.GIMBAL_LOCK_TOLERANCE)):
+        for middle in (
+            (0.999 * rc.GIMBAL_LOCK_TOLERANCE, math.pi - 0.999 * rc.GIMBAL_LOCK_TOLERANCE)
+            if proper
+            else (
+                math.pi / 2 - 0.999 * rc.GIMBAL_LOCK_TOLERANCE,
+                -math.pi / 2 + 0.999 * rc.GIMBAL_LOCK_TOLERANCE,
+            )
+        ):
             q = rc.euler_to_quat((0.5, middle, 3.14), axes)
             angles, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
             assert rotation_distance(q, rc.euler_to_quat(angles, axes)) < 1e-12
@@ -37,13 +51,18 @@ def test_zeroing_at_the_lock_boundary_stays_below_1e_12():
 
 def test_numpy_scalars_in_lists_are_converted_exactly():
     q32 = np.array([0.1, 0.7, -0.3, 0.64031242], np.float32)
-    np.testing.assert_allclose(rc.quat_to_euler(list(q32)), rc.quat_to_euler(q32), rtol=0, atol=1e-15)  # was 4e-8 off
-    with pytest.raises(rc.ConversionError, match="normalize=True"):
+    np.testing.assert_allclose(
+        rc.quat_to_euler(list(q32)), rc.quat_to_euler(q32), rtol=0, atol=1e-15
+    )  # was 4e-8 off
+    with pytest.raises(rc.ConversionError, match='normalize=True'):
         rc.quat_to_euler([np.int64(0), np.int64(0), np.int64(2**32), np.int64(1)])
     np.testing.assert_allclose(
-        rc.quat_to_euler([np.int64(0)] * 2 + [np.int64(4_000_000_000)] * 2, normalize=True), (0, 0, math.pi / 2)
+        rc.quat_to_euler([np.int64(0)] * 2 + [np.int64(4_000_000_000)] * 2, normalize=True),
+        (0, 0, math.pi / 2),
     )
-    with pytest.raises(rc.ConversionError):  # four (4,) arrays are a batch of four quaternions, here of norm 2
+    with pytest.raises(
+        rc.ConversionError
+    ):  # four (4,) arrays are a batch of four quaternions, here of norm 2
         rc.quat_to_euler([np.array([0, 0, 0, 2.0])] * 4)
     assert rc.quat_to_euler([np.array([0, 0, 0, 1.0])] * 4).shape == (4, 3)
     assert rc.quat_to_euler([0, 0, 0, 1]).tolist() == [0.0, 0.0, 0.0]
@@ -51,66 +70,83 @@ def test_numpy_scalars_in_lists_are_converted_exactly():
     assert locked is False
 
 
-@pytest.mark.parametrize("call", [
-    lambda: rc.rotvec_to_quat([1e155, 0.0, 0.0]),
-    lambda: rc.rotvec_to_quat(np.array([[1e160, 0.0, 0.0]])),
-])
+@pytest.mark.parametrize(
+    'call',
+    [
+        lambda: rc.rotvec_to_quat([1e155, 0.0, 0.0]),
+        lambda: rc.rotvec_to_quat(np.array([[1e160, 0.0, 0.0]])),
+    ],
+)
 def test_rotation_vectors_whose_norm_overflows_are_errors(call):
-    with pytest.raises(rc.ConversionError, match="too long"):
+    with pytest.raises(rc.ConversionError, match='too long'):
         call()
-    assert np.isnan(rc.rotvec_to_quat(np.array([[1e160, 0, 0], [0, 0, 1.0]]), invalid="nan")[0]).all()
+    assert np.isnan(
+        rc.rotvec_to_quat(np.array([[1e160, 0, 0], [0, 0, 1.0]]), invalid='nan')[0]
+    ).all()
 
 
 def test_huge_but_finite_axes_are_normalized():
-    np.testing.assert_allclose(rc.axis_angle_to_quat([1e200, 0.0, 0.0], 1.0), rc.axis_angle_to_quat([1.0, 0.0, 0.0], 1.0))
-    np.testing.assert_allclose(rc.axis_angle_to_quat([[1e200, 0, 0]], [1.0]), [rc.axis_angle_to_quat([1.0, 0.0, 0.0], 1.0)])
-    with pytest.raises(rc.ConversionError, match="too large to normalize"):
+    np.testing.assert_allclose(
+        rc.axis_angle_to_quat([1e200, 0.0, 0.0], 1.0), rc.axis_angle_to_quat([1.0, 0.0, 0.0], 1.0)
+    )
+    np.testing.assert_allclose(
+        rc.axis_angle_to_quat([[1e200, 0, 0]], [1.0]),
+        [rc.axis_angle_to_quat([1.0, 0.0, 0.0], 1.0)],
+    )
+    with pytest.raises(rc.ConversionError, match='too large to normalize'):
         rc.quat_normalize([1e200, 0.0, 0.0, 0.0])
 
 
-@pytest.mark.parametrize("call", [
-    lambda: rc.euler_covariance([0.0, 0, 0, 1], "abc"),
-    lambda: rc.euler_covariance([0.0, 0, 0, 1], {}),
-    lambda: rc.euler_covariance([0.0, 0, 0, 1], [[1, 0], [0]]),
-    lambda: rc.covariance_available({}),
-    lambda: rc.convert("axis_angle", [1, 0, 0, "x"]),
-    lambda: rc.convert("axis_angle", [1, 0, 0, None]),
-    lambda: rc.convert("matrix", ["a"] * 9),
-    lambda: rc.convert("matrix", [[1, 2]] * 9),
-    lambda: rc.convert("quaternion", 5),
-    lambda: rc.convert("quaternion", None),
-    lambda: rc.convert(["quaternion"], [0, 0, 0, 1]),
-    lambda: rc.all_representations(np.array([[0, 0, 0, 1.0]])),
-    lambda: rc.quat_multiply(np.zeros((2, 4)), np.zeros((3, 4))),
-    lambda: rc.quat_to_euler([10**400, 0, 0, 0]),
-    lambda: rc.euler_to_quat([10**400, 0, 0]),
-    lambda: rc.quat_canonical([10**400, 0, 0, 0]),
-    lambda: rc.quat_to_euler(np.array([0, 0, 0, 1 + 1j])),
-    lambda: rc.quat_to_euler(["0", "0", "0", "1"]),
-    lambda: rc.quat_to_euler(np.array([False, False, False, True])),
-    lambda: rc.quat_to_euler(np.ma.masked_array([0, 0, 0, 1.0], mask=[1, 0, 0, 0])),
-    lambda: rc.quat_to_euler([None] * 4),
-    lambda: rc.euler_covariance([0.0, 0, 0, 1], [[1e-4, 5e-4, 0], [0, 1e-4, 0], [0, 0, 1e-4]]),
-    lambda: rc.euler_covariance([0.0, 0, 0, 1], [[1e-4, 5e-4, 0], [5e-4, 1e-4, 0], [0, 0, 1e-4]]),
-])
+@pytest.mark.parametrize(
+    'call',
+    [
+        lambda: rc.euler_covariance([0.0, 0, 0, 1], 'abc'),
+        lambda: rc.euler_covariance([0.0, 0, 0, 1], {}),
+        lambda: rc.euler_covariance([0.0, 0, 0, 1], [[1, 0], [0]]),
+        lambda: rc.covariance_available({}),
+        lambda: rc.convert('axis_angle', [1, 0, 0, 'x']),
+        lambda: rc.convert('axis_angle', [1, 0, 0, None]),
+        lambda: rc.convert('matrix', ['a'] * 9),
+        lambda: rc.convert('matrix', [[1, 2]] * 9),
+        lambda: rc.convert('quaternion', 5),
+        lambda: rc.convert('quaternion', None),
+        lambda: rc.convert(['quaternion'], [0, 0, 0, 1]),
+        lambda: rc.all_representations(np.array([[0, 0, 0, 1.0]])),
+        lambda: rc.quat_multiply(np.zeros((2, 4)), np.zeros((3, 4))),
+        lambda: rc.quat_to_euler([10**400, 0, 0, 0]),
+        lambda: rc.euler_to_quat([10**400, 0, 0]),
+        lambda: rc.quat_canonical([10**400, 0, 0, 0]),
+        lambda: rc.quat_to_euler(np.array([0, 0, 0, 1 + 1j])),
+        lambda: rc.quat_to_euler(['0', '0', '0', '1']),
+        lambda: rc.quat_to_euler(np.array([False, False, False, True])),
+        lambda: rc.quat_to_euler(np.ma.masked_array([0, 0, 0, 1.0], mask=[1, 0, 0, 0])),
+        lambda: rc.quat_to_euler([None] * 4),
+        lambda: rc.euler_covariance([0.0, 0, 0, 1], [[1e-4, 5e-4, 0], [0, 1e-4, 0], [0, 0, 1e-4]]),
+        lambda: rc.euler_covariance(
+            [0.0, 0, 0, 1], [[1e-4, 5e-4, 0], [5e-4, 1e-4, 0], [0, 0, 1e-4]]
+        ),
+    ],
+)
 def test_bad_input_is_always_a_conversion_error(call):
     with pytest.raises(rc.ConversionError):
         call()
 
 
 def test_no_negative_zero_at_gimbal_lock():
-    for axes in ("szyz", "sxyz", "rzxz"):
+    for axes in ('szyz', 'sxyz', 'rzxz'):
         for q in ((0.0, 0.0, 0.0, -1.0), (0.0, 0.0, 0.0, 1.0)):
             angles = rc.quat_to_euler(q, axes)
             assert all(math.copysign(1.0, a) == 1.0 for a in angles if a == 0.0), angles
-        batch = rc.quat_to_euler(np.array([(0.0, 0.0, 0.0, -1.0)]), "szyz")
+        batch = rc.quat_to_euler(np.array([(0.0, 0.0, 0.0, -1.0)]), 'szyz')
         assert all(math.copysign(1.0, a) == 1.0 for a in batch.ravel() if a == 0.0)
 
 
 def test_subnormal_vector_parts_still_give_a_unit_axis():
     for q in ((3e-162, 2.1e-162, 0.0, 1.0), np.array([[3e-162, 2.1e-162, 0.0, 1.0]])):
         axis, angle = rc.quat_to_axis_angle(q)
-        np.testing.assert_allclose(np.linalg.norm(np.reshape(axis, (-1, 3)), axis=1), 1.0, rtol=1e-15)
+        np.testing.assert_allclose(
+            np.linalg.norm(np.reshape(axis, (-1, 3)), axis=1), 1.0, rtol=1e-15
+        )
         np.testing.assert_allclose(angle, 2 * math.hypot(3e-162, 2.1e-162), rtol=1e-15)
     axis, _ = rc.matrix_to_axis_angle([[1, 0, 0], [0, 1, -1e-160], [0, 1e-160, 1]])
     np.testing.assert_allclose(axis, (1.0, 0.0, 0.0), rtol=1e-15)
@@ -135,6 +171,8 @@ def test_single_and_batch_agree_on_random_and_round_inputs():
     for function in (rc.quat_to_rotvec, rc.quat_canonical, rc.quat_to_matrix):
         batch = function(q)
         for row in range(0, 2000, 97):
-            np.testing.assert_allclose(function(tuple(q[row].tolist())), batch[row], rtol=0, atol=1e-15)
+            np.testing.assert_allclose(
+                function(tuple(q[row].tolist())), batch[row], rtol=0, atol=1e-15
+            )
     expected = Rotation.from_quat(q).as_rotvec()
     np.testing.assert_allclose(rc.quat_to_rotvec(q), expected, atol=2e-15)

@@ -10,12 +10,12 @@ from scipy.spatial.transform import Rotation
 import rotation_converter.core as rc
 
 AXES_180 = {
-    "x": (1.0, 0.0, 0.0),
-    "y": (0.0, 1.0, 0.0),
-    "z": (0.0, 0.0, 1.0),
-    "xy": (1.0, 1.0, 0.0),
-    "oblique": (1.0, -2.0, 3.0),
-    "negative_oblique": (-0.3, -0.5, 0.8),
+    'x': (1.0, 0.0, 0.0),
+    'y': (0.0, 1.0, 0.0),
+    'z': (0.0, 0.0, 1.0),
+    'xy': (1.0, 1.0, 0.0),
+    'oblique': (1.0, -2.0, 3.0),
+    'negative_oblique': (-0.3, -0.5, 0.8),
 }
 NEAR_PI = [math.pi, math.pi - 1e-6, math.pi - 1e-9, math.pi - 1e-12]
 TINY = [1e-12, 1e-9, 1e-6]
@@ -39,8 +39,8 @@ def test_matrix_to_quat_round_trips_random_rotations():
     np.testing.assert_allclose(np.linalg.norm(back, axis=1), 1.0, atol=1e-15)
 
 
-@pytest.mark.parametrize("name", AXES_180)
-@pytest.mark.parametrize("angle", NEAR_PI)
+@pytest.mark.parametrize('name', AXES_180)
+@pytest.mark.parametrize('angle', NEAR_PI)
 def test_matrix_to_quat_is_exact_near_180_degrees(name, angle):
     u = unit(AXES_180[name])
     matrix = Rotation.from_rotvec(u * angle).as_matrix()
@@ -48,11 +48,13 @@ def test_matrix_to_quat_is_exact_near_180_degrees(name, angle):
     assert rotation_distance(rc.matrix_to_quat(matrix), expected) < 1e-15
     axis, theta = rc.matrix_to_axis_angle(matrix)
     assert abs(theta - angle) < 1e-15
-    assert np.allclose(axis, u, atol=1e-15) or (angle == math.pi and np.allclose(axis, -u, atol=1e-15))
+    assert np.allclose(axis, u, atol=1e-15) or (
+        angle == math.pi and np.allclose(axis, -u, atol=1e-15)
+    )
 
 
-@pytest.mark.parametrize("name", AXES_180)
-@pytest.mark.parametrize("angle", TINY)
+@pytest.mark.parametrize('name', AXES_180)
+@pytest.mark.parametrize('angle', TINY)
 def test_small_angles_keep_full_precision(name, angle):
     u = unit(AXES_180[name])
     rotvec = u * angle
@@ -62,8 +64,12 @@ def test_small_angles_keep_full_precision(name, angle):
     assert theta == pytest.approx(angle, rel=1e-14)
     np.testing.assert_allclose(axis, u, atol=1e-14)
     axis_m, theta_m = rc.matrix_to_axis_angle(rc.rotvec_to_matrix(rotvec))
-    assert theta_m == pytest.approx(angle, rel=1e-4)  # a matrix stores 1 - cos(theta) ~ theta^2 / 2 in O(1) entries
-    np.testing.assert_allclose(rc.quat_to_rotvec(q[np.newaxis]), rotvec[np.newaxis], rtol=1e-14, atol=0)
+    assert theta_m == pytest.approx(
+        angle, rel=1e-4
+    )  # a matrix stores 1 - cos(theta) ~ theta^2 / 2 in O(1) entries
+    np.testing.assert_allclose(
+        rc.quat_to_rotvec(q[np.newaxis]), rotvec[np.newaxis], rtol=1e-14, atol=0
+    )
 
 
 def test_axis_angle_conventions():
@@ -75,7 +81,9 @@ def test_axis_angle_conventions():
     axes, angles = rc.quat_to_axis_angle(q)
     assert ((angles >= 0) & (angles <= math.pi)).all()
     np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0, atol=1e-15)
-    np.testing.assert_allclose(axes * angles[:, None], Rotation.from_quat(q).as_rotvec(), atol=2e-15)
+    np.testing.assert_allclose(
+        axes * angles[:, None], Rotation.from_quat(q).as_rotvec(), atol=2e-15
+    )
     np.testing.assert_allclose(rc.quat_to_rotvec(q), Rotation.from_quat(q).as_rotvec(), atol=2e-15)
 
 
@@ -88,8 +96,11 @@ def test_q_and_minus_q_are_the_same_rotation():
 
 def test_canonical_quaternion_sign_rule_at_w_zero():
     # w == 0: q and -q both have w == 0; the first non-zero of x, y, z is made positive.
-    cases = [((0.0, -1.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0)), ((-0.6, 0.8, 0.0, 0.0), (0.6, -0.8, 0.0, 0.0)),
-             ((0.0, 0.0, -1.0, -0.0), (0.0, 0.0, 1.0, 0.0))]
+    cases = [
+        ((0.0, -1.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0)),
+        ((-0.6, 0.8, 0.0, 0.0), (0.6, -0.8, 0.0, 0.0)),
+        ((0.0, 0.0, -1.0, -0.0), (0.0, 0.0, 1.0, 0.0)),
+    ]
     for given, expected in cases:
         assert tuple(rc.quat_canonical(given)) == expected
         assert tuple(rc.quat_canonical(np.array([given]))[0]) == expected
@@ -105,13 +116,17 @@ def test_non_unit_quaternions():
     np.testing.assert_allclose(rc.quat_to_euler(within), rc.quat_to_euler(q), atol=1e-15)
     np.testing.assert_allclose(rc.quat_to_matrix(within), rc.quat_to_matrix(q), atol=1e-15)
     far = q * 3.0
-    with pytest.raises(rc.ConversionError, match="normalize=True"):
+    with pytest.raises(rc.ConversionError, match='normalize=True'):
         rc.quat_to_euler(far)
-    with pytest.raises(rc.ConversionError, match="norm 3"):
+    with pytest.raises(rc.ConversionError, match='norm 3'):
         rc.quat_to_euler(tuple(far[0]))
-    np.testing.assert_allclose(rc.quat_to_euler(far, normalize=True), rc.quat_to_euler(q), atol=1e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_euler(far, normalize=True), rc.quat_to_euler(q), atol=1e-15
+    )
     np.testing.assert_allclose(rc.quat_normalize(far), q, atol=1e-15)
-    np.testing.assert_allclose(rc.quat_to_matrix(far, normalize=True), rc.quat_to_matrix(q), atol=1e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_matrix(far, normalize=True), rc.quat_to_matrix(q), atol=1e-15
+    )
 
 
 def test_near_orthonormal_matrices_are_accepted():
@@ -135,11 +150,16 @@ def test_quaternion_algebra():
 
 
 def test_axis_angle_to_quat_normalizes_the_axis_and_accepts_zero_with_zero_angle():
-    np.testing.assert_allclose(rc.axis_angle_to_quat((0, 0, 2), math.pi / 2), (0, 0, math.sqrt(0.5), math.sqrt(0.5)))
+    np.testing.assert_allclose(
+        rc.axis_angle_to_quat((0, 0, 2), math.pi / 2), (0, 0, math.sqrt(0.5), math.sqrt(0.5))
+    )
     assert tuple(rc.axis_angle_to_quat((0, 0, 0), 0.0)) == (0.0, 0.0, 0.0, 1.0)
     batch = rc.axis_angle_to_quat([(0, 0, 0), (0, 0, 5)], [0.0, math.pi])
     np.testing.assert_allclose(batch, [(0, 0, 0, 1), (0, 0, 1, 0)], atol=1e-16)
-    np.testing.assert_allclose(rc.axis_angle_to_quat((1, 0, 0), 90.0, degrees=True), rc.axis_angle_to_quat((1, 0, 0), math.pi / 2))
+    np.testing.assert_allclose(
+        rc.axis_angle_to_quat((1, 0, 0), 90.0, degrees=True),
+        rc.axis_angle_to_quat((1, 0, 0), math.pi / 2),
+    )
 
 
 def test_rotation_vectors_beyond_pi_wrap_to_canonical():
@@ -148,35 +168,42 @@ def test_rotation_vectors_beyond_pi_wrap_to_canonical():
     np.testing.assert_allclose(rc.quat_to_rotvec(q), (0.0, 0.0, -0.5 * math.pi), atol=1e-15)
 
 
-@pytest.mark.parametrize("axes", ["sxyz", "rzyx", "szyz"])
+@pytest.mark.parametrize('axes', ['sxyz', 'rzyx', 'szyz'])
 def test_compositions_agree_with_scipy(axes):
     q = random_quats(300, seed=20)
-    seq = axes[1:] if axes[0] == "s" else axes[1:].upper()
+    seq = axes[1:] if axes[0] == 's' else axes[1:].upper()
     e = rc.quat_to_euler(q, axes)
     axis, angle = rc.euler_to_axis_angle(e, axes)
-    np.testing.assert_allclose(axis * angle[:, None], Rotation.from_euler(seq, e).as_rotvec(), atol=1e-14)
+    np.testing.assert_allclose(
+        axis * angle[:, None], Rotation.from_euler(seq, e).as_rotvec(), atol=1e-14
+    )
     np.testing.assert_allclose(rc.euler_to_rotvec(e, axes), axis * angle[:, None], atol=1e-15)
     back = rc.axis_angle_to_euler(axis, angle, axes)
     assert rotation_distance(rc.euler_to_quat(back, axes), q).max() < ROUND_TRIP_TOLERANCE
     back = rc.rotvec_to_euler(axis * angle[:, None], axes)
     assert rotation_distance(rc.euler_to_quat(back, axes), q).max() < ROUND_TRIP_TOLERANCE
     m = rc.quat_to_matrix(q)
-    assert rotation_distance(rc.euler_to_quat(rc.matrix_to_euler(m, axes), axes), q).max() < ROUND_TRIP_TOLERANCE
+    assert (
+        rotation_distance(rc.euler_to_quat(rc.matrix_to_euler(m, axes), axes), q).max()
+        < ROUND_TRIP_TOLERANCE
+    )
     np.testing.assert_allclose(rc.matrix_to_rotvec(m), rc.quat_to_rotvec(q), atol=2e-15)
     np.testing.assert_allclose(rc.axis_angle_to_matrix(axis, angle), m, atol=2e-15)
 
 
 def test_all_representations_of_the_service_example():
-    result = rc.convert("quaternion", [0.0, 0.0, 0.7071068, 0.7071068], degrees=True)
+    result = rc.convert('quaternion', [0.0, 0.0, 0.7071068, 0.7071068], degrees=True)
     np.testing.assert_allclose(result.euler, (0.0, 0.0, 90.0), atol=1e-12)
-    assert result.axes == "sxyz" and result.degrees and not result.gimbal_lock
+    assert result.axes == 'sxyz' and result.degrees and not result.gimbal_lock
     np.testing.assert_allclose(result.axis, (0, 0, 1))
     assert result.angle == pytest.approx(90.0)
     np.testing.assert_allclose(result.rotation_vector, (0, 0, 90.0), atol=1e-12)
     np.testing.assert_allclose(result.matrix, [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-7)
     for representation, values in [
-        ("euler", result.euler), ("axis_angle", list(result.axis) + [result.angle]),
-        ("rotation_vector", result.rotation_vector), ("matrix", np.ravel(result.matrix)),
+        ('euler', result.euler),
+        ('axis_angle', list(result.axis) + [result.angle]),
+        ('rotation_vector', result.rotation_vector),
+        ('matrix', np.ravel(result.matrix)),
     ]:
         again = rc.convert(representation, values, degrees=True)
         assert rotation_distance(again.quaternion, result.quaternion) < 1e-12

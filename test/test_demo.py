@@ -10,15 +10,22 @@ from conftest import REPO_ROOT
 from rotation_converter.demo import synthetic_euler
 
 DURATION_S = 4.0
-LINE = re.compile(r'^\s*(?P<t>[\d.]+) s  pose/euler roll (?P<roll>\S+) pitch (?P<pitch>\S+) yaw (?P<yaw>\S+) rad'
-                  r' \| pose/axis_angle axis \((?P<axis>[^)]*)\) angle (?P<angle>\S+) rad$')
+LINE = re.compile(
+    r'^\s*(?P<t>[\d.]+) s  pose/euler roll (?P<roll>\S+) pitch (?P<pitch>\S+) yaw (?P<yaw>\S+) rad'
+    r' \| pose/axis_angle axis \((?P<axis>[^)]*)\) angle (?P<angle>\S+) rad$'
+)
 # A printed value is the latest output: at most a source period (50 ms) and the latency behind.
 LAG_TOLERANCE_RAD = 0.2
 
 
 def test_demo_prints_converted_values_within_seconds():
-    result = subprocess.run([sys.executable, '-m', 'rotation_converter', 'demo', '--duration', str(DURATION_S)],
-                            cwd=REPO_ROOT, capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [sys.executable, '-m', 'rotation_converter', 'demo', '--duration', str(DURATION_S)],
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     rows = [m.groupdict() for m in map(LINE.match, result.stdout.splitlines()) if m]
     assert len(rows) >= 3, result.stdout + result.stderr

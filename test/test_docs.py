@@ -8,13 +8,17 @@ from scipy.spatial.transform import Rotation
 
 import rotation_converter.core as rc
 
-DOC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs", "conventions.md")
-ROW = re.compile(r"^\| `(\w{4})` \| `(\w{3})` \| (\w+) \| ([\w -]+) \| R = (\S+) \| (\S+ \S+) \| ([\w, ]+) \| `(\w{4})`")
-ELEMENT = re.compile(r"R([xyz])\(a([123])\)")
+DOC = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs', 'conventions.md'
+)
+ROW = re.compile(
+    r'^\| `(\w{4})` \| `(\w{3})` \| (\w+) \| ([\w -]+) \| R = (\S+) \| (\S+ \S+) \| ([\w, ]+) \| `(\w{4})`'
+)
+ELEMENT = re.compile(r'R([xyz])\(a([123])\)')
 
 
 def table_rows():
-    with open(DOC, encoding="utf-8") as f:
+    with open(DOC, encoding='utf-8') as f:
         return [m.groups() for m in map(ROW.match, f) if m]
 
 
@@ -28,14 +32,14 @@ def test_each_row_matches_the_code():
     for name, scipy_seq, frame, kind, formula, middle, names, same in table_rows():
         conv = rc.euler_convention(name)
         assert rc.euler_convention(scipy_seq) == conv
-        assert frame == ("intrinsic" if conv.intrinsic else "extrinsic")
-        assert kind == ("proper Euler" if conv.proper else "Tait-Bryan")
-        assert middle == ("[0, π]" if conv.proper else "[-π/2, π/2]")
-        assert tuple(n.strip() for n in names.split(",")) == rc.euler_angle_names(name)
+        assert frame == ('intrinsic' if conv.intrinsic else 'extrinsic')
+        assert kind == ('proper Euler' if conv.proper else 'Tait-Bryan')
+        assert middle == ('[0, π]' if conv.proper else '[-π/2, π/2]')
+        assert tuple(n.strip() for n in names.split(',')) == rc.euler_angle_names(name)
         product = np.eye(3)
         for axis, index in ELEMENT.findall(formula):
             rotvec = np.zeros(3)
-            rotvec["xyz".index(axis)] = angles[int(index) - 1]
+            rotvec['xyz'.index(axis)] = angles[int(index) - 1]
             product = product @ Rotation.from_rotvec(rotvec).as_matrix()
         np.testing.assert_allclose(rc.euler_to_matrix(angles, name), product, atol=1e-15)
         np.testing.assert_allclose(rc.euler_to_matrix(angles[::-1], same), product, atol=1e-15)

@@ -34,6 +34,7 @@ MAX_WARNINGS_PER_INPUT_PER_S = 0.5
 
 def message_class(type_name):
     from importlib import import_module
+
     package, _, name = type_name.split('/')
     return getattr(import_module(f'{package}.msg'), name)
 
@@ -87,8 +88,11 @@ def make_message(type_name, values):
 def flood(rclpy):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
+
     extra = [t for t in INPUTS if t.startswith('in/')]
-    node = start_node('-p', f'queue_depth:={DEPTH}', '-p', f'inputs:=[{",".join(extra)}]', name='node_hostile')
+    node = start_node(
+        '-p', f'queue_depth:={DEPTH}', '-p', f'inputs:=[{",".join(extra)}]', name='node_hostile'
+    )
     probe = Probe(rclpy, 'test_node_hostile', node)
     try:
         rng = np.random.default_rng(1234)
@@ -106,10 +110,15 @@ def flood(rclpy):
         for index in range(MESSAGES_PER_INPUT):
             for topic, type_name in INPUTS.items():
                 publishers[topic].publish(make_message(type_name, sent[topic][index]))
-        good = {topic: [q for q in (core_quat(INPUTS[topic], v) for v in values) if q is not None]
-                for topic, values in sent.items()}
-        probe.spin_until(lambda: all(len(eulers[t]) >= len(good[t]) for t in INPUTS), FLOOD_TIMEOUT_S,
-                         'every good message converted')
+        good = {
+            topic: [q for q in (core_quat(INPUTS[topic], v) for v in values) if q is not None]
+            for topic, values in sent.items()
+        }
+        probe.spin_until(
+            lambda: all(len(eulers[t]) >= len(good[t]) for t in INPUTS),
+            FLOOD_TIMEOUT_S,
+            'every good message converted',
+        )
         yield probe, node, sent, good, eulers, diagnostics
     finally:
         probe.close()
@@ -121,7 +130,10 @@ def test_every_good_message_converted_with_the_core_values(flood):
     probe.spin_for(0.5)  # anything extra (a bad message converted) would arrive by now
     for topic in INPUTS:
         bad = MESSAGES_PER_INPUT - len(good[topic])
-        assert 0.3 * MESSAGES_PER_INPUT < bad < 0.8 * MESSAGES_PER_INPUT, (topic, bad)  # a real mix
+        assert 0.3 * MESSAGES_PER_INPUT < bad < 0.8 * MESSAGES_PER_INPUT, (
+            topic,
+            bad,
+        )  # a real mix
         assert len(eulers[topic]) == len(good[topic]), topic
         got = np.array([[m.vector.x, m.vector.y, m.vector.z] for m in eulers[topic]])
         expected = core.quat_to_euler(np.array(good[topic]))
@@ -138,13 +150,24 @@ def test_diagnostics_counts_match_what_was_sent(flood):
         for status in array.status:
             values = {kv.key: kv.value for kv in status.values}
             if 'converted' in values:
-                out[values['topic']] = (int(values['converted']), int(values['rejected']), float(values['rate_hz']))
+                out[values['topic']] = (
+                    int(values['converted']),
+                    int(values['rejected']),
+                    float(values['rate_hz']),
+                )
         return out
 
     expected = {f'/{t}': (len(good[t]), MESSAGES_PER_INPUT - len(good[t])) for t in INPUTS}
-    probe.spin_until(lambda: diagnostics and all(
-        counts_of(diagnostics[-1]).get(t, (0, 0, 0))[:2] == c for t, c in expected.items()),
-        timeout=5.0, what=f'diagnostics with the counts {expected}')
+    probe.spin_until(
+        lambda: (
+            diagnostics
+            and all(
+                counts_of(diagnostics[-1]).get(t, (0, 0, 0))[:2] == c for t, c in expected.items()
+            )
+        ),
+        timeout=5.0,
+        what=f'diagnostics with the counts {expected}',
+    )
     # The measured rate was reported while the flood came in.
     for topic in expected:
         assert max(counts_of(a).get(topic, (0, 0, 0.0))[2] for a in diagnostics) > 0, topic
@@ -154,6 +177,7 @@ def test_diagnostics_counts_match_what_was_sent(flood):
 
 def test_alive_serving_and_warnings_throttled(flood, rclpy):
     from rotation_converter_interfaces.srv import Convert
+
     probe, node, _, _, _, _ = flood
     assert node.poll() is None
     client = probe.node.create_client(Convert, '/rotation_converter/convert')
@@ -171,6 +195,7 @@ def test_alive_serving_and_warnings_throttled(flood, rclpy):
 def test_measured_input_rate(flood):
     """A 40 Hz publisher shows as about 40 Hz on /diagnostics."""
     from geometry_msgs.msg import QuaternionStamped
+
     probe, _, _, _, _, diagnostics = flood
     publisher = probe.publisher(QuaternionStamped, 'quaternion')
     probe.wait_connected([publisher], [])

@@ -47,6 +47,7 @@ def setup(rclpy, tmp_path_factory):
 
 def test_standard_outputs_still_work(setup):
     from geometry_msgs.msg import PoseStamped, QuaternionStamped, Vector3Stamped
+
     probe, _ = setup
     pose = probe.publisher(PoseStamped, 'pose')
     vector = probe.publisher(Vector3Stamped, 'vector')
@@ -68,13 +69,17 @@ def test_standard_outputs_still_work(setup):
 
 def test_axis_angle_and_service_are_skipped_with_one_error(setup):
     probe, node = setup
-    probe.spin_until(lambda: '/pose/euler' in dict(probe.node.get_topic_names_and_types()),
-                     what='the node to publish /pose/euler')
+    probe.spin_until(
+        lambda: '/pose/euler' in dict(probe.node.get_topic_names_and_types()),
+        what='the node to publish /pose/euler',
+    )
     graph = dict(probe.node.get_topic_names_and_types())
     assert not any(name.endswith('/axis_angle') for name in graph), graph
     services = dict(probe.node.get_service_names_and_types())
     assert '/rotation_converter/convert' not in services
-    assert '/rotation_converter/get_parameters' in services  # the node is up; only convert is missing
+    assert (
+        '/rotation_converter/get_parameters' in services
+    )  # the node is up; only convert is missing
     output = node.output()
     assert output.count('rotation_converter_interfaces is not importable') == 1, output
     assert 'colcon build' in output and output.count('[ERROR]') == 1, output

@@ -24,6 +24,7 @@ QUAT = (0.1, -0.3, 0.5, 0.8062257748298549)
 
 def param(name, value):
     from rclpy.parameter import Parameter
+
     return Parameter(name, value=value)
 
 
@@ -35,6 +36,7 @@ def shipped_defaults():
 @pytest.fixture(scope='module')
 def setup(rclpy):
     from geometry_msgs.msg import PoseStamped, Vector3Stamped
+
     node = start_node(name='node_parameters')
     probe = Probe(rclpy, 'test_node_parameters', node)
     try:
@@ -49,6 +51,7 @@ def setup(rclpy):
 
 def publish_pose(pose_publisher, q=QUAT):
     from geometry_msgs.msg import PoseStamped
+
     msg = PoseStamped()
     o = msg.pose.orientation
     o.x, o.y, o.z, o.w = q
@@ -73,6 +76,7 @@ def set_ok(probe, name, value):
 def test_shipped_params_file_lists_every_parameter_with_its_default(setup):
     probe = setup[0]
     from rcl_interfaces.srv import ListParameters
+
     client = probe.node.create_client(ListParameters, '/rotation_converter/list_parameters')
     declared = set(probe.call(client, ListParameters.Request()).result.names) - RCLPY_PARAMETERS
     defaults = shipped_defaults()
@@ -86,9 +90,14 @@ def test_shipped_params_file_lists_every_parameter_with_its_default(setup):
 def test_descriptors_describe_and_constrain(setup):
     probe = setup[0]
     from rcl_interfaces.srv import DescribeParameters
-    client = probe.node.create_client(DescribeParameters, '/rotation_converter/describe_parameters')
+
+    client = probe.node.create_client(
+        DescribeParameters, '/rotation_converter/describe_parameters'
+    )
     names = sorted(shipped_defaults())
-    descriptors = {d.name: d for d in probe.call(client, DescribeParameters.Request(names=names)).descriptors}
+    descriptors = {
+        d.name: d for d in probe.call(client, DescribeParameters.Request(names=names)).descriptors
+    }
     for name in names:
         assert descriptors[name].description, name
     for name in ('euler_axes', 'vector_input', 'outputs', 'qos', 'inputs'):
@@ -101,18 +110,36 @@ def test_descriptors_describe_and_constrain(setup):
 def test_params_file_is_loaded(start_process, rclpy, tmp_path):
     """--params-file: the shipped file, then one with other values, on nodes in their own namespaces."""
     custom = tmp_path / 'custom.yaml'
-    custom.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
-        'euler_axes': 'rzyx', 'degrees': True, 'vector_input': 'euler', 'inputs': ['imu/data'],
-        'outputs': ['euler', 'quaternion'], 'qos': 'reliable', 'queue_depth': 42}}}))
+    custom.write_text(
+        yaml.safe_dump(
+            {
+                '/**': {
+                    'ros__parameters': {
+                        'euler_axes': 'rzyx',
+                        'degrees': True,
+                        'vector_input': 'euler',
+                        'inputs': ['imu/data'],
+                        'outputs': ['euler', 'quaternion'],
+                        'qos': 'reliable',
+                        'queue_depth': 42,
+                    }
+                }
+            }
+        )
+    )
     probe = Probe(rclpy, 'test_params_file')
     try:
         for namespace, path in (('/shipped', PARAMS_FILE), ('/custom', str(custom))):
-            node = start_process([NODE_EXECUTABLE, '--ros-args', '-r', f'__ns:={namespace}',
-                                  '--params-file', path], name=f'params{namespace.replace("/", "_")}')
+            node = start_process(
+                [NODE_EXECUTABLE, '--ros-args', '-r', f'__ns:={namespace}', '--params-file', path],
+                name=f'params{namespace.replace("/", "_")}',
+            )
             probe.node_process = node
             with open(path) as f:
                 expected = yaml.safe_load(f)['/**']['ros__parameters']
-            values = probe.get_parameters(*sorted(expected), node_name=f'{namespace}/rotation_converter')
+            values = probe.get_parameters(
+                *sorted(expected), node_name=f'{namespace}/rotation_converter'
+            )
             assert set(values) == set(expected), namespace
             for name, value in expected.items():
                 assert values[name][1] == value, (namespace, name)
@@ -126,9 +153,13 @@ def test_euler_axes_and_degrees_change_live(setup):
     set_ok(probe, 'euler_axes', 'rzyx')
     assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'rzyx')), abs=TOLERANCE)
     set_ok(probe, 'degrees', True)
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'rzyx', True)), abs=1e-7)
+    assert euler_now(setup) == pytest.approx(
+        list(core.quat_to_euler(QUAT, 'rzyx', True)), abs=1e-7
+    )
     set_ok(probe, 'euler_axes', 'XYZ')  # scipy's spelling of rxyz
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'rxyz', True)), abs=1e-7)
+    assert euler_now(setup) == pytest.approx(
+        list(core.quat_to_euler(QUAT, 'rxyz', True)), abs=1e-7
+    )
     set_ok(probe, 'euler_axes', 'sxyz')
     set_ok(probe, 'degrees', False)
     assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
@@ -160,23 +191,29 @@ def test_invalid_values_are_refused_and_the_old_value_stays(setup, name, value, 
 
 def test_outputs_change_live(setup):
     from geometry_msgs.msg import Vector3Stamped
+
     probe, _, pose, _ = setup
     rotvec = probe.collect(Vector3Stamped, '/pose/rotation_vector')
     set_ok(probe, 'outputs', ['euler', 'rotation_vector'])
     probe.wait_connected([], [rotvec])
-    probe.spin_until(lambda: '/pose/axis_angle' not in dict(probe.node.get_topic_names_and_types()),
-                     what='/pose/axis_angle to go away')
+    probe.spin_until(
+        lambda: '/pose/axis_angle' not in dict(probe.node.get_topic_names_and_types()),
+        what='/pose/axis_angle to go away',
+    )
     publish_pose(pose)
     rotvec.wait_count(probe, 1)
     v = rotvec[0].vector
     assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT)), abs=TOLERANCE)
     set_ok(probe, 'outputs', ['euler', 'axis_angle'])
-    probe.spin_until(lambda: '/pose/axis_angle' in dict(probe.node.get_topic_names_and_types()),
-                     what='/pose/axis_angle to come back')
+    probe.spin_until(
+        lambda: '/pose/axis_angle' in dict(probe.node.get_topic_names_and_types()),
+        what='/pose/axis_angle to come back',
+    )
 
 
 def test_vector_input_change_live(setup):
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+
     probe = setup[0]
     vector = probe.publisher(Vector3Stamped, 'vector')
     quaternion = probe.collect(QuaternionStamped, '/vector/quaternion')
@@ -188,12 +225,16 @@ def test_vector_input_change_live(setup):
     quaternion.wait_count(probe, 1)
     set_ok(probe, 'vector_input', 'euler')
     set_ok(probe, 'degrees', True)
-    probe.spin_until(lambda: '/vector/euler' not in dict(probe.node.get_topic_names_and_types()),
-                     what='/vector/euler to go away (the vector holds Euler angles now)')
+    probe.spin_until(
+        lambda: '/vector/euler' not in dict(probe.node.get_topic_names_and_types()),
+        what='/vector/euler to go away (the vector holds Euler angles now)',
+    )
     vector.publish(msg)
     quaternion.wait_count(probe, 2)
-    for got, expected in ((quaternion[0], core.rotvec_to_quat(angles)),
-                          (quaternion[1], core.euler_to_quat(angles, 'sxyz', True))):
+    for got, expected in (
+        (quaternion[0], core.rotvec_to_quat(angles)),
+        (quaternion[1], core.euler_to_quat(angles, 'sxyz', True)),
+    ):
         q = got.quaternion
         assert [q.x, q.y, q.z, q.w] == pytest.approx(list(expected), abs=TOLERANCE)
     set_ok(probe, 'vector_input', 'rotation_vector')
@@ -203,6 +244,7 @@ def test_vector_input_change_live(setup):
 def test_inputs_change_live(setup):
     from geometry_msgs.msg import Vector3Stamped
     from sensor_msgs.msg import Imu
+
     probe = setup[0]
     imu = probe.publisher(Imu, 'extra/imu')
     euler = probe.collect(Vector3Stamped, '/extra/imu/euler')
@@ -216,32 +258,49 @@ def test_inputs_change_live(setup):
     euler.wait_count(probe, 1)
     assert euler[0].header.frame_id == 'imu_link'
     set_ok(probe, 'inputs', [])  # rclpy makes [] a BYTE_ARRAY: the node takes any empty array
-    probe.spin_until(lambda: imu.get_subscription_count() == 0, what='the imu subscription to go away')
+    probe.spin_until(
+        lambda: imu.get_subscription_count() == 0, what='the imu subscription to go away'
+    )
 
 
 def test_qos_and_queue_depth_change_live(setup):
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.qos import ReliabilityPolicy
+
     probe, _, pose, _ = setup
 
     def node_subscription_reliability():
-        infos = [i for i in probe.node.get_subscriptions_info_by_topic('/pose')
-                 if i.node_name == 'rotation_converter']
+        infos = [
+            i
+            for i in probe.node.get_subscriptions_info_by_topic('/pose')
+            if i.node_name == 'rotation_converter'
+        ]
         return infos[0].qos_profile.reliability if len(infos) == 1 else None
 
-    assert node_subscription_reliability() == ReliabilityPolicy.RELIABLE  # auto, matching our publisher
+    assert (
+        node_subscription_reliability() == ReliabilityPolicy.RELIABLE
+    )  # auto, matching our publisher
     set_ok(probe, 'qos', 'best_effort')
     set_ok(probe, 'queue_depth', 50)
-    probe.spin_until(lambda: node_subscription_reliability() == ReliabilityPolicy.BEST_EFFORT,
-                     what='a best-effort subscription')
+    probe.spin_until(
+        lambda: node_subscription_reliability() == ReliabilityPolicy.BEST_EFFORT,
+        what='a best-effort subscription',
+    )
     from rclpy.qos import qos_profile_sensor_data
+
     euler = probe.collect(Vector3Stamped, '/pose/euler', qos_profile_sensor_data)
     probe.wait_connected([pose], [euler])
-    probe.spin_until(lambda: (publish_pose(pose), probe.spin_for(0.1), len(euler))[-1],
-                     what='an Euler output over best effort')
+    probe.spin_until(
+        lambda: (publish_pose(pose), probe.spin_for(0.1), len(euler))[-1],
+        what='an Euler output over best effort',
+    )
     set_ok(probe, 'qos', 'auto')
     set_ok(probe, 'queue_depth', 10)
-    probe.spin_until(lambda: node_subscription_reliability() == ReliabilityPolicy.RELIABLE,
-                     what='the reliable subscription back')
-    probe.wait_connected([pose], [setup[3]])  # the module's reliable /pose/euler subscription reconnects
+    probe.spin_until(
+        lambda: node_subscription_reliability() == ReliabilityPolicy.RELIABLE,
+        what='the reliable subscription back',
+    )
+    probe.wait_connected(
+        [pose], [setup[3]]
+    )  # the module's reliable /pose/euler subscription reconnects
     assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)

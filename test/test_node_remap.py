@@ -11,12 +11,18 @@ from node_helpers import Probe, start_node
 from rotation_converter import core
 
 ROS_ARGS = [
-    '-r', '__ns:=/robot',
-    '-r', 'pose:=/elsewhere/pose',           # absolute target: outputs at /elsewhere/pose/*
-    '-r', 'vector:=arm/tcp_rotation',        # relative target: in the namespace
-    '-r', 'imu:=/sensors/imu',               # an `inputs` topic remapped
-    '-r', 'quaternion/axis_angle:=/out/quaternion_axis_angle',  # an output remapped
-    '-p', 'inputs:=[imu]',
+    '-r',
+    '__ns:=/robot',
+    '-r',
+    'pose:=/elsewhere/pose',  # absolute target: outputs at /elsewhere/pose/*
+    '-r',
+    'vector:=arm/tcp_rotation',  # relative target: in the namespace
+    '-r',
+    'imu:=/sensors/imu',  # an `inputs` topic remapped
+    '-r',
+    'quaternion/axis_angle:=/out/quaternion_axis_angle',  # an output remapped
+    '-p',
+    'inputs:=[imu]',
 ]
 QUAT = (0.2, 0.4, -0.1, 0.8888194417315589)
 
@@ -35,6 +41,7 @@ def setup(rclpy):
 def check_orientation_flow(probe, msg_type, input_topic, output_topics, fill):
     from geometry_msgs.msg import Vector3Stamped
     from rotation_converter_interfaces.msg import AxisAngleStamped
+
     publisher = probe.publisher(msg_type, input_topic)
     euler = probe.collect(Vector3Stamped, output_topics[0])
     axis_angle = probe.collect(AxisAngleStamped, output_topics[1])
@@ -53,30 +60,53 @@ def set_quat(o):
 
 def test_remapped_absolute_input(setup):
     from geometry_msgs.msg import PoseStamped
-    euler, _ = check_orientation_flow(setup, PoseStamped, '/elsewhere/pose',
-                                      ['/elsewhere/pose/euler', '/elsewhere/pose/axis_angle'],
-                                      lambda m: set_quat(m.pose.orientation))
-    assert [euler.vector.x, euler.vector.y, euler.vector.z] == pytest.approx(list(core.quat_to_euler(QUAT)))
+
+    euler, _ = check_orientation_flow(
+        setup,
+        PoseStamped,
+        '/elsewhere/pose',
+        ['/elsewhere/pose/euler', '/elsewhere/pose/axis_angle'],
+        lambda m: set_quat(m.pose.orientation),
+    )
+    assert [euler.vector.x, euler.vector.y, euler.vector.z] == pytest.approx(
+        list(core.quat_to_euler(QUAT))
+    )
 
 
 def test_namespaced_input_and_remapped_output(setup):
     from geometry_msgs.msg import QuaternionStamped
-    _, axis_angle = check_orientation_flow(setup, QuaternionStamped, '/robot/quaternion',
-                                           ['/robot/quaternion/euler', '/out/quaternion_axis_angle'],
-                                           lambda m: set_quat(m.quaternion))
+
+    _, axis_angle = check_orientation_flow(
+        setup,
+        QuaternionStamped,
+        '/robot/quaternion',
+        ['/robot/quaternion/euler', '/out/quaternion_axis_angle'],
+        lambda m: set_quat(m.quaternion),
+    )
     axis, angle = core.quat_to_axis_angle(QUAT)
-    assert [axis_angle.axis.x, axis_angle.axis.y, axis_angle.axis.z, axis_angle.angle] == pytest.approx(
-        list(axis) + [angle])
+    assert [
+        axis_angle.axis.x,
+        axis_angle.axis.y,
+        axis_angle.axis.z,
+        axis_angle.angle,
+    ] == pytest.approx(list(axis) + [angle])
 
 
 def test_remapped_inputs_parameter_topic(setup):
     from sensor_msgs.msg import Imu
-    check_orientation_flow(setup, Imu, '/sensors/imu', ['/sensors/imu/euler', '/sensors/imu/axis_angle'],
-                           lambda m: set_quat(m.orientation))
+
+    check_orientation_flow(
+        setup,
+        Imu,
+        '/sensors/imu',
+        ['/sensors/imu/euler', '/sensors/imu/axis_angle'],
+        lambda m: set_quat(m.orientation),
+    )
 
 
 def test_remapped_relative_vector_input(setup):
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+
     probe = setup
     publisher = probe.publisher(Vector3Stamped, '/robot/arm/tcp_rotation')
     quaternion = probe.collect(QuaternionStamped, '/robot/arm/tcp_rotation/quaternion')
@@ -90,6 +120,7 @@ def test_remapped_relative_vector_input(setup):
 
 def test_service_and_parameters_live_in_the_namespace(setup):
     from rotation_converter_interfaces.srv import Convert
+
     probe = setup
     client = probe.node.create_client(Convert, '/robot/rotation_converter/convert')
     request = Convert.Request(representation='rotation_vector')

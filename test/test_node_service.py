@@ -23,6 +23,7 @@ SERVICE_BATCH = 8
 @pytest.fixture(scope='module')
 def service(rclpy):
     from rotation_converter_interfaces.srv import Convert
+
     node = start_node(name='node_service')
     probe = Probe(rclpy, 'test_node_service', node)
     try:
@@ -35,7 +36,9 @@ def service(rclpy):
 def request_for(Convert, representation, values, axes, degrees):
     request = Convert.Request(representation=representation, euler_axes=axes, degrees=degrees)
     if representation == 'quaternion':
-        request.quaternion.x, request.quaternion.y, request.quaternion.z, request.quaternion.w = values
+        request.quaternion.x, request.quaternion.y, request.quaternion.z, request.quaternion.w = (
+            values
+        )
     elif representation == 'euler':
         request.euler.x, request.euler.y, request.euler.z = values
     elif representation == 'axis_angle':
@@ -61,11 +64,20 @@ def inputs_of(reference):
 
 def response_values(response):
     return {
-        'quaternion': [response.quaternion.x, response.quaternion.y, response.quaternion.z, response.quaternion.w],
+        'quaternion': [
+            response.quaternion.x,
+            response.quaternion.y,
+            response.quaternion.z,
+            response.quaternion.w,
+        ],
         'euler': [response.euler.x, response.euler.y, response.euler.z],
         'axis': [response.axis.x, response.axis.y, response.axis.z],
         'angle': [response.angle],
-        'rotation_vector': [response.rotation_vector.x, response.rotation_vector.y, response.rotation_vector.z],
+        'rotation_vector': [
+            response.rotation_vector.x,
+            response.rotation_vector.y,
+            response.rotation_vector.z,
+        ],
         'matrix': list(response.matrix),
         'gimbal_lock': [response.gimbal_lock],
     }
@@ -73,9 +85,13 @@ def response_values(response):
 
 def core_values(result):
     return {
-        'quaternion': list(result.quaternion), 'euler': list(result.euler), 'axis': list(result.axis),
-        'angle': [result.angle], 'rotation_vector': list(result.rotation_vector),
-        'matrix': [v for row in result.matrix for v in row], 'gimbal_lock': [result.gimbal_lock],
+        'quaternion': list(result.quaternion),
+        'euler': list(result.euler),
+        'axis': list(result.axis),
+        'angle': [result.angle],
+        'rotation_vector': list(result.rotation_vector),
+        'matrix': [v for row in result.matrix for v in row],
+        'gimbal_lock': [result.gimbal_lock],
     }
 
 
@@ -87,9 +103,12 @@ def test_readme_example_yaw_90_degrees(service):
     request.quaternion.z, request.quaternion.w = 0.7071068, 0.7071068
     response = probe.call(client, request)
     assert response.success and response.message == ''
-    assert [response.euler.x, response.euler.y, response.euler.z] == pytest.approx([0, 0, 90], abs=1e-5)
+    assert [response.euler.x, response.euler.y, response.euler.z] == pytest.approx(
+        [0, 0, 90], abs=1e-5
+    )
     assert [response.axis.x, response.axis.y, response.axis.z, response.angle] == pytest.approx(
-        [0, 0, 1, 90], abs=1e-5)
+        [0, 0, 1, 90], abs=1e-5
+    )
     assert [response.rotation_vector.z] == pytest.approx([90], abs=1e-5)
     assert list(response.matrix) == pytest.approx([0, -1, 0, 1, 0, 0, 0, 0, 1], abs=1e-6)
     assert not response.gimbal_lock
@@ -101,8 +120,10 @@ def test_every_representation_pair_conventions_and_degrees(service):
     rng = np.random.default_rng(4)
     quats = rng.normal(size=(3, 4))
     quats /= np.linalg.norm(quats, axis=1, keepdims=True)
-    rotations = [tuple(q) for q in quats] + [(0.0, 0.0, 0.0, 1.0), (0.0, math.sin(math.pi / 4), 0.0,
-                                                                      math.cos(math.pi / 4))]
+    rotations = [tuple(q) for q in quats] + [
+        (0.0, 0.0, 0.0, 1.0),
+        (0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4)),
+    ]
     pending = []
     for q, axes, degrees in itertools.product(rotations, CONVENTIONS, (False, True)):
         reference = core.convert('quaternion', q, axes, degrees)
@@ -113,7 +134,10 @@ def test_every_representation_pair_conventions_and_degrees(service):
     # In batches: the service queues (keep last, depth 10 by default) would drop a flood.
     responses = []
     for start in range(0, len(pending), SERVICE_BATCH):
-        futures = [client.call_async(request) for _, request, _, _ in pending[start:start + SERVICE_BATCH]]
+        futures = [
+            client.call_async(request)
+            for _, request, _, _ in pending[start : start + SERVICE_BATCH]
+        ]
         probe.spin_until(lambda: all(f.done() for f in futures), what=f'{len(futures)} answers')
         responses += [f.result() for f in futures]
     for (case, _, expected, reference), response in zip(pending, responses):
@@ -153,12 +177,16 @@ BAD_REQUESTS = [
 ]
 
 
-@pytest.mark.parametrize('what,representation,values,axes,needle', BAD_REQUESTS, ids=[b[0] for b in BAD_REQUESTS])
+@pytest.mark.parametrize(
+    'what,representation,values,axes,needle', BAD_REQUESTS, ids=[b[0] for b in BAD_REQUESTS]
+)
 def test_bad_requests_fail_with_a_message(service, what, representation, values, axes, needle):
     probe, client, Convert = service
     request = Convert.Request(representation=representation, euler_axes=axes)
     if representation in ('quaternion', 'spinor'):
-        request.quaternion.x, request.quaternion.y, request.quaternion.z, request.quaternion.w = values
+        request.quaternion.x, request.quaternion.y, request.quaternion.z, request.quaternion.w = (
+            values
+        )
     else:
         request = request_for(Convert, representation, values, axes, False)
     response = probe.call(client, request)
@@ -166,15 +194,27 @@ def test_bad_requests_fail_with_a_message(service, what, representation, values,
     assert needle in response.message, (what, response.message)
     assert list(response.matrix) == [0.0] * 9
     # And the service keeps serving.
-    ok = probe.call(client, request_for(Convert, 'rotation_vector', [0.0, 0.0, 0.5], 'sxyz', False))
+    ok = probe.call(
+        client, request_for(Convert, 'rotation_vector', [0.0, 0.0, 0.5], 'sxyz', False)
+    )
     assert ok.success, ok.message
 
 
 def test_request_and_response_layout_is_the_contract():
     """messages.convert_request_values reads the fields the issue lists, in the order the core expects."""
     from rotation_converter_interfaces.srv import Convert
+
     request = request_for(Convert, 'axis_angle', [0.0, 0.0, 1.0, 0.5], 'rzyx', True)
     assert messages.convert_request_values(request) == ('axis_angle', [0.0, 0.0, 1.0, 0.5])
     assert Convert.Request().euler_axes == 'sxyz'
     assert set(Convert.Response.get_fields_and_field_types()) == {
-        'success', 'message', 'quaternion', 'euler', 'axis', 'angle', 'rotation_vector', 'matrix', 'gimbal_lock'}
+        'success',
+        'message',
+        'quaternion',
+        'euler',
+        'axis',
+        'angle',
+        'rotation_vector',
+        'matrix',
+        'gimbal_lock',
+    }

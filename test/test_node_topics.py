@@ -47,6 +47,7 @@ CLOCK_SLACK_S = 30.0
 
 def message_class(type_name):
     from importlib import import_module
+
     package, _, name = type_name.split('/')
     return getattr(import_module(f'{package}.msg'), name)
 
@@ -86,7 +87,11 @@ def make_message(type_name, values, index):
 
 
 def expected_outputs(type_name, values):
-    q = core.rotvec_to_quat(values) if type_name in messages.VECTOR_LAYOUTS else core.quat_canonical(values)
+    q = (
+        core.rotvec_to_quat(values)
+        if type_name in messages.VECTOR_LAYOUTS
+        else core.quat_canonical(values)
+    )
     axis, angle = core.quat_to_axis_angle(q)
     return {
         'euler': list(core.quat_to_euler(q)),
@@ -109,19 +114,28 @@ def output_values(kind, msg):
 @pytest.fixture(scope='module')
 def setup(rclpy):
     inputs = list(EXTRA_INPUTS) + [UNSUPPORTED_INPUT]
-    node = start_node('-p', f'outputs:=[{",".join(ALL_OUTPUTS)}]', '-p', f'inputs:=[{",".join(inputs)}]',
-                      name='node_topics')
+    node = start_node(
+        '-p',
+        f'outputs:=[{",".join(ALL_OUTPUTS)}]',
+        '-p',
+        f'inputs:=[{",".join(inputs)}]',
+        name='node_topics',
+    )
     probe = Probe(rclpy, 'test_node_topics', node)
     try:
         publishers, received = {}, {}
         for topic, type_name in CASES.items():
             publishers[topic] = probe.publisher(message_class(type_name), topic)
             for kind in outputs_of(type_name):
-                received[topic, kind] = probe.collect(message_class(OUTPUT_TYPES[kind]), f'/{topic}/{kind}')
+                received[topic, kind] = probe.collect(
+                    message_class(OUTPUT_TYPES[kind]), f'/{topic}/{kind}'
+                )
         from std_msgs.msg import String
+
         publishers[UNSUPPORTED_INPUT] = probe.publisher(String, UNSUPPORTED_INPUT)
         probe.wait_connected(
-            [p for topic, p in publishers.items() if topic != UNSUPPORTED_INPUT], received.values())
+            [p for topic, p in publishers.items() if topic != UNSUPPORTED_INPUT], received.values()
+        )
         yield probe, node, publishers, received
     finally:
         probe.close()
@@ -141,13 +155,23 @@ def test_every_output_of_every_input_type(setup, topic):
         assert len(got) == len(values)
         for index, (value, msg) in enumerate(zip(values, got)):
             expected = expected_outputs(type_name, value)[kind]
-            assert output_values(kind, msg) == pytest.approx(expected, abs=TOLERANCE), (topic, kind, value)
+            assert output_values(kind, msg) == pytest.approx(expected, abs=TOLERANCE), (
+                topic,
+                kind,
+                value,
+            )
             if stamped:
                 assert msg.header.frame_id == f'frame_{index}'
-                assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1000 + index, 123456789)
+                assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (
+                    1000 + index,
+                    123456789,
+                )
             else:
                 assert msg.header.frame_id == ''
-                assert abs(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - time.time()) < CLOCK_SLACK_S
+                assert (
+                    abs(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9 - time.time())
+                    < CLOCK_SLACK_S
+                )
         got.clear()
 
 
@@ -172,6 +196,7 @@ def test_unsupported_type_is_reported_once_and_skipped(setup):
 
 def test_diagnostics_report_each_input(setup, rclpy):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
     probe = setup[0]
     arrays = probe.collect(DiagnosticArray, '/diagnostics')
     arrays.wait_count(probe, 1, timeout=5.0)

@@ -32,7 +32,7 @@ def _udp_sockets_of(pid):
         except OSError:
             continue
         if target.startswith('socket:['):
-            held.add(target[len('socket:['):-1])
+            held.add(target[len('socket:[') : -1])
     return held & inodes
 
 
@@ -51,13 +51,21 @@ def test_console_scripts_in_the_environment_bin():
     import sysconfig
 
     site_packages = sysconfig.get_path('purelib')
-    found = [d for d in importlib.metadata.distributions(path=[site_packages])
-             if (d.metadata['Name'] or '').lower().replace('_', '-') == 'rotation-converter']
-    assert found, f'rotation_converter is not pip-installed in {site_packages} (make setup installs it)'
+    found = [
+        d
+        for d in importlib.metadata.distributions(path=[site_packages])
+        if (d.metadata['Name'] or '').lower().replace('_', '-') == 'rotation-converter'
+    ]
+    assert found, (
+        f'rotation_converter is not pip-installed in {site_packages} (make setup installs it)'
+    )
     distribution = found[0]
     scripts = [e.name for e in distribution.entry_points if e.group == 'console_scripts']
-    assert sorted(scripts) == ['rotation_converter', 'rotation_converter_bag',
-                               'rotation_converter_node']
+    assert sorted(scripts) == [
+        'rotation_converter',
+        'rotation_converter_bag',
+        'rotation_converter_node',
+    ]
     bin_dir = sysconfig.get_path('scripts')
     for name in scripts:
         assert os.access(os.path.join(bin_dir, name), os.X_OK), (bin_dir, name)
@@ -78,13 +86,18 @@ def test_interfaces_import_and_defaults():
     assert len(response.matrix) == 9
 
     axis_angle = AxisAngleStamped()
-    assert (axis_angle.axis.x, axis_angle.axis.y, axis_angle.axis.z, axis_angle.angle) == (0, 0, 0, 0)
+    assert (axis_angle.axis.x, axis_angle.axis.y, axis_angle.axis.z, axis_angle.angle) == (
+        0,
+        0,
+        0,
+        0,
+    )
     euler = EulerWithCovarianceStamped()
     assert euler.axes == '' and euler.degrees is False
     assert len(euler.covariance) == 9
 
 
-PUBLISHER = textwrap.dedent('''
+PUBLISHER = textwrap.dedent("""
     import sys
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -102,7 +115,7 @@ PUBLISHER = textwrap.dedent('''
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-''')
+""")
 
 
 def test_pub_sub_across_processes_over_shm(rclpy, start_process):
@@ -117,12 +130,15 @@ def test_pub_sub_across_processes_over_shm(rclpy, start_process):
     received = []
     node.create_subscription(String, topic, lambda msg: received.append(msg.data), 10)
     try:
+
         def got_token():
             rclpy.spin_once(node, timeout_sec=0.1)
             assert publisher.poll() is None, publisher.output()
             return token in received
+
         assert wait_for(got_token, timeout=30, interval=0), (
-            f'no message from the publisher process; its output:\n{publisher.output()}')
+            f'no message from the publisher process; its output:\n{publisher.output()}'
+        )
         # Shared memory only: neither process has a UDP socket open.
         assert _udp_sockets_of(publisher.pid) == set()
         assert _udp_sockets_of(os.getpid()) == set()
@@ -132,7 +148,7 @@ def test_pub_sub_across_processes_over_shm(rclpy, start_process):
     assert publisher.stop() == 0, publisher.output()
 
 
-BLOCK_RCLPY = textwrap.dedent('''
+BLOCK_RCLPY = textwrap.dedent("""
     import sys
 
     class BlockROS:
@@ -155,15 +171,22 @@ BLOCK_RCLPY = textwrap.dedent('''
     loaded = sorted(m for m in sys.modules if m.split('.')[0] in BlockROS.blocked)
     assert not loaded, loaded
     print('OK', rotation_converter.__file__)
-''')
+""")
 
 
 def test_import_without_rclpy():
     env = dict(os.environ)
     env['PYTHONPATH'] = os.pathsep.join(filter(None, [REPO_ROOT, env.get('PYTHONPATH')]))
-    result = subprocess.run([sys.executable, '-c', BLOCK_RCLPY], env=env, cwd=REPO_ROOT,
-                            capture_output=True, text=True, timeout=60)
+    result = subprocess.run(
+        [sys.executable, '-c', BLOCK_RCLPY],
+        env=env,
+        cwd=REPO_ROOT,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 0, result.stdout + result.stderr
     assert result.stdout.startswith('OK '), result.stdout
     assert os.path.dirname(result.stdout.split(None, 1)[1].strip()) == os.path.join(
-        REPO_ROOT, 'rotation_converter')
+        REPO_ROOT, 'rotation_converter'
+    )

@@ -25,9 +25,9 @@ from rosbags.typesys import Stores, get_typestore
 
 from rotation_converter import core
 
-TOPIC = "/imu"
-IMU_TYPE = "sensor_msgs/msg/Imu"
-FRAME_ID = "imu_link"
+TOPIC = '/imu'
+IMU_TYPE = 'sensor_msgs/msg/Imu'
+FRAME_ID = 'imu_link'
 RATE_HZ = 50
 DEFAULT_SECONDS = 60.0
 BASE_SEC = 1_700_000_000
@@ -56,7 +56,9 @@ def attitude(t: np.ndarray) -> np.ndarray:
 def covariances(t: np.ndarray) -> np.ndarray:
     """(N, 9) orientation covariances (rad^2, row-major, fixed axes), with the 'no estimate' marker in its window."""
     since_fix = np.mod(t, HEADING_FIX_PERIOD_S)
-    yaw_var = math.radians(1.0) ** 2 * (YAW_STD_AFTER_FIX_DEG**2 + YAW_STD_GROWTH_DEG2_PER_S * since_fix)
+    yaw_var = math.radians(1.0) ** 2 * (
+        YAW_STD_AFTER_FIX_DEG**2 + YAW_STD_GROWTH_DEG2_PER_S * since_fix
+    )
     level_var = math.radians(LEVEL_STD_DEG) ** 2
     cov = np.zeros((len(t), 3, 3))
     cov[:, 0, 0] = level_var
@@ -77,19 +79,23 @@ def write(path: Path, seconds: float) -> int:
     quats = core.euler_to_quat(attitude(t))
     covs = covariances(t)
     zero9 = np.zeros(9)
-    stamps = BASE_SEC * NANOSECONDS_PER_SECOND + np.round(t * NANOSECONDS_PER_SECOND).astype(np.int64)
+    stamps = BASE_SEC * NANOSECONDS_PER_SECOND + np.round(t * NANOSECONDS_PER_SECOND).astype(
+        np.int64
+    )
     with Writer(path, version=9) as writer:
         conn = writer.add_connection(TOPIC, IMU_TYPE, typestore=store)
         for stamp, (x, y, z, w), cov in zip(stamps.tolist(), quats.tolist(), covs):
             sec, nanosec = divmod(stamp, NANOSECONDS_PER_SECOND)
             msg = types[IMU_TYPE](
-                header=types["std_msgs/msg/Header"](
-                    stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id=FRAME_ID),
-                orientation=types["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=w),
+                header=types['std_msgs/msg/Header'](
+                    stamp=types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec),
+                    frame_id=FRAME_ID,
+                ),
+                orientation=types['geometry_msgs/msg/Quaternion'](x=x, y=y, z=z, w=w),
                 orientation_covariance=cov,
-                angular_velocity=types["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+                angular_velocity=types['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.0),
                 angular_velocity_covariance=zero9,
-                linear_acceleration=types["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=GRAVITY),
+                linear_acceleration=types['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=GRAVITY),
                 linear_acceleration_covariance=zero9,
             )
             writer.write(conn, stamp, bytes(store.serialize_cdr(msg, IMU_TYPE)))
@@ -99,12 +105,14 @@ def write(path: Path, seconds: float) -> int:
 def main() -> None:
     """Command line: the output bag folder (must not exist) and the duration."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("output", type=Path, help="bag folder to create")
-    parser.add_argument("--seconds", type=float, default=DEFAULT_SECONDS, help="recording length (default 60)")
+    parser.add_argument('output', type=Path, help='bag folder to create')
+    parser.add_argument(
+        '--seconds', type=float, default=DEFAULT_SECONDS, help='recording length (default 60)'
+    )
     args = parser.parse_args()
     count = write(args.output, args.seconds)
-    print(f"wrote {count} {IMU_TYPE} messages on {TOPIC} to {args.output}")
+    print(f'wrote {count} {IMU_TYPE} messages on {TOPIC} to {args.output}')
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     main()

@@ -9,4 +9,13 @@ from .conversion import TARGETS, Options
 from .errors import BagError
 from .pipeline import Series, Summary, convert_bag, read_orientations
 
-__all__ = ["BagError", "Options", "Series", "Summary", "TARGETS", "convert_bag", "main", "read_orientations"]
+__all__ = [
+    'BagError',
+    'Options',
+    'Series',
+    'Summary',
+    'TARGETS',
+    'convert_bag',
+    'main',
+    'read_orientations',
+]

@@ -17,11 +17,11 @@ from .errors import BagError
 
 def temporary_path(final: Path) -> Path:
     """The hidden temporary name of ``final`` for this process."""
-    return final.with_name(f".{final.name}.{os.getpid()}.tmp")
+    return final.with_name(f'.{final.name}.{os.getpid()}.tmp')
 
 
 def _problem(exc: OSError) -> str:
-    return f"cannot write ({exc.strerror or exc})"
+    return f'cannot write ({exc.strerror or exc})'
 
 
 class AtomicFile:
@@ -35,9 +35,9 @@ class AtomicFile:
     def open(self) -> BinaryIO:
         """Create the temporary file (BagError when the place is not writable)."""
         if self.final.is_dir():
-            raise BagError(str(self.final), "is a directory")
+            raise BagError(str(self.final), 'is a directory')
         try:
-            self.stream = open(self.temporary, "wb")
+            self.stream = open(self.temporary, 'wb')
         except OSError as exc:
             raise BagError(str(self.final), _problem(exc)) from None
         return self.stream
@@ -74,7 +74,7 @@ class AtomicDirectory:
     def open(self) -> Path:
         """Create the staging folder and return where to build NAME; an existing NAME is an error."""
         if self.final.exists():
-            raise BagError(str(self.final), "exists already; not overwriting it")
+            raise BagError(str(self.final), 'exists already; not overwriting it')
         try:
             self.staging.mkdir()
         except OSError as exc:
@@ -84,7 +84,9 @@ class AtomicDirectory:
     def commit(self) -> None:
         """Move NAME into place and remove the staging folder."""
         if self.final.exists():
-            raise BagError(str(self.final), "appeared while writing; the result is left in " + str(self.inner))
+            raise BagError(
+                str(self.final), 'appeared while writing; the result is left in ' + str(self.inner)
+            )
         try:
             os.rename(self.inner, self.final)
             self.staging.rmdir()

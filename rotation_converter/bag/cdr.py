@@ -20,14 +20,14 @@ from .. import messages
 
 # Encapsulation header (bytes 0..3): plain CDR, big or little endian; anything else is not read here.
 ENCAPSULATION_HEADER_SIZE = 4
-CDR_BIG_ENDIAN = b"\x00\x00"
-CDR_LITTLE_ENDIAN = b"\x00\x01"
+CDR_BIG_ENDIAN = b'\x00\x00'
+CDR_LITTLE_ENDIAN = b'\x00\x01'
 FLOAT64_SIZE = 8
 # Header = builtin_interfaces/Time (int32 sec, uint32 nanosec) then frame_id's uint32 length.
 HEADER_STRING_LENGTH_OFFSET = 8
 HEADER_STRING_OFFSET = 12
-TF_MESSAGE_TYPE = "tf2_msgs/msg/TFMessage"
-TRANSFORM_STAMPED_TYPE = "geometry_msgs/msg/TransformStamped"
+TF_MESSAGE_TYPE = 'tf2_msgs/msg/TFMessage'
+TRANSFORM_STAMPED_TYPE = 'geometry_msgs/msg/TransformStamped'
 ROTATION_BLOCK_ENTRIES = 9  # a 3x3 rotation covariance, row-major
 
 
@@ -57,22 +57,36 @@ class CdrLayout:
 CDR_LAYOUTS: dict[str, CdrLayout] = {
     layout.type_name: layout
     for layout in (
-        CdrLayout("geometry_msgs/msg/Pose", False, False, 3, 4),
-        CdrLayout("geometry_msgs/msg/PoseStamped", True, False, 3, 4),
-        CdrLayout("geometry_msgs/msg/PoseWithCovariance", False, False, 3, 4, messages.POSE_COVARIANCE_SIZE),
-        CdrLayout("geometry_msgs/msg/PoseWithCovarianceStamped", True, False, 3, 4, messages.POSE_COVARIANCE_SIZE),
-        CdrLayout("geometry_msgs/msg/Quaternion", False, False, 0, 4),
-        CdrLayout("geometry_msgs/msg/QuaternionStamped", True, False, 0, 4),
-        CdrLayout("geometry_msgs/msg/Transform", False, False, 3, 4),
+        CdrLayout('geometry_msgs/msg/Pose', False, False, 3, 4),
+        CdrLayout('geometry_msgs/msg/PoseStamped', True, False, 3, 4),
+        CdrLayout(
+            'geometry_msgs/msg/PoseWithCovariance',
+            False,
+            False,
+            3,
+            4,
+            messages.POSE_COVARIANCE_SIZE,
+        ),
+        CdrLayout(
+            'geometry_msgs/msg/PoseWithCovarianceStamped',
+            True,
+            False,
+            3,
+            4,
+            messages.POSE_COVARIANCE_SIZE,
+        ),
+        CdrLayout('geometry_msgs/msg/Quaternion', False, False, 0, 4),
+        CdrLayout('geometry_msgs/msg/QuaternionStamped', True, False, 0, 4),
+        CdrLayout('geometry_msgs/msg/Transform', False, False, 3, 4),
         CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
-        CdrLayout("sensor_msgs/msg/Imu", True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE),
-        CdrLayout("nav_msgs/msg/Odometry", True, True, 3, 4, messages.POSE_COVARIANCE_SIZE),
-        CdrLayout("geometry_msgs/msg/Vector3", False, False, 0, 3),
-        CdrLayout("geometry_msgs/msg/Vector3Stamped", True, False, 0, 3),
+        CdrLayout('sensor_msgs/msg/Imu', True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE),
+        CdrLayout('nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE),
+        CdrLayout('geometry_msgs/msg/Vector3', False, False, 0, 3),
+        CdrLayout('geometry_msgs/msg/Vector3Stamped', True, False, 0, 3),
     )
 }
 # TFMessage: a sequence of TransformStamped; the fast decoder reads each element with the TransformStamped layout.
-TF_ROTATION_PATH = "transforms[*].transform.rotation"
+TF_ROTATION_PATH = 'transforms[*].transform.rotation'
 # The fast decoders, by (type, field path of the rotation): only these pairs are read from the bytes here.
 FAST_PATHS: dict[tuple[str, str], str] = {
     **{(name, messages.layout_for(name).value): name for name in CDR_LAYOUTS},
@@ -110,40 +124,52 @@ def _align(position: int, size: int) -> int:
 def _endianness(raw: bytes) -> str:
     head = raw[:2]
     if head == CDR_LITTLE_ENDIAN:
-        return "<"
+        return '<'
     if head == CDR_BIG_ENDIAN:
-        return ">"
-    raise CdrError(f"unsupported CDR encapsulation header {bytes(raw[:ENCAPSULATION_HEADER_SIZE]).hex()}")
+        return '>'
+    raise CdrError(
+        f'unsupported CDR encapsulation header {bytes(raw[:ENCAPSULATION_HEADER_SIZE]).hex()}'
+    )
 
 
 def _string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
     """(text, position after it) of the CDR string whose length field is at ``position`` (payload-relative)."""
     start = ENCAPSULATION_HEADER_SIZE + position
-    (length,) = struct.unpack_from(order + "I", raw, start)
+    (length,) = struct.unpack_from(order + 'I', raw, start)
     end = start + 4 + length
     if end > len(raw):
-        raise CdrError(f"string of {length} bytes at offset {start} runs past the end ({len(raw)} bytes)")
-    text = bytes(raw[start + 4:end - 1]) if length else b""
+        raise CdrError(
+            f'string of {length} bytes at offset {start} runs past the end ({len(raw)} bytes)'
+        )
+    text = bytes(raw[start + 4 : end - 1]) if length else b''
     return text.decode(), position + 4 + length
 
 
-def _decode_one(raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False) -> tuple:
+def _decode_one(
+    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
+) -> tuple:
     """(sec, nanosec, frame_id, child_frame, values, covariance or None, position after what was read) of one message."""
     sec = nanosec = 0
-    frame_id = child_frame = ""
+    frame_id = child_frame = ''
     if layout.header:
         position = _align(position, 4)
-        sec, nanosec = struct.unpack_from(order + "iI", raw, ENCAPSULATION_HEADER_SIZE + position)
+        sec, nanosec = struct.unpack_from(order + 'iI', raw, ENCAPSULATION_HEADER_SIZE + position)
         frame_id, position = _string_at(raw, position + HEADER_STRING_LENGTH_OFFSET, order)
     if layout.child_frame:
         child_frame, position = _string_at(raw, _align(position, 4), order)
     position = _align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
-    values = struct.unpack_from(f"{order}{layout.width}d", raw, ENCAPSULATION_HEADER_SIZE + position)
+    values = struct.unpack_from(
+        f'{order}{layout.width}d', raw, ENCAPSULATION_HEADER_SIZE + position
+    )
     position += FLOAT64_SIZE * layout.width
     block = None
     if covariance and layout.covariance_size:
-        stored = struct.unpack_from(f"{order}{layout.covariance_size}d", raw, ENCAPSULATION_HEADER_SIZE + position)
-        block = [stored[index] for index in messages.rotation_block_indices(layout.covariance_size)]
+        stored = struct.unpack_from(
+            f'{order}{layout.covariance_size}d', raw, ENCAPSULATION_HEADER_SIZE + position
+        )
+        block = [
+            stored[index] for index in messages.rotation_block_indices(layout.covariance_size)
+        ]
         position += FLOAT64_SIZE * layout.covariance_size
     return sec, nanosec, frame_id, child_frame, values, block, position
 
@@ -152,16 +178,21 @@ def _strings(rows: np.ndarray) -> np.ndarray:
     """Object array of the str in each row of bytes (all rows the same length)."""
     if len(rows) and rows.shape[1] and not (rows != rows[0]).any():
         return np.full(len(rows), rows[0].tobytes().decode(), dtype=object)
-    return np.array([row.tobytes().decode() for row in rows] if rows.shape[1] else [""] * len(rows), dtype=object)
+    return np.array(
+        [row.tobytes().decode() for row in rows] if rows.shape[1] else [''] * len(rows),
+        dtype=object,
+    )
 
 
-def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout, covariance: bool) -> Optional[DecodedRows]:
+def _decode_uniform(
+    raws: Sequence[bytes], layout: CdrLayout, covariance: bool
+) -> Optional[DecodedRows]:
     """All messages at once as one (N, size) byte array, when they share one size and string lengths; else None."""
     first = raws[0]
     size = len(first)
     if any(len(raw) != size for raw in raws):
         return None
-    table = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), size)
+    table = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
     if (table[:, :ENCAPSULATION_HEADER_SIZE] != table[0, :ENCAPSULATION_HEADER_SIZE]).any():
         return None
     order = _endianness(first)
@@ -178,39 +209,56 @@ def _decode_uniform(raws: Sequence[bytes], layout: CdrLayout, covariance: bool) 
         _text, position = _string_at(first, position, order)
     for length_at in string_spans:
         column = ENCAPSULATION_HEADER_SIZE + length_at
-        if (table[:, column:column + 4] != table[0, column:column + 4]).any():
+        if (table[:, column : column + 4] != table[0, column : column + 4]).any():
             return None
     with_covariance = covariance and layout.covariance_size > 0
     *_fields, end = _decode_one(first, layout, order, covariance=with_covariance)
-    value_start = ENCAPSULATION_HEADER_SIZE + end - FLOAT64_SIZE * (layout.width + layout.covariance_size * with_covariance)
-    f64 = np.dtype(order + "f8")
-    values = np.ascontiguousarray(table[:, value_start:value_start + FLOAT64_SIZE * layout.width]).view(f64)
+    value_start = (
+        ENCAPSULATION_HEADER_SIZE
+        + end
+        - FLOAT64_SIZE * (layout.width + layout.covariance_size * with_covariance)
+    )
+    f64 = np.dtype(order + 'f8')
+    values = np.ascontiguousarray(
+        table[:, value_start : value_start + FLOAT64_SIZE * layout.width]
+    ).view(f64)
     block = None
     if with_covariance:
         covariance_start = value_start + FLOAT64_SIZE * layout.width
         stored = np.ascontiguousarray(
-            table[:, covariance_start:covariance_start + FLOAT64_SIZE * layout.covariance_size]
+            table[:, covariance_start : covariance_start + FLOAT64_SIZE * layout.covariance_size]
         ).view(f64)
-        block = stored[:, list(messages.rotation_block_indices(layout.covariance_size))].astype(np.float64)
+        block = stored[:, list(messages.rotation_block_indices(layout.covariance_size))].astype(
+            np.float64
+        )
     rows = len(raws)
-    frame_ids = np.full(rows, "", dtype=object)
+    frame_ids = np.full(rows, '', dtype=object)
     child_frames = None
     sec = np.zeros(rows, dtype=np.int64)
     nanosec = np.zeros(rows, dtype=np.int64)
     if layout.header:
-        stamp = np.ascontiguousarray(table[:, ENCAPSULATION_HEADER_SIZE:ENCAPSULATION_HEADER_SIZE + 8])
-        sec = stamp[:, :4].copy().view(order + "i4")[:, 0].astype(np.int64)
-        nanosec = stamp[:, 4:].copy().view(order + "u4")[:, 0].astype(np.int64)
+        stamp = np.ascontiguousarray(
+            table[:, ENCAPSULATION_HEADER_SIZE : ENCAPSULATION_HEADER_SIZE + 8]
+        )
+        sec = stamp[:, :4].copy().view(order + 'i4')[:, 0].astype(np.int64)
+        nanosec = stamp[:, 4:].copy().view(order + 'u4')[:, 0].astype(np.int64)
         start = ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
-        length = int(struct.unpack_from(order + "I", first, start - 4)[0])
-        frame_ids = _strings(table[:, start:start + max(length - 1, 0)])
+        length = int(struct.unpack_from(order + 'I', first, start - 4)[0])
+        frame_ids = _strings(table[:, start : start + max(length - 1, 0)])
     if layout.child_frame:
         length_at = ENCAPSULATION_HEADER_SIZE + string_spans[-1]
-        length = int(struct.unpack_from(order + "I", first, length_at)[0])
-        child_frames = _strings(table[:, length_at + 4:length_at + 4 + max(length - 1, 0)])
+        length = int(struct.unpack_from(order + 'I', first, length_at)[0])
+        child_frames = _strings(table[:, length_at + 4 : length_at + 4 + max(length - 1, 0)])
     return DecodedRows(
-        np.arange(rows), sec, nanosec, frame_ids, child_frames, values.astype(np.float64),
-        np.zeros((rows, 0), dtype=np.int64), layout.header, block,
+        np.arange(rows),
+        sec,
+        nanosec,
+        frame_ids,
+        child_frames,
+        values.astype(np.float64),
+        np.zeros((rows, 0), dtype=np.int64),
+        layout.header,
+        block,
     )
 
 
@@ -219,16 +267,22 @@ def has_fast_decoder(type_name: str, path: str) -> bool:
     return (type_name, path) in FAST_PATHS
 
 
-def decode(raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False) -> DecodedRows:
+def decode(
+    raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False
+) -> DecodedRows:
     """Header stamps, frame ids, rotations (and rotation covariances) of serialized messages of one type.
 
     ``path`` is the rotation's field path (default: the type's standard one);
     (type, path) must be in FAST_PATHS.
     """
     if path is None:
-        path = TF_ROTATION_PATH if type_name == TF_MESSAGE_TYPE else messages.layout_for(type_name).value
+        path = (
+            TF_ROTATION_PATH
+            if type_name == TF_MESSAGE_TYPE
+            else messages.layout_for(type_name).value
+        )
     if FAST_PATHS.get((type_name, path)) is None:
-        raise KeyError(f"no fast decoder for {type_name} at {path!r}")
+        raise KeyError(f'no fast decoder for {type_name} at {path!r}')
     if type_name == TF_MESSAGE_TYPE:
         return _decode_sequence(raws, CDR_LAYOUTS[TRANSFORM_STAMPED_TYPE], covariance)
     layout = CDR_LAYOUTS[type_name]
@@ -239,9 +293,12 @@ def decode(raws: Sequence[bytes], type_name: str, path: Optional[str] = None, co
         uniform = _decode_uniform(raws, layout, covariance)
         if uniform is not None:
             return uniform
-        rows = [_decode_one(raw, layout, _endianness(raw), covariance=with_covariance)[:6] for raw in raws]
+        rows = [
+            _decode_one(raw, layout, _endianness(raw), covariance=with_covariance)[:6]
+            for raw in raws
+        ]
     except (struct.error, UnicodeDecodeError, CdrError) as exc:
-        raise CdrError(f"not a valid {type_name}: {exc}") from None
+        raise CdrError(f'not a valid {type_name}: {exc}') from None
     sec, nanosec, frame_ids, child_frames, values, blocks = zip(*rows)
     return DecodedRows(
         np.arange(len(raws)),
@@ -263,7 +320,7 @@ def _decode_sequence(raws: Sequence[bytes], layout: CdrLayout, covariance: bool)
     try:
         for message, raw in enumerate(raws):
             order = _endianness(raw)
-            (count,) = struct.unpack_from(order + "I", raw, ENCAPSULATION_HEADER_SIZE)
+            (count,) = struct.unpack_from(order + 'I', raw, ENCAPSULATION_HEADER_SIZE)
             position = 4
             for element in range(count):
                 *row, position = _decode_one(raw, layout, order, position, with_covariance)
@@ -271,7 +328,7 @@ def _decode_sequence(raws: Sequence[bytes], layout: CdrLayout, covariance: bool)
                 index.append(message)
                 elements.append(element)
     except (struct.error, UnicodeDecodeError, CdrError) as exc:
-        raise CdrError(f"not a valid {TF_MESSAGE_TYPE}: {exc}") from None
+        raise CdrError(f'not a valid {TF_MESSAGE_TYPE}: {exc}') from None
     if not rows:
         return _empty(layout, 1, with_covariance)
     sec, nanosec, frame_ids, child_frames, values, blocks = zip(*rows)
@@ -291,8 +348,13 @@ def _decode_sequence(raws: Sequence[bytes], layout: CdrLayout, covariance: bool)
 def _empty(layout: CdrLayout, every_steps: int, covariance: bool) -> DecodedRows:
     """No rows, with the columns a layout would give."""
     return DecodedRows(
-        np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64),
-        np.zeros(0, dtype=object), np.zeros(0, dtype=object) if layout.child_frame else None,
-        np.zeros((0, layout.width)), np.zeros((0, every_steps), dtype=np.int64), layout.header,
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0, dtype=object),
+        np.zeros(0, dtype=object) if layout.child_frame else None,
+        np.zeros((0, layout.width)),
+        np.zeros((0, every_steps), dtype=np.int64),
+        layout.header,
         np.zeros((0, ROTATION_BLOCK_ENTRIES)) if covariance else None,
     )

@@ -18,7 +18,7 @@ from .conversion import TARGETS, VECTOR_INPUTS, Options
 from .errors import BagError
 from .pipeline import convert_bag
 
-PROG = "rotation_converter bag"
+PROG = 'rotation_converter bag'
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
@@ -30,50 +30,89 @@ class _OneLineParser(argparse.ArgumentParser):
     """argparse that reports a usage error as one line on stderr and exit status 2."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see --help)\n")
+        self.exit(EXIT_BAD_INPUT, f'{self.prog}: error: {message} (see --help)\n')
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The command's options."""
     parser = _OneLineParser(
         prog=PROG,
-        description="Convert the orientations recorded in ROS bags (ROS 2 sqlite3/mcap, ROS 1) to Euler angles, "
-        "axis-angle, ... as CSV, as new topics of a copy of the bag, and as a plot. No ROS needed.",
-        epilog="Several INPUTs are read as one recording (e.g. the parts of a split bag), in receive-time order. "
-        "Invalid samples (NaN, Inf, zero or non-unit quaternions) are counted and written as NaN rows.",
+        description='Convert the orientations recorded in ROS bags (ROS 2 sqlite3/mcap, ROS 1) to Euler angles, '
+        'axis-angle, ... as CSV, as new topics of a copy of the bag, and as a plot. No ROS needed.',
+        epilog='Several INPUTs are read as one recording (e.g. the parts of a split bag), in receive-time order. '
+        'Invalid samples (NaN, Inf, zero or non-unit quaternions) are counted and written as NaN rows.',
     )
-    parser.add_argument("inputs", nargs="+", metavar="INPUT", help="bag folder, .db3, .mcap or ROS 1 .bag file")
-    parser.add_argument("--topics", nargs="+", metavar="TOPIC",
-                        help="topics to convert (default: every topic whose type carries an orientation)")
-    parser.add_argument("--field", action="append", metavar="TOPIC:PATH",
-                        help="where a topic's orientation is, e.g. /robot_state:base.orientation, "
-                        "/poses:poses[2].orientation, /model_states:pose[*].orientation ([*]: one series per element); "
-                        "repeatable; other topics are introspected")
-    parser.add_argument("--to", default="euler", choices=TARGETS, help="output representation (default: euler)")
-    parser.add_argument("--axes", default=DEFAULT_AXES, metavar="AXES",
-                        help=f"Euler convention (default sxyz = roll, pitch, yaw; one of {', '.join(AXES_STRINGS)}, "
-                        "scipy's xyz/XYZ spellings, or rpy)")
-    parser.add_argument("--degrees", action="store_true",
-                        help="angles in degrees (output, and Vector3 input with --vector-input)")
-    parser.add_argument("--vector-input", choices=VECTOR_INPUTS,
-                        help="also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler angles (--axes)")
-    parser.add_argument("--unwrap", action="store_true",
-                        help="Euler angles continuous over time (no jumps at +-180 deg); quaternion sign continuity")
-    parser.add_argument("--normalize", action="store_true", help="accept quaternions whose norm is far from 1")
-    parser.add_argument("--covariance", action="store_true",
-                        help="propagate the orientation covariance (Imu, Odometry, PoseWithCovariance[Stamped]) to the "
-                        "Euler angles: <angle>_std CSV columns, <topic>/euler_covariance in --out-bag, +-1 sigma in --plot")
-    parser.add_argument("--covariance-interpretation", default="fixed_axes", choices=INTERPRETATIONS,
-                        help="what the message's 3x3 rotation covariance is: rotation about the fixed axes (default, "
-                        "the ROS definition), about the body axes, or roll/pitch/yaw (robot_localization); "
-                        "see docs/conventions.md")
-    parser.add_argument("--csv", metavar="FILE", help="write one CSV row per sample")
-    parser.add_argument("--out-bag", metavar="DIR",
-                        help="write a new bag: the input's messages plus <series>/euler and <series>/axis_angle "
-                        "(and <series>/euler_covariance with --covariance)")
-    parser.add_argument("--storage", choices=STORAGES, help="storage of --out-bag (default: the input's)")
-    parser.add_argument("--plot", metavar="FILE.png", help="plot the Euler angles of every series")
-    parser.add_argument("--quiet", action="store_true", help="no summary")
+    parser.add_argument(
+        'inputs', nargs='+', metavar='INPUT', help='bag folder, .db3, .mcap or ROS 1 .bag file'
+    )
+    parser.add_argument(
+        '--topics',
+        nargs='+',
+        metavar='TOPIC',
+        help='topics to convert (default: every topic whose type carries an orientation)',
+    )
+    parser.add_argument(
+        '--field',
+        action='append',
+        metavar='TOPIC:PATH',
+        help="where a topic's orientation is, e.g. /robot_state:base.orientation, "
+        '/poses:poses[2].orientation, /model_states:pose[*].orientation ([*]: one series per element); '
+        'repeatable; other topics are introspected',
+    )
+    parser.add_argument(
+        '--to', default='euler', choices=TARGETS, help='output representation (default: euler)'
+    )
+    parser.add_argument(
+        '--axes',
+        default=DEFAULT_AXES,
+        metavar='AXES',
+        help=f'Euler convention (default sxyz = roll, pitch, yaw; one of {", ".join(AXES_STRINGS)}, '
+        "scipy's xyz/XYZ spellings, or rpy)",
+    )
+    parser.add_argument(
+        '--degrees',
+        action='store_true',
+        help='angles in degrees (output, and Vector3 input with --vector-input)',
+    )
+    parser.add_argument(
+        '--vector-input',
+        choices=VECTOR_INPUTS,
+        help='also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler angles (--axes)',
+    )
+    parser.add_argument(
+        '--unwrap',
+        action='store_true',
+        help='Euler angles continuous over time (no jumps at +-180 deg); quaternion sign continuity',
+    )
+    parser.add_argument(
+        '--normalize', action='store_true', help='accept quaternions whose norm is far from 1'
+    )
+    parser.add_argument(
+        '--covariance',
+        action='store_true',
+        help='propagate the orientation covariance (Imu, Odometry, PoseWithCovariance[Stamped]) to the '
+        'Euler angles: <angle>_std CSV columns, <topic>/euler_covariance in --out-bag, +-1 sigma in --plot',
+    )
+    parser.add_argument(
+        '--covariance-interpretation',
+        default='fixed_axes',
+        choices=INTERPRETATIONS,
+        help="what the message's 3x3 rotation covariance is: rotation about the fixed axes (default, "
+        'the ROS definition), about the body axes, or roll/pitch/yaw (robot_localization); '
+        'see docs/conventions.md',
+    )
+    parser.add_argument('--csv', metavar='FILE', help='write one CSV row per sample')
+    parser.add_argument(
+        '--out-bag',
+        metavar='DIR',
+        help="write a new bag: the input's messages plus <series>/euler and <series>/axis_angle "
+        '(and <series>/euler_covariance with --covariance)',
+    )
+    parser.add_argument(
+        '--storage', choices=STORAGES, help="storage of --out-bag (default: the input's)"
+    )
+    parser.add_argument('--plot', metavar='FILE.png', help='plot the Euler angles of every series')
+    parser.add_argument('--quiet', action='store_true', help='no summary')
     return parser
 
 
@@ -101,15 +140,17 @@ class ProgressBar:
         self.last = now
         fraction = min(1.0, done / total) if total else 1.0
         filled = int(PROGRESS_BAR_WIDTH * fraction)
-        bar = "#" * filled + "-" * (PROGRESS_BAR_WIDTH - filled)
-        self.stream.write(f"\r[{bar}] {fraction:4.0%} {done}/{total} messages {now - self.started:.1f} s")
+        bar = '#' * filled + '-' * (PROGRESS_BAR_WIDTH - filled)
+        self.stream.write(
+            f'\r[{bar}] {fraction:4.0%} {done}/{total} messages {now - self.started:.1f} s'
+        )
         self.stream.flush()
         self.drawn = True
 
     def finish(self) -> None:
         """End the bar's line."""
         if self.drawn:
-            self.stream.write("\n")
+            self.stream.write('\n')
             self.stream.flush()
 
 
@@ -117,34 +158,46 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``rotation_converter bag`` and ``rotation_converter_bag``."""
     args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
     options = Options(
-        to=args.to, axes=args.axes, degrees=args.degrees, unwrap=args.unwrap,
-        normalize=args.normalize, vector_input=args.vector_input,
-        covariance=args.covariance, covariance_interpretation=args.covariance_interpretation,
+        to=args.to,
+        axes=args.axes,
+        degrees=args.degrees,
+        unwrap=args.unwrap,
+        normalize=args.normalize,
+        vector_input=args.vector_input,
+        covariance=args.covariance,
+        covariance_interpretation=args.covariance_interpretation,
     )
     progress = ProgressBar(sys.stderr) if sys.stderr.isatty() else None
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         summary = convert_bag(
-            args.inputs, options, topics=args.topics, fields=args.field, csv=args.csv, out_bag=args.out_bag,
-            storage=args.storage, plot=args.plot, progress=progress,
+            args.inputs,
+            options,
+            topics=args.topics,
+            fields=args.field,
+            csv=args.csv,
+            out_bag=args.out_bag,
+            storage=args.storage,
+            plot=args.plot,
+            progress=progress,
         )
     except BagError as exc:
         if progress is not None:
             progress.finish()
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f'{PROG}: error: {exc}', file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print(f"\n{PROG}: interrupted; no output written", file=sys.stderr)
+        print(f'\n{PROG}: interrupted; no output written', file=sys.stderr)
         return EXIT_INTERRUPTED
     except _Terminated:
-        print(f"{PROG}: terminated; no output written", file=sys.stderr)
+        print(f'{PROG}: terminated; no output written', file=sys.stderr)
         return EXIT_TERMINATED
     finally:
         signal.signal(signal.SIGTERM, previous)
     if progress is not None:
         progress.finish()
     for note in summary.notes:
-        print(f"{PROG}: note: {note}", file=sys.stderr)
+        print(f'{PROG}: note: {note}', file=sys.stderr)
     if not args.quiet:
         print(summary.paragraph(options))
     return 0

@@ -19,13 +19,13 @@ from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
 from .reading import QUATERNION, Rows, SeriesKey
 
-TARGETS = ("euler", "axis_angle", "rotation_vector", "quaternion", "matrix")
-VECTOR_INPUTS = ("rotation_vector", "euler")
-QUATERNION_COLUMNS = ("qx", "qy", "qz", "qw")
-AXIS_ANGLE_COLUMNS = ("axis_x", "axis_y", "axis_z", "angle")
-ROTATION_VECTOR_COLUMNS = ("rotvec_x", "rotvec_y", "rotvec_z")
-MATRIX_COLUMNS = tuple(f"m{row}{col}" for row in range(3) for col in range(3))
-STD_SUFFIX = "_std"
+TARGETS = ('euler', 'axis_angle', 'rotation_vector', 'quaternion', 'matrix')
+VECTOR_INPUTS = ('rotation_vector', 'euler')
+QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')
+AXIS_ANGLE_COLUMNS = ('axis_x', 'axis_y', 'axis_z', 'angle')
+ROTATION_VECTOR_COLUMNS = ('rotvec_x', 'rotvec_y', 'rotvec_z')
+MATRIX_COLUMNS = tuple(f'm{row}{col}' for row in range(3) for col in range(3))
+STD_SUFFIX = '_std'
 EULER_ANGLES = 3
 
 
@@ -41,14 +41,14 @@ class Options:
     (fixed_axes, body_axes or rpy, as core.euler_covariance).
     """
 
-    to: str = "euler"
+    to: str = 'euler'
     axes: str = core.DEFAULT_AXES
     degrees: bool = False
     unwrap: bool = False
     normalize: bool = False
     vector_input: Optional[str] = None
     covariance: bool = False
-    covariance_interpretation: str = "fixed_axes"
+    covariance_interpretation: str = 'fixed_axes'
 
 
 def std_columns(options: Options) -> tuple[str, ...]:
@@ -60,13 +60,13 @@ def std_columns(options: Options) -> tuple[str, ...]:
 
 def value_columns(options: Options) -> tuple[str, ...]:
     """Names of the value columns of ``options.to`` (Euler: the angle names of the axes)."""
-    if options.to == "euler":
+    if options.to == 'euler':
         return tuple(core.euler_angle_names(options.axes))
     return {
-        "axis_angle": AXIS_ANGLE_COLUMNS,
-        "rotation_vector": ROTATION_VECTOR_COLUMNS,
-        "quaternion": QUATERNION_COLUMNS,
-        "matrix": MATRIX_COLUMNS,
+        'axis_angle': AXIS_ANGLE_COLUMNS,
+        'rotation_vector': ROTATION_VECTOR_COLUMNS,
+        'quaternion': QUATERNION_COLUMNS,
+        'matrix': MATRIX_COLUMNS,
     }[options.to]
 
 
@@ -104,19 +104,23 @@ class Converter:
         """Canonical unit quaternions (N, 4) of a chunk (NaN rows for invalid samples)."""
         opts = self.options
         if rows.source.kind == QUATERNION:
-            return core.quat_canonical(rows.values, normalize=opts.normalize, invalid="nan")
-        if opts.vector_input == "euler":
-            return core.euler_to_quat(rows.values, opts.axes, opts.degrees, invalid="nan")
-        return core.rotvec_to_quat(rows.values, opts.degrees, invalid="nan")
+            return core.quat_canonical(rows.values, normalize=opts.normalize, invalid='nan')
+        if opts.vector_input == 'euler':
+            return core.euler_to_quat(rows.values, opts.axes, opts.degrees, invalid='nan')
+        return core.rotvec_to_quat(rows.values, opts.degrees, invalid='nan')
 
-    def convert(self, rows: Rows, *, want_euler: bool = False, want_axis_angle: bool = False) -> Converted:
+    def convert(
+        self, rows: Rows, *, want_euler: bool = False, want_axis_angle: bool = False
+    ) -> Converted:
         """Convert one chunk of one series to ``options.to`` (and Euler / axis-angle when wanted)."""
         opts = self.options
         quat = self.quaternions(rows)
         bad = ~np.isfinite(quat).all(axis=1)
         euler = locked = axis = angle = None
-        if opts.to == "euler" or want_euler:
-            euler, locked = core.quat_to_euler(quat, opts.axes, opts.degrees, invalid="nan", return_gimbal_lock=True)
+        if opts.to == 'euler' or want_euler:
+            euler, locked = core.quat_to_euler(
+                quat, opts.axes, opts.degrees, invalid='nan', return_gimbal_lock=True
+            )
             if opts.unwrap and len(euler):
                 euler = unwrap_angles(euler, opts.degrees, previous=self._last_euler.get(rows.key))
                 self._remember(self._last_euler, rows.key, euler)
@@ -124,20 +128,20 @@ class Converter:
         if opts.covariance:
             covariance, std = self.euler_covariance(rows, quat)
         if want_axis_angle:
-            axis, angle = core.quat_to_axis_angle(quat, False, invalid="nan")
-        if opts.to == "euler":
+            axis, angle = core.quat_to_axis_angle(quat, False, invalid='nan')
+        if opts.to == 'euler':
             values = euler
-        elif opts.to == "axis_angle":
-            values = np.column_stack(core.quat_to_axis_angle(quat, opts.degrees, invalid="nan"))
-        elif opts.to == "rotation_vector":
-            values = core.quat_to_rotvec(quat, opts.degrees, invalid="nan")
-        elif opts.to == "quaternion":
+        elif opts.to == 'axis_angle':
+            values = np.column_stack(core.quat_to_axis_angle(quat, opts.degrees, invalid='nan'))
+        elif opts.to == 'rotation_vector':
+            values = core.quat_to_rotvec(quat, opts.degrees, invalid='nan')
+        elif opts.to == 'quaternion':
             values = quat
             if opts.unwrap and len(quat):
                 values = quat_sign_continuity(quat, previous=self._last_quat.get(rows.key))
                 self._remember(self._last_quat, rows.key, values)
         else:
-            values = core.quat_to_matrix(quat, invalid="nan").reshape(-1, 9)
+            values = core.quat_to_matrix(quat, invalid='nan').reshape(-1, 9)
         return Converted(rows, values, bad, locked, euler, axis, angle, covariance, std)
 
     def euler_covariance(self, rows: Rows, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -147,10 +151,14 @@ class Converter:
             covariance = np.full((len(quat), EULER_ANGLES, EULER_ANGLES), np.nan)
         else:
             _angles, covariance = core.euler_covariance(
-                quat, rows.covariance, opts.axes, opts.degrees,
-                interpretation=opts.covariance_interpretation, invalid="nan",
+                quat,
+                rows.covariance,
+                opts.axes,
+                opts.degrees,
+                interpretation=opts.covariance_interpretation,
+                invalid='nan',
             )
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid='ignore'):
             std = np.sqrt(np.diagonal(covariance, axis1=-2, axis2=-1))
         return covariance, std
 

@@ -30,7 +30,7 @@ POOL_MIN_ROWS = 8192
 # At most this many formatted chunks per worker wait in memory to be written.
 PENDING_PER_WORKER = 2
 DEFAULT_WORKERS = min(2, os.cpu_count() or 1)
-_CSV_SPECIAL = (",", '"', "\n", "\r")
+_CSV_SPECIAL = (',', '"', '\n', '\r')
 
 
 def stamp_texts(ns: np.ndarray) -> list[str]:
@@ -39,10 +39,10 @@ def stamp_texts(ns: np.ndarray) -> list[str]:
         return []
     if int(ns.min()) >= 0:
         sec, frac = np.divmod(ns, NANOSECONDS_PER_SECOND)
-        return list(map("%d.%09d".__mod__, zip(sec.tolist(), frac.tolist())))
-    sign = np.where(ns < 0, "-", "").tolist()
+        return list(map('%d.%09d'.__mod__, zip(sec.tolist(), frac.tolist())))
+    sign = np.where(ns < 0, '-', '').tolist()
     sec, frac = np.divmod(np.abs(ns), NANOSECONDS_PER_SECOND)
-    return list(map("%s%d.%09d".__mod__, zip(sign, sec.tolist(), frac.tolist())))
+    return list(map('%s%d.%09d'.__mod__, zip(sign, sec.tolist(), frac.tolist())))
 
 
 def csv_field(text: str) -> str:
@@ -54,28 +54,33 @@ def csv_field(text: str) -> str:
 
 def header_line(value_columns: Sequence[str], gimbal_lock: bool) -> bytes:
     """The CSV header row."""
-    names = ["topic", "header_stamp", "receive_time", "frame_id", *value_columns]
+    names = ['topic', 'header_stamp', 'receive_time', 'frame_id', *value_columns]
     if gimbal_lock:
-        names.append("gimbal_lock")
-    return (",".join(names) + "\n").encode()
+        names.append('gimbal_lock')
+    return (','.join(names) + '\n').encode()
 
 
 def format_rows(
-    topics: np.ndarray, stamped: np.ndarray, header_ns: np.ndarray, receive_ns: np.ndarray,
-    frame_ids: np.ndarray, values: np.ndarray, gimbal_lock: Optional[np.ndarray],
+    topics: np.ndarray,
+    stamped: np.ndarray,
+    header_ns: np.ndarray,
+    receive_ns: np.ndarray,
+    frame_ids: np.ndarray,
+    values: np.ndarray,
+    gimbal_lock: Optional[np.ndarray],
 ) -> bytes:
     """CSV text (UTF-8) of rows; unstamped rows get an empty header_stamp; floats are repr (NaN -> 'nan')."""
     header = stamp_texts(header_ns)
     if not stamped.all():
-        header = [text if keep else "" for text, keep in zip(header, stamped.tolist())]
+        header = [text if keep else '' for text, keep in zip(header, stamped.tolist())]
     quoted = {name: csv_field(name) for name in set(frame_ids.tolist())}
     frames = [quoted[name] for name in frame_ids.tolist()]
     columns = [topics.tolist(), header, stamp_texts(receive_ns), frames, *values.T.tolist()]
-    fmt = "%s,%s,%s,%s" + ",%r" * values.shape[1]
+    fmt = '%s,%s,%s,%s' + ',%r' * values.shape[1]
     if gimbal_lock is not None:
         columns.append(gimbal_lock.astype(np.int8).tolist())
-        fmt += ",%d"
-    return ("\n".join(map((fmt).__mod__, zip(*columns))) + "\n").encode()
+        fmt += ',%d'
+    return ('\n'.join(map((fmt).__mod__, zip(*columns))) + '\n').encode()
 
 
 def _ignore_interrupts() -> None:
@@ -87,7 +92,11 @@ class CsvOutput:
     """The --csv file: chunks of converted series in, rows (in receive-time order per chunk) out."""
 
     def __init__(
-        self, path: Path, value_columns: Sequence[str], gimbal_lock: bool, workers: int = DEFAULT_WORKERS,
+        self,
+        path: Path,
+        value_columns: Sequence[str],
+        gimbal_lock: bool,
+        workers: int = DEFAULT_WORKERS,
         std_columns: Sequence[str] = (),
     ) -> None:
         self.file = AtomicFile(path)
@@ -109,9 +118,11 @@ class CsvOutput:
         if not parts:
             return
         receive = np.concatenate([c.rows.receive_ns for c in parts])
-        order = np.argsort(receive, kind="stable")
+        order = np.argsort(receive, kind='stable')
         args = (
-            np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[order],
+            np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[
+                order
+            ],
             np.concatenate([np.full(len(c.values), c.rows.stamped) for c in parts])[order],
             np.concatenate([c.rows.stamp_ns for c in parts])[order],
             receive[order],
@@ -125,7 +136,9 @@ class CsvOutput:
             self._write(format_rows(*args))
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=get_context(), initializer=_ignore_interrupts)
+            self._pool = ProcessPoolExecutor(
+                self.workers, mp_context=get_context(), initializer=_ignore_interrupts
+            )
         self._pending.append(self._pool.submit(format_rows, *args))
         self._drain(self.workers * PENDING_PER_WORKER)
 
@@ -137,7 +150,7 @@ class CsvOutput:
         try:
             self.file.stream.write(text)
         except OSError as exc:
-            raise BagError(str(self.file.final), f"cannot write ({exc.strerror or exc})") from None
+            raise BagError(str(self.file.final), f'cannot write ({exc.strerror or exc})') from None
 
     def commit(self) -> None:
         """Write what is queued, then rename the file into place."""

@@ -5,9 +5,9 @@ from __future__ import annotations
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-AXIS_ANGLE_STAMPED_TYPE = "rotation_converter_interfaces/msg/AxisAngleStamped"
-EULER_WITH_COVARIANCE_STAMPED_TYPE = "rotation_converter_interfaces/msg/EulerWithCovarianceStamped"
-VECTOR3_STAMPED_TYPE = "geometry_msgs/msg/Vector3Stamped"
+AXIS_ANGLE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/AxisAngleStamped'
+EULER_WITH_COVARIANCE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/EulerWithCovarianceStamped'
+VECTOR3_STAMPED_TYPE = 'geometry_msgs/msg/Vector3Stamped'
 # rotation_converter_interfaces/msg/AxisAngleStamped.msg, verbatim (a test compares the two).
 AXIS_ANGLE_STAMPED_MSG = """\
 # A rotation as a unit axis and an angle about it.
@@ -36,5 +36,7 @@ def output_typestore() -> Typestore:
     """Jazzy's types plus AxisAngleStamped and EulerWithCovarianceStamped: everything the output bag's new topics use."""
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE))
-    store.register(get_types_from_msg(EULER_WITH_COVARIANCE_STAMPED_MSG, EULER_WITH_COVARIANCE_STAMPED_TYPE))
+    store.register(
+        get_types_from_msg(EULER_WITH_COVARIANCE_STAMPED_MSG, EULER_WITH_COVARIANCE_STAMPED_TYPE)
+    )
     return store

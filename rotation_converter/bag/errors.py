@@ -7,6 +7,6 @@ class BagError(Exception):
     """A bag, topic or output that cannot be used; ``str()`` is '<path>: <problem>'."""
 
     def __init__(self, path: str, problem: str) -> None:
-        super().__init__(f"{path}: {problem}")
+        super().__init__(f'{path}: {problem}')
         self.path = path
         self.problem = problem

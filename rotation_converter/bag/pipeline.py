@@ -17,7 +17,15 @@ import numpy as np
 
 from .. import core
 from .bag_output import STORAGES, BagOutput, input_storage
-from .conversion import TARGETS, VECTOR_INPUTS, Converted, Converter, Options, std_columns, value_columns
+from .conversion import (
+    TARGETS,
+    VECTOR_INPUTS,
+    Converted,
+    Converter,
+    Options,
+    std_columns,
+    value_columns,
+)
 from .csv_output import DEFAULT_WORKERS, CsvOutput
 from .errors import BagError
 from .plot import PlotOutput
@@ -61,7 +69,7 @@ class Series:
     values: np.ndarray
     bad: np.ndarray
     gimbal_lock: Optional[np.ndarray]
-    field_path: str = ""
+    field_path: str = ''
     element: Optional[tuple[int, ...]] = None
     std_columns: tuple[str, ...] = ()
     std: Optional[np.ndarray] = None
@@ -77,9 +85,11 @@ class Series:
         try:
             import pandas
         except ImportError:
-            raise ImportError("Series.to_dataframe needs pandas (pip install pandas)") from None
+            raise ImportError('Series.to_dataframe needs pandas (pip install pandas)') from None
         data: dict[str, Any] = {
-            "header_stamp": self.stamp_ns, "receive_time": self.receive_ns, "frame_id": self.frame_ids,
+            'header_stamp': self.stamp_ns,
+            'receive_time': self.receive_ns,
+            'frame_id': self.frame_ids,
         }
         for column, name in enumerate(self.columns):
             data[name] = self.values[:, column]
@@ -87,10 +97,10 @@ class Series:
             for column, name in enumerate(self.std_columns):
                 data[name] = self.std[:, column]
         if self.gimbal_lock is not None:
-            data["gimbal_lock"] = self.gimbal_lock
+            data['gimbal_lock'] = self.gimbal_lock
         frame = pandas.DataFrame(data)
-        frame["header_stamp"] = pandas.to_datetime(frame["header_stamp"], unit="ns")
-        frame["receive_time"] = pandas.to_datetime(frame["receive_time"], unit="ns")
+        frame['header_stamp'] = pandas.to_datetime(frame['header_stamp'], unit='ns')
+        frame['receive_time'] = pandas.to_datetime(frame['receive_time'], unit='ns')
         return frame
 
 
@@ -114,39 +124,61 @@ class Summary:
         """The one-paragraph summary the command prints."""
         names = sorted(set(self.topics))
         elements = len(self.series) - len(names)
-        units = "degrees" if options.degrees else "radians"
-        target = f"euler {core.euler_convention(options.axes).name}" if options.to == "euler" else options.to
+        units = 'degrees' if options.degrees else 'radians'
+        target = (
+            f'euler {core.euler_convention(options.axes).name}'
+            if options.to == 'euler'
+            else options.to
+        )
         text = (
-            f"Read {self.messages_read} messages from {', '.join(self.inputs)} in {self.seconds:.2f} s: "
-            f"{len(names)} topic{'s' if len(names) != 1 else ''} ({', '.join(names)})"
-            + (f", {len(self.series)} series (one per child frame or element)" if elements > 0 else "")
-            + f"; {self.samples} samples converted to {target} ({units}{', unwrapped' if options.unwrap else ''}), "
-            f"{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, written as NaN rows), "
-            f"{self.gimbal_locks} at gimbal lock"
-            + (f", {self.covariances} with an Euler covariance "
-               f"({options.covariance_interpretation} interpretation)" if options.covariance else "")
-            + "."
+            f'Read {self.messages_read} messages from {", ".join(self.inputs)} in {self.seconds:.2f} s: '
+            f'{len(names)} topic{"s" if len(names) != 1 else ""} ({", ".join(names)})'
+            + (
+                f', {len(self.series)} series (one per child frame or element)'
+                if elements > 0
+                else ''
+            )
+            + f'; {self.samples} samples converted to {target} ({units}{", unwrapped" if options.unwrap else ""}), '
+            f'{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, written as NaN rows), '
+            f'{self.gimbal_locks} at gimbal lock'
+            + (
+                f', {self.covariances} with an Euler covariance '
+                f'({options.covariance_interpretation} interpretation)'
+                if options.covariance
+                else ''
+            )
+            + '.'
         )
         if self.outputs:
-            text += f" Wrote {', '.join(self.outputs)}."
+            text += f' Wrote {", ".join(self.outputs)}.'
         return text
 
 
 def check_options(options: Options) -> None:
     """Raise BagError('option', ...) for a target, axes or vector input that does not exist."""
     if options.to not in TARGETS:
-        raise BagError("--to", f"unknown representation {options.to!r}: expected one of {', '.join(TARGETS)}")
+        raise BagError(
+            '--to', f'unknown representation {options.to!r}: expected one of {", ".join(TARGETS)}'
+        )
     if options.vector_input is not None and options.vector_input not in VECTOR_INPUTS:
-        raise BagError("--vector-input", f"expected one of {', '.join(VECTOR_INPUTS)}, got {options.vector_input!r}")
+        raise BagError(
+            '--vector-input',
+            f'expected one of {", ".join(VECTOR_INPUTS)}, got {options.vector_input!r}',
+        )
     try:
         core.euler_convention(options.axes)
     except core.ConversionError as exc:
-        raise BagError("--axes", str(exc)) from None
+        raise BagError('--axes', str(exc)) from None
     if options.covariance_interpretation not in core.INTERPRETATIONS:
-        raise BagError("--covariance-interpretation",
-                       f"expected one of {', '.join(core.INTERPRETATIONS)}, got {options.covariance_interpretation!r}")
-    if options.covariance and options.to != "euler":
-        raise BagError("--covariance", f"standard deviations are of Euler angles: use --to euler, not --to {options.to}")
+        raise BagError(
+            '--covariance-interpretation',
+            f'expected one of {", ".join(core.INTERPRETATIONS)}, got {options.covariance_interpretation!r}',
+        )
+    if options.covariance and options.to != 'euler':
+        raise BagError(
+            '--covariance',
+            f'standard deviations are of Euler angles: use --to euler, not --to {options.to}',
+        )
 
 
 def convert_bag(
@@ -174,9 +206,9 @@ def convert_bag(
     check_options(options)
     paths = [Path(p) for p in inputs]
     if not paths:
-        raise BagError("INPUT", "no input bag given")
+        raise BagError('INPUT', 'no input bag given')
     if storage is not None and storage not in STORAGES:
-        raise BagError("--storage", f"expected one of {', '.join(STORAGES)}, got {storage!r}")
+        raise BagError('--storage', f'expected one of {", ".join(STORAGES)}, got {storage!r}')
     summary = Summary([str(p) for p in paths])
     field_paths = parse_fields(fields)
     reader = open_inputs(paths)
@@ -187,31 +219,57 @@ def convert_bag(
         summary.notes = list(selection.notes)
         csv_out = bag_out = plot_out = None
         if csv is not None:
-            csv_out = CsvOutput(Path(csv), value_columns(options), options.to == "euler", csv_workers, std_columns(options))
+            csv_out = CsvOutput(
+                Path(csv),
+                value_columns(options),
+                options.to == 'euler',
+                csv_workers,
+                std_columns(options),
+            )
             outputs.append(csv_out)
             csv_out.open()
         if out_bag is not None:
             if not reader.is2:
-                raise BagError(str(out_bag), "--out-bag needs ROS 2 input (ROS 1 bags can be read, not rewritten)")
+                raise BagError(
+                    str(out_bag),
+                    '--out-bag needs ROS 2 input (ROS 1 bags can be read, not rewritten)',
+                )
             bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
             outputs.append(bag_out)
             bag_out.open()
         if plot is not None:
-            plot_out = PlotOutput(Path(plot), core.euler_angle_names(options.axes), options.degrees,
-                                  core.euler_convention(options.axes).name, options.covariance)
+            plot_out = PlotOutput(
+                Path(plot),
+                core.euler_angle_names(options.axes),
+                options.degrees,
+                core.euler_convention(options.axes).name,
+                options.covariance,
+            )
             outputs.append(plot_out)
             plot_out.open()
         selected = {source.topic for source in sources}
-        total = sum(c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected)
+        total = sum(
+            c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected
+        )
         converter = Converter(options)
         seen: dict[SeriesKey, str] = {}
-        chunks = iter_chunks(reader, paths, sources, copy_all=bag_out is not None, chunk_messages=chunk_messages,
-                             covariance=options.covariance)
+        chunks = iter_chunks(
+            reader,
+            paths,
+            sources,
+            copy_all=bag_out is not None,
+            chunk_messages=chunk_messages,
+            covariance=options.covariance,
+        )
         for chunk in chunks:
             if bag_out is not None:
                 bag_out.write_raw(chunk.raw)
             converted = [
-                converter.convert(rows, want_euler=plot_out is not None or bag_out is not None, want_axis_angle=bag_out is not None)
+                converter.convert(
+                    rows,
+                    want_euler=plot_out is not None or bag_out is not None,
+                    want_axis_angle=bag_out is not None,
+                )
                 for rows in chunk.rows
             ]
             for item in converted:
@@ -238,9 +296,11 @@ def convert_bag(
         summary.series = list(seen)
         summary.topics = list(dict.fromkeys(seen.values()))
         if csv_out is not None:
-            summary.outputs.append(f"{csv} ({csv_out.rows} rows)")
+            summary.outputs.append(f'{csv} ({csv_out.rows} rows)')
         if bag_out is not None:
-            summary.outputs.append(f"{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})")
+            summary.outputs.append(
+                f'{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})'
+            )
         if plot_out is not None:
             summary.outputs.append(str(plot))
     except BaseException:
@@ -256,7 +316,7 @@ def convert_bag(
 def read_orientations(
     inputs: Union[PathArg, Sequence[PathArg]],
     topics: Optional[Sequence[str]] = None,
-    to: str = "euler",
+    to: str = 'euler',
     axes: str = core.DEFAULT_AXES,
     degrees: bool = False,
     *,
@@ -265,7 +325,7 @@ def read_orientations(
     vector_input: Optional[str] = None,
     fields: FieldsArg = None,
     covariance: bool = False,
-    covariance_interpretation: str = "fixed_axes",
+    covariance_interpretation: str = 'fixed_axes',
 ) -> dict[SeriesKey, Series]:
     """Converted series of a bag (or the parts of one recording): {series key: Series}.
 
@@ -277,11 +337,24 @@ def read_orientations(
     Raises BagError for a bad bag, topic or field.
     """
     paths = [inputs] if isinstance(inputs, (str, PathLike)) else list(inputs)
-    options = Options(to=to, axes=axes, degrees=degrees, unwrap=unwrap, normalize=normalize, vector_input=vector_input,
-                      covariance=covariance, covariance_interpretation=covariance_interpretation)
+    options = Options(
+        to=to,
+        axes=axes,
+        degrees=degrees,
+        unwrap=unwrap,
+        normalize=normalize,
+        vector_input=vector_input,
+        covariance=covariance,
+        covariance_interpretation=covariance_interpretation,
+    )
     parts: dict[SeriesKey, list[Converted]] = {}
-    convert_bag(paths, options, topics=topics, fields=fields,
-                sink=lambda item: parts.setdefault(item.rows.key, []).append(item))
+    convert_bag(
+        paths,
+        options,
+        topics=topics,
+        fields=fields,
+        sink=lambda item: parts.setdefault(item.rows.key, []).append(item),
+    )
     columns = value_columns(options)
     result: dict[SeriesKey, Series] = {}
     for key, items in parts.items():
@@ -297,7 +370,9 @@ def read_orientations(
             frame_ids=np.concatenate([i.rows.frame_ids for i in items]),
             values=np.concatenate([i.values for i in items]),
             bad=np.concatenate([i.bad for i in items]),
-            gimbal_lock=np.concatenate([i.gimbal_lock for i in items]) if options.to == "euler" else None,
+            gimbal_lock=np.concatenate([i.gimbal_lock for i in items])
+            if options.to == 'euler'
+            else None,
             field_path=first.source.path_text,
             element=first.element,
             std_columns=std_columns(options),

@@ -26,7 +26,7 @@ PLOT_MAX_LOCK_MARKS = 2000
 PANEL_WIDTH_INCHES = 10.0
 PANEL_HEIGHT_INCHES = 2.8
 DPI = 100
-ANGLE_COLORS = ("tab:red", "tab:green", "tab:blue")
+ANGLE_COLORS = ('tab:red', 'tab:green', 'tab:blue')
 BAND_ALPHA = 0.3
 HALF_TURN_DEGREES = 180.0
 
@@ -45,7 +45,13 @@ class _Trace:
     locks: int = 0
     stds: list[np.ndarray] = field(default_factory=list)
 
-    def add(self, times: np.ndarray, angles: np.ndarray, locked: np.ndarray, std: np.ndarray | None = None) -> None:
+    def add(
+        self,
+        times: np.ndarray,
+        angles: np.ndarray,
+        locked: np.ndarray,
+        std: np.ndarray | None = None,
+    ) -> None:
         index = np.arange(self.seen, self.seen + len(times))
         self.seen += len(times)
         take = index % self.stride == 0
@@ -77,7 +83,12 @@ class PlotOutput:
     """Collects Euler angles per series while the bag is read, then draws the PNG."""
 
     def __init__(
-        self, path: Path, angle_names: Sequence[str], degrees: bool, axes: str, covariance: bool = False
+        self,
+        path: Path,
+        angle_names: Sequence[str],
+        degrees: bool,
+        axes: str,
+        covariance: bool = False,
     ) -> None:
         self.file = AtomicFile(path)
         self.covariance = covariance
@@ -99,25 +110,31 @@ class PlotOutput:
         first = int(rows.receive_ns[0])
         self.start_ns = first if self.start_ns is None else min(self.start_ns, first)
         std = converted.std if self.covariance else None
-        self.traces.setdefault(rows.key, _Trace()).add(rows.receive_ns, converted.euler, converted.gimbal_lock, std)
+        self.traces.setdefault(rows.key, _Trace()).add(
+            rows.receive_ns, converted.euler, converted.gimbal_lock, std
+        )
 
     def commit(self) -> None:
         """Draw the panels, write the PNG and rename it into place."""
         import matplotlib
 
-        matplotlib.use("Agg")
+        matplotlib.use('Agg')
         from matplotlib import pyplot
         from matplotlib.patches import Patch
 
         panels = max(1, len(self.traces))
         figure, axes_list = pyplot.subplots(
-            panels, 1, figsize=(PANEL_WIDTH_INCHES, PANEL_HEIGHT_INCHES * panels), squeeze=False, sharex=True
+            panels,
+            1,
+            figsize=(PANEL_WIDTH_INCHES, PANEL_HEIGHT_INCHES * panels),
+            squeeze=False,
+            sharex=True,
         )
-        unit = "deg" if self.degrees else "rad"
+        unit = 'deg' if self.degrees else 'rad'
         cap = HALF_TURN_DEGREES if self.degrees else np.pi
         start = self.start_ns or 0
         for axes, (key, trace) in zip(axes_list[:, 0], self.traces.items()):
-            title = key if isinstance(key, str) else f"{key[0]} ({key[1]})"
+            title = key if isinstance(key, str) else f'{key[0]} ({key[1]})'
             times = (np.concatenate(trace.times) - start) / NANOSECONDS_PER_SECOND
             angles = np.concatenate(trace.angles)
             std = np.concatenate(trace.stds) if trace.stds else None
@@ -126,25 +143,44 @@ class PlotOutput:
                 if std is not None:
                     sigma = np.minimum(std[:, column], cap)
                     shown = np.isfinite(sigma) & np.isfinite(angles[:, column])
-                    axes.fill_between(times, angles[:, column] - sigma, angles[:, column] + sigma, where=shown,
-                                      color=color, alpha=BAND_ALPHA, linewidth=0)
+                    axes.fill_between(
+                        times,
+                        angles[:, column] - sigma,
+                        angles[:, column] + sigma,
+                        where=shown,
+                        color=color,
+                        alpha=BAND_ALPHA,
+                        linewidth=0,
+                    )
             if trace.locks:
                 lock_times = (np.concatenate(trace.lock_times) - start) / NANOSECONDS_PER_SECOND
                 lock_angles = np.concatenate(trace.lock_angles)
-                axes.plot(lock_times, lock_angles[:, 1], "kx", markersize=7, label="gimbal lock")
-            axes.set_title(title + ("" if trace.stride == 1 else f"  (every {trace.stride}th sample)"), fontsize=10, loc="left")
-            axes.set_ylabel(f"{self.axes} [{unit}]")
+                axes.plot(lock_times, lock_angles[:, 1], 'kx', markersize=7, label='gimbal lock')
+            axes.set_title(
+                title + ('' if trace.stride == 1 else f'  (every {trace.stride}th sample)'),
+                fontsize=10,
+                loc='left',
+            )
+            axes.set_ylabel(f'{self.axes} [{unit}]')
             axes.grid(True, alpha=0.3)
             handles, labels = axes.get_legend_handles_labels()
             if std is not None:
-                handles.append(Patch(color="0.5", alpha=2 * BAND_ALPHA))
-                labels.append(r"$\pm1\sigma$")
+                handles.append(Patch(color='0.5', alpha=2 * BAND_ALPHA))
+                labels.append(r'$\pm1\sigma$')
             # Above the panel's right end, next to the title: never over the curves.
-            axes.legend(handles, labels, loc="lower right", bbox_to_anchor=(1.0, 1.0), fontsize=8, ncol=5,
-                        frameon=False, borderaxespad=0.1)
-        axes_list[-1, 0].set_xlabel("receive time since the first sample [s]")
+            axes.legend(
+                handles,
+                labels,
+                loc='lower right',
+                bbox_to_anchor=(1.0, 1.0),
+                fontsize=8,
+                ncol=5,
+                frameon=False,
+                borderaxespad=0.1,
+            )
+        axes_list[-1, 0].set_xlabel('receive time since the first sample [s]')
         figure.tight_layout()
-        figure.savefig(self.file.stream, format="png", dpi=DPI)
+        figure.savefig(self.file.stream, format='png', dpi=DPI)
         pyplot.close(figure)
         self.file.commit()
 

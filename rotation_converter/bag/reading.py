@@ -46,9 +46,9 @@ from .errors import BagError
 # Messages read before the chunk is converted and written: bounds memory whatever the bag's length.
 CHUNK_MESSAGES = 65536
 NANOSECONDS_PER_SECOND = 1_000_000_000
-QUATERNION = "quaternion"
-VECTOR = "vector"
-FIELD_SEPARATOR = ":"
+QUATERNION = 'quaternion'
+VECTOR = 'vector'
+FIELD_SEPARATOR = ':'
 SeriesKey = Any  # topic (str), '<topic>[<i>]' (str) per element without a child frame, or (topic, child_frame)
 QUATERNION_WIDTH = 4
 VECTOR_WIDTH = 3
@@ -127,24 +127,26 @@ class Selection:
 
 def describe_inputs(paths: Sequence[Path]) -> str:
     """The inputs as they appear in error messages."""
-    return ", ".join(str(path) for path in paths)
+    return ', '.join(str(path) for path in paths)
 
 
 def _bag_problem(exc: BaseException) -> str:
     text = str(exc).strip() or type(exc).__name__
-    return f"not a readable bag ({text})"
+    return f'not a readable bag ({text})'
 
 
 def open_inputs(paths: Sequence[Path]) -> AnyReader:
     """An open AnyReader over the inputs, read as one recording; BagError names the first bad input."""
     for path in paths:
         if not path.exists():
-            raise BagError(str(path), "no such file or directory")
+            raise BagError(str(path), 'no such file or directory')
         _check_one(path)
     reader = AnyReader(list(paths), default_typestore=reference_typestore())
     try:
         reader.open()
-    except Exception as exc:  # rosbags raises many types (AnyReaderError, apsw errors, OSError, ...)
+    except (
+        Exception
+    ) as exc:  # rosbags raises many types (AnyReaderError, apsw errors, OSError, ...)
         raise BagError(describe_inputs(paths), _bag_problem(exc)) from None
     return reader
 
@@ -173,16 +175,18 @@ def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
         for text in fields:
             topic, separator, path = str(text).partition(FIELD_SEPARATOR)
             if not separator or not topic or not path:
-                raise BagError("--field", f"{text!r} is not TOPIC:PATH (e.g. /robot_state:base.orientation)")
+                raise BagError(
+                    '--field', f'{text!r} is not TOPIC:PATH (e.g. /robot_state:base.orientation)'
+                )
             pairs.append((topic, path))
     parsed: dict[str, FieldPath] = {}
     for topic, path in pairs:
         if topic in parsed:
-            raise BagError("--field", f"topic {topic!r} is given twice: one field path per topic")
+            raise BagError('--field', f'topic {topic!r} is given twice: one field path per topic')
         try:
             parsed[topic] = parse_field_path(path)
         except FieldPathError as exc:
-            raise BagError("--field", f"{topic}: {exc}") from None
+            raise BagError('--field', f'{topic}: {exc}') from None
     return parsed
 
 
@@ -194,7 +198,7 @@ def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
         try:
             return inner(type_name)
         except KeyError:
-            raise FieldPathError(f"the bag has no definition of {type_name}") from None
+            raise FieldPathError(f'the bag has no definition of {type_name}') from None
 
     return list_fields
 
@@ -204,7 +208,9 @@ def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
     if not reader.is2 or not cdr.has_fast_decoder(type_name, path):
         return False
     try:
-        return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(type_name)
+        return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(
+            type_name
+        )
     except Exception:  # a definition rosbags cannot hash: let rosbags deserialize it
         return False
 
@@ -217,16 +223,25 @@ def _covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Lay
     return layout
 
 
-def _source(reader: AnyReader, topic: str, type_name: str, kind: str, path: FieldPath) -> TopicSource:
+def _source(
+    reader: AnyReader, topic: str, type_name: str, kind: str, path: FieldPath
+) -> TopicSource:
     text = format_field_path(path)
     return TopicSource(
-        topic, type_name, kind, path, _fast_decodable(reader, type_name, text),
+        topic,
+        type_name,
+        kind,
+        path,
+        _fast_decodable(reader, type_name, text),
         _covariance_layout(type_name, path) if kind == QUATERNION else None,
     )
 
 
 def select_topics(
-    reader: AnyReader, paths: Sequence[Path], topics: Optional[Sequence[str]], vector_input: Optional[str],
+    reader: AnyReader,
+    paths: Sequence[Path],
+    topics: Optional[Sequence[str]],
+    vector_input: Optional[str],
     fields: Optional[Mapping[str, FieldPath]] = None,
 ) -> Selection:
     """The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
@@ -241,8 +256,8 @@ def select_topics(
     lister = _lister(reader)
     for topic in [*(topics or ()), *fields]:
         if topic not in types:
-            known = ", ".join(sorted(types)) or "none"
-            raise BagError(where, f"no topic {topic!r} in the bag (its topics: {known})")
+            known = ', '.join(sorted(types)) or 'none'
+            raise BagError(where, f'no topic {topic!r} in the bag (its topics: {known})')
     explicit = bool(topics)
     candidates = list(dict.fromkeys([*(topics or ()), *fields])) if explicit else sorted(types)
     for topic in fields:
@@ -257,15 +272,21 @@ def select_topics(
             try:
                 check_quaternion_path(type_name, fields[topic], lister)
             except FieldPathError as exc:
-                raise BagError(where, f"--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}") from None
+                raise BagError(
+                    where,
+                    f'--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}',
+                ) from None
             sources.append(_source(reader, topic, type_name, QUATERNION, fields[topic]))
             continue
         if type_name in messages.VECTOR_LAYOUTS:
             if vector_input is not None:
-                sources.append(_source(reader, topic, type_name, VECTOR, parse_vector_path(type_name)))
+                sources.append(
+                    _source(reader, topic, type_name, VECTOR, parse_vector_path(type_name))
+                )
             elif asked:
                 raise BagError(
-                    where, f"topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler"
+                    where,
+                    f'topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler',
                 )
             continue
         try:
@@ -273,27 +294,33 @@ def select_topics(
         except FieldPathError as exc:  # a definition missing from the bag
             found, missing = [], str(exc)
         else:
-            missing = ""
+            missing = ''
         if len(found) > 1:
-            problem = (f"topic {topic!r} is {type_name}, which has {len(found)} geometry_msgs/Quaternion fields; "
-                       f"choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {', '.join(found)}")
+            problem = (
+                f'topic {topic!r} is {type_name}, which has {len(found)} geometry_msgs/Quaternion fields; '
+                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(found)}'
+            )
             if asked:
                 raise BagError(where, problem)
-            notes.append("left out " + problem)
+            notes.append('left out ' + problem)
             continue
         if not found:
             if asked:
-                reason = missing or f"no {QUATERNION_TYPE} field"
+                reason = missing or f'no {QUATERNION_TYPE} field'
                 raise BagError(
-                    where, f"topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: "
-                    "any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)"
+                    where,
+                    f'topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: '
+                    'any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)',
                 )
             continue
         path = parse_field_path(found[0]) if found[0] else ()
         sources.append(_source(reader, topic, type_name, QUATERNION, path))
     if not sources:
-        raise BagError(where, "no topic carries an orientation (a geometry_msgs/Quaternion field, or Vector3(Stamped) "
-                       "with --vector-input)" + (f"; {'; '.join(notes)}" if notes else ""))
+        raise BagError(
+            where,
+            'no topic carries an orientation (a geometry_msgs/Quaternion field, or Vector3(Stamped) '
+            'with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
+        )
     return Selection(sources, notes)
 
 
@@ -304,15 +331,22 @@ def parse_vector_path(type_name: str) -> FieldPath:
 
 
 def iter_chunks(
-    reader: AnyReader, paths: Sequence[Path], sources: Sequence[TopicSource], *,
-    copy_all: bool = False, chunk_messages: int = CHUNK_MESSAGES, covariance: bool = False,
+    reader: AnyReader,
+    paths: Sequence[Path],
+    sources: Sequence[TopicSource],
+    *,
+    copy_all: bool = False,
+    chunk_messages: int = CHUNK_MESSAGES,
+    covariance: bool = False,
 ) -> Iterator[Chunk]:
     """Chunks of at most ``chunk_messages`` messages in receive-time order, decoded per series."""
     by_topic = {source.topic: source for source in sources}
     connections = [conn for conn in reader.connections if copy_all or conn.topic in by_topic]
     where = describe_inputs(paths)
     raw: Optional[list] = [] if copy_all else None
-    pending: dict[str, tuple[list[int], list[bytes], list[Connection]]] = {topic: ([], [], []) for topic in by_topic}
+    pending: dict[str, tuple[list[int], list[bytes], list[Connection]]] = {
+        topic: ([], [], []) for topic in by_topic
+    }
     count = 0
     # One reader: its own message stream (AnyReader's merge of several readers costs per message).
     stream = reader.readers[0] if len(reader.readers) == 1 else reader
@@ -327,20 +361,30 @@ def iter_chunks(
                 raw.append((connection, timestamp, data))
             count += 1
             if count == chunk_messages:
-                yield Chunk(_decode_pending(reader, by_topic, pending, where, covariance), raw, count)
+                yield Chunk(
+                    _decode_pending(reader, by_topic, pending, where, covariance), raw, count
+                )
                 pending = {topic: ([], [], []) for topic in by_topic}
                 raw = [] if copy_all else None
                 count = 0
     except BagError:
         raise
-    except Exception as exc:  # a truncated or corrupt storage file fails in the middle of the stream
-        raise BagError(where, f"corrupt or truncated bag ({str(exc).strip() or type(exc).__name__})") from None
+    except (
+        Exception
+    ) as exc:  # a truncated or corrupt storage file fails in the middle of the stream
+        raise BagError(
+            where, f'corrupt or truncated bag ({str(exc).strip() or type(exc).__name__})'
+        ) from None
     if count:
         yield Chunk(_decode_pending(reader, by_topic, pending, where, covariance), raw, count)
 
 
 def _decode_pending(
-    reader: AnyReader, by_topic: dict[str, TopicSource], pending: dict, where: str, covariance: bool
+    reader: AnyReader,
+    by_topic: dict[str, TopicSource],
+    pending: dict,
+    where: str,
+    covariance: bool,
 ) -> list[Rows]:
     rows: list[Rows] = []
     for topic, (timestamps, datas, connections) in pending.items():
@@ -353,10 +397,13 @@ def _decode_pending(
             if source.fast:
                 decoded = cdr.decode(datas, source.type_name, source.path_text, want_covariance)
             else:
-                msgs = [reader.deserialize(data, connection.msgtype) for data, connection in zip(datas, connections)]
+                msgs = [
+                    reader.deserialize(data, connection.msgtype)
+                    for data, connection in zip(datas, connections)
+                ]
                 decoded = decode_messages(msgs, source, want_covariance)
         except (cdr.CdrError, AnyReaderError, AttributeError, TypeError, ValueError) as exc:
-            raise BagError(where, f"topic {topic!r}: corrupt message ({exc})") from None
+            raise BagError(where, f'topic {topic!r}: corrupt message ({exc})') from None
         rows.extend(split_series(source, receive, decoded))
     return rows
 
@@ -364,12 +411,26 @@ def _decode_pending(
 def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedRows) -> list[Rows]:
     """Rows per series: the topic; for a [*] path one per child frame, or per element index without one."""
     receive_ns = receive[decoded.message_index]
-    stamp_ns = decoded.sec * NANOSECONDS_PER_SECOND + decoded.nanosec if decoded.stamped else receive_ns
+    stamp_ns = (
+        decoded.sec * NANOSECONDS_PER_SECOND + decoded.nanosec if decoded.stamped else receive_ns
+    )
 
-    def rows(key: SeriesKey, at: Any, child: Optional[str], element: Optional[tuple[int, ...]]) -> Rows:
+    def rows(
+        key: SeriesKey, at: Any, child: Optional[str], element: Optional[tuple[int, ...]]
+    ) -> Rows:
         covariance = decoded.covariance[at] if decoded.covariance is not None else None
-        return Rows(key, source, child, receive_ns[at], stamp_ns[at], decoded.frame_ids[at], decoded.values[at],
-                    element, decoded.stamped, covariance)
+        return Rows(
+            key,
+            source,
+            child,
+            receive_ns[at],
+            stamp_ns[at],
+            decoded.frame_ids[at],
+            decoded.values[at],
+            element,
+            decoded.stamped,
+            covariance,
+        )
 
     if not source.elementwise:
         return [rows(source.topic, slice(None), None, None)]
@@ -377,25 +438,45 @@ def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedR
     if decoded.child_frames is not None:
         children = decoded.child_frames
         for child in dict.fromkeys(children.tolist()):
-            series.append(rows((source.topic, child), np.flatnonzero(children == child), child, None))
+            series.append(
+                rows((source.topic, child), np.flatnonzero(children == child), child, None)
+            )
         return series
     unique, inverse = np.unique(decoded.element_index, axis=0, return_inverse=True)
     inverse = inverse.reshape(-1)
     for number, element in enumerate(map(tuple, unique.tolist())):
-        series.append(rows(element_series_name(source.topic, element), np.flatnonzero(inverse == number), None, element))
+        series.append(
+            rows(
+                element_series_name(source.topic, element),
+                np.flatnonzero(inverse == number),
+                None,
+                element,
+            )
+        )
     return series
 
 
-def decode_messages(msgs: Sequence[Any], source: TopicSource, covariance: bool = False) -> cdr.DecodedRows:
+def decode_messages(
+    msgs: Sequence[Any], source: TopicSource, covariance: bool = False
+) -> cdr.DecodedRows:
     """The generic path: every value the source's field path names in deserialized messages, one row each.
 
     A fixed index past an array's end gives a NaN row (a bad sample); the
     element's own header is used when it has one, else the message's.
     """
     width = QUATERNION_WIDTH if source.kind == QUATERNION else VECTOR_WIDTH
-    names = ("x", "y", "z", "w")[:width]
-    nan_row = (float("nan"),) * width
-    index, elements, sec, nanosec, frames, children, values, blocks = [], [], [], [], [], [], [], []
+    names = ('x', 'y', 'z', 'w')[:width]
+    nan_row = (float('nan'),) * width
+    index, elements, sec, nanosec, frames, children, values, blocks = (
+        [],
+        [],
+        [],
+        [],
+        [],
+        [],
+        [],
+        [],
+    )
     stamped = True
     with_covariance = covariance and source.covariance is not None
     has_child = False
@@ -415,16 +496,24 @@ def decode_messages(msgs: Sequence[Any], source: TopicSource, covariance: bool =
             elements.append(indices)
             sec.append(header.stamp.sec if stamped else 0)
             nanosec.append(header.stamp.nanosec if stamped else 0)
-            frames.append(header.frame_id if stamped else "")
-            children.append(child or "")
-            values.append(nan_row if value is None else tuple(getattr(value, name) for name in names))
+            frames.append(header.frame_id if stamped else '')
+            children.append(child or '')
+            values.append(
+                nan_row if value is None else tuple(getattr(value, name) for name in names)
+            )
             if with_covariance:
                 blocks.append(messages.rotation_covariance_of(msg, source.covariance))
-    steps = sum(1 for step in source.path if step.index == "*")
+    steps = sum(1 for step in source.path if step.index == '*')
     return cdr.DecodedRows(
-        np.array(index, dtype=np.int64), np.array(sec, dtype=np.int64), np.array(nanosec, dtype=np.int64),
-        np.array(frames, dtype=object), np.array(children, dtype=object) if has_child else None,
+        np.array(index, dtype=np.int64),
+        np.array(sec, dtype=np.int64),
+        np.array(nanosec, dtype=np.int64),
+        np.array(frames, dtype=object),
+        np.array(children, dtype=object) if has_child else None,
         np.array(values, dtype=np.float64).reshape(-1, width),
-        np.array(elements, dtype=np.int64).reshape(len(elements), steps), stamped,
-        np.array(blocks, dtype=np.float64).reshape(-1, cdr.ROTATION_BLOCK_ENTRIES) if with_covariance else None,
+        np.array(elements, dtype=np.int64).reshape(len(elements), steps),
+        stamped,
+        np.array(blocks, dtype=np.float64).reshape(-1, cdr.ROTATION_BLOCK_ENTRIES)
+        if with_covariance
+        else None,
     )

@@ -24,7 +24,7 @@ from .tolerances import (
     QUAT_NORM_TOLERANCE,
 )
 
-INVALID_POLICIES = ("raise", "nan")
+INVALID_POLICIES = ('raise', 'nan')
 _INF = math.inf
 
 
@@ -67,7 +67,7 @@ def scalar_components(value: Any, size: int) -> Optional[tuple]:
             if type(v) not in FAST_FLOAT_TYPES:
                 return None
         return value if kind is tuple else tuple(value)
-    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind == "f":
+    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind == 'f':
         return tuple(value.tolist())
     return None
 
@@ -85,49 +85,53 @@ def all_floats(a: Any, b: Any, c: Any, d: Any) -> bool:
 def float64_values(value: Any, what: str) -> np.ndarray:
     """``value`` as a float64 array: real numbers only (ints, floats), never strings, bools or complex."""
     if isinstance(value, np.ma.MaskedArray):
-        raise ConversionError(f"{what} is a masked array: fill the masked entries (e.g. with NaN) first")
+        raise ConversionError(
+            f'{what} is a masked array: fill the masked entries (e.g. with NaN) first'
+        )
     try:
         array = np.asarray(value)
-        if array.dtype.kind not in "iuf":
-            raise TypeError(f"entries of type {array.dtype} are not real numbers")
+        if array.dtype.kind not in 'iuf':
+            raise TypeError(f'entries of type {array.dtype} are not real numbers')
         return array.astype(np.float64, copy=False)
     except (TypeError, ValueError, OverflowError) as exc:
-        raise ConversionError(f"{what} {_short(value)} is not numeric ({exc})") from None
+        raise ConversionError(f'{what} {_short(value)} is not numeric ({exc})') from None
 
 
 def float_array(value: Any, what: str, item_shape: tuple[int, ...]) -> np.ndarray:
     """``value`` as a float64 array of shape (..., *item_shape); never a view that we write to."""
     array = float64_values(value, what)
     ndim = len(item_shape)
-    if array.ndim < ndim or array.shape[array.ndim - ndim:] != item_shape:
-        want = ", ".join(map(str, item_shape))
+    if array.ndim < ndim or array.shape[array.ndim - ndim :] != item_shape:
+        want = ', '.join(map(str, item_shape))
         raise ConversionError(
-            f"{what} must have shape {item_shape} or (..., {want}), got shape {array.shape}: {_short(value)}"
+            f'{what} must have shape {item_shape} or (..., {want}), got shape {array.shape}: {_short(value)}'
         )
     return array
 
 
 def _short(value: Any) -> str:
     text = repr(value)
-    return text if len(text) <= 120 else text[:117] + "..."
+    return text if len(text) <= 120 else text[:117] + '...'
 
 
 def _fmt(values: Sequence[float]) -> str:
-    return "(" + ", ".join(f"{v:.9g}" for v in values) + ")"
+    return '(' + ', '.join(f'{v:.9g}' for v in values) + ')'
 
 
 def describe_quat(values: Sequence[float], normalize: bool) -> str:
     """Why one quaternion (x, y, z, w) is invalid."""
-    text = f"quaternion (x, y, z, w) = {_fmt(values)}"
+    text = f'quaternion (x, y, z, w) = {_fmt(values)}'
     if not all(math.isfinite(v) for v in values):
-        return f"{text} has a NaN or Inf component"
+        return f'{text} has a NaN or Inf component'
     norm = math.hypot(*values)
     if norm < QUAT_MIN_NORM:
-        return f"{text} has norm {norm:.3g}, below {QUAT_MIN_NORM:g}: not a rotation"
+        return f'{text} has norm {norm:.3g}, below {QUAT_MIN_NORM:g}: not a rotation'
     if normalize:
-        return f"{text} has norm {norm:.9g}: too large to normalize in float64 (its square overflows)"
-    hint = "; pass normalize=True to accept it"
-    return f"{text} has norm {norm:.9g}, not within {QUAT_NORM_TOLERANCE:g} of 1{hint}"
+        return (
+            f'{text} has norm {norm:.9g}: too large to normalize in float64 (its square overflows)'
+        )
+    hint = '; pass normalize=True to accept it'
+    return f'{text} has norm {norm:.9g}, not within {QUAT_NORM_TOLERANCE:g} of 1{hint}'
 
 
 def quat_is_valid(norm2: float, normalize: bool) -> bool:
@@ -145,17 +149,23 @@ def batch_error(what: str, bad: np.ndarray, describe: Callable[[tuple], str]) ->
         return ConversionError(reason)
     count = int(bad.sum())
     where = index[0] if len(index) == 1 else index
-    return ConversionError(f"{count} of {bad.size} {what} invalid; the first, at index {where}: {reason}")
+    return ConversionError(
+        f'{count} of {bad.size} {what} invalid; the first, at index {where}: {reason}'
+    )
 
 
-def quat_array(quat: Any, normalize: bool, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+def quat_array(
+    quat: Any, normalize: bool, invalid: str
+) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Validate quaternions (..., 4): returns the array, its squared norms and the bad-row mask or None."""
-    q = float_array(quat, "quaternion", (4,))
-    norm2 = np.einsum("...i,...i->...", q, q)
+    q = float_array(quat, 'quaternion', (4,))
+    norm2 = np.einsum('...i,...i->...', q, q)
     return q, norm2, quat_norm_check(q, norm2, normalize, invalid)
 
 
-def quat_norm_check(q: np.ndarray, norm2: np.ndarray, normalize: bool, invalid: str) -> Optional[np.ndarray]:
+def quat_norm_check(
+    q: np.ndarray, norm2: np.ndarray, normalize: bool, invalid: str
+) -> Optional[np.ndarray]:
     """The bad-row mask of quaternions q (..., 4) with squared norms norm2, or None; raises per ``invalid``."""
     if normalize:
         ok = (norm2 >= QUAT_MIN_NORM2) & (norm2 < _INF)
@@ -164,12 +174,16 @@ def quat_norm_check(q: np.ndarray, norm2: np.ndarray, normalize: bool, invalid: 
     if ok.all():
         return None
     bad = ~ok
-    if invalid == "raise":
-        raise batch_error("quaternions are", bad, lambda i: describe_quat(q[i].tolist(), normalize))
+    if invalid == 'raise':
+        raise batch_error(
+            'quaternions are', bad, lambda i: describe_quat(q[i].tolist(), normalize)
+        )
     return bad
 
 
-def finite_array(value: Any, what: str, item_shape: tuple[int, ...], invalid: str) -> tuple[np.ndarray, Optional[np.ndarray]]:
+def finite_array(
+    value: Any, what: str, item_shape: tuple[int, ...], invalid: str
+) -> tuple[np.ndarray, Optional[np.ndarray]]:
     """Validate that every item is finite: returns the array and the bad-row mask or None."""
     array = float_array(value, what, item_shape)
     axes = tuple(range(-len(item_shape), 0))
@@ -177,9 +191,11 @@ def finite_array(value: Any, what: str, item_shape: tuple[int, ...], invalid: st
     if ok.all():
         return array, None
     bad = ~ok
-    if invalid == "raise":
+    if invalid == 'raise':
         raise batch_error(
-            f"{what} values are", bad, lambda i: f"{what} {_fmt(array[i].ravel().tolist())} has a NaN or Inf component"
+            f'{what} values are',
+            bad,
+            lambda i: f'{what} {_fmt(array[i].ravel().tolist())} has a NaN or Inf component',
         )
     return array, bad
 
@@ -200,75 +216,85 @@ def matrix_defects(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     return defect, det
 
 
-def matrix_check(m: np.ndarray, defect: np.ndarray, det: np.ndarray, invalid: str) -> Optional[np.ndarray]:
+def matrix_check(
+    m: np.ndarray, defect: np.ndarray, det: np.ndarray, invalid: str
+) -> Optional[np.ndarray]:
     """The bad-row mask of matrices (..., 3, 3) from their defects, or None; raises per ``invalid``."""
     ok = defect <= MATRIX_ORTHONORMAL_TOLERANCE
     if ok.all():
         return None
     bad = ~ok
-    if invalid == "raise":
-        raise batch_error("matrices are", bad, lambda i: describe_matrix(m[i], float(defect[i]), float(det[i])))
+    if invalid == 'raise':
+        raise batch_error(
+            'matrices are', bad, lambda i: describe_matrix(m[i], float(defect[i]), float(det[i]))
+        )
     return bad
 
 
 def describe_matrix(m: np.ndarray, defect: float, det: float) -> str:
     """Why one 3x3 matrix is not a rotation."""
-    text = "rotation matrix [" + ", ".join(_fmt(row) for row in m.tolist()) + "]"
+    text = 'rotation matrix [' + ', '.join(_fmt(row) for row in m.tolist()) + ']'
     if not np.isfinite(m).all():
-        return f"{text} has a NaN or Inf entry"
+        return f'{text} has a NaN or Inf entry'
     if det < 0.0:
-        return f"{text} has determinant {det:.6g}: a reflection, not a rotation"
+        return f'{text} has determinant {det:.6g}: a reflection, not a rotation'
     return (
-        f"{text} is not a rotation: its columns are off orthonormal and right-handed "
-        f"by {defect:.3g} > {MATRIX_ORTHONORMAL_TOLERANCE:g}"
+        f'{text} is not a rotation: its columns are off orthonormal and right-handed '
+        f'by {defect:.3g} > {MATRIX_ORTHONORMAL_TOLERANCE:g}'
     )
 
 
 def describe_axis(axis: Sequence[float], angle: float) -> str:
     """Why one axis-angle pair is invalid."""
-    text = f"axis {_fmt(axis)} with angle {angle:.9g}"
+    text = f'axis {_fmt(axis)} with angle {angle:.9g}'
     if not (all(math.isfinite(v) for v in axis) and math.isfinite(angle)):
-        return f"{text} has a NaN or Inf component"
-    return f"{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) but the angle is not zero"
+        return f'{text} has a NaN or Inf component'
+    return f'{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) but the angle is not zero'
 
 
 def describe_rotvec(rotvec: Sequence[float]) -> str:
     """Why one rotation vector is invalid."""
-    text = f"rotation vector {_fmt(rotvec)}"
+    text = f'rotation vector {_fmt(rotvec)}'
     if not all(math.isfinite(v) for v in rotvec):
-        return f"{text} has a NaN or Inf component"
-    return f"{text} is too long: its norm {math.hypot(*rotvec):.3g} overflows float64 arithmetic"
+        return f'{text} has a NaN or Inf component'
+    return f'{text} is too long: its norm {math.hypot(*rotvec):.3g} overflows float64 arithmetic'
 
 
-def axis_angle_arrays(axis: Any, angle: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
+def axis_angle_arrays(
+    axis: Any, angle: Any, invalid: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Validate axis (..., 3) and angle (...): returns axis, angle, axis norm (overflow-safe), bad mask or None."""
-    a = float_array(axis, "axis", (3,))
-    theta = float64_values(angle, "angle")
+    a = float_array(axis, 'axis', (3,))
+    theta = float64_values(angle, 'angle')
     try:
         a, theta = np.broadcast_arrays(a, theta[..., np.newaxis])
     except ValueError:
-        raise ConversionError(f"axis of shape {a.shape} and angle of shape {theta.shape} do not match") from None
+        raise ConversionError(
+            f'axis of shape {a.shape} and angle of shape {theta.shape} do not match'
+        ) from None
     theta = theta[..., 0]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid='ignore'):
         norm = np.hypot.reduce(a, axis=-1) if a.size else np.zeros(a.shape[:-1])
     ok = np.isfinite(norm) & np.isfinite(theta) & ((norm >= AXIS_MIN_NORM) | (theta == 0.0))
     if ok.all():
         return a, theta, norm, None
     bad = ~ok
-    if invalid == "raise":
-        raise batch_error("axis-angle pairs are", bad, lambda i: describe_axis(a[i].tolist(), float(theta[i])))
+    if invalid == 'raise':
+        raise batch_error(
+            'axis-angle pairs are', bad, lambda i: describe_axis(a[i].tolist(), float(theta[i]))
+        )
     return a, theta, norm, bad
 
 
 def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Validate rotation vectors (..., 3): returns them, their norms and the bad-row mask or None."""
-    r = float_array(rotvec, "rotation vector", (3,))
-    with np.errstate(all="ignore"):
-        norm = np.sqrt(np.einsum("...i,...i->...", r, r))
+    r = float_array(rotvec, 'rotation vector', (3,))
+    with np.errstate(all='ignore'):
+        norm = np.sqrt(np.einsum('...i,...i->...', r, r))
     ok = np.isfinite(norm)
     if ok.all():
         return r, norm, None
     bad = ~ok
-    if invalid == "raise":
-        raise batch_error("rotation vectors are", bad, lambda i: describe_rotvec(r[i].tolist()))
+    if invalid == 'raise':
+        raise batch_error('rotation vectors are', bad, lambda i: describe_rotvec(r[i].tolist()))
     return r, norm, bad

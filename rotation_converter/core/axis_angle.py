@@ -48,7 +48,9 @@ def _half_angle_sinc(theta, m: Backend):
     return m.select(theta > SMALL_ANGLE, m.sin(0.5 * safe) / safe, series)
 
 
-def _unit_quat_to_axis_angle_scalar(x: float, y: float, z: float, w: float) -> tuple[float, float, float, float]:
+def _unit_quat_to_axis_angle_scalar(
+    x: float, y: float, z: float, w: float
+) -> tuple[float, float, float, float]:
     """(ax, ay, az, angle) of a canonical unit quaternion; the identity has axis (1, 0, 0)."""
     norm = math.hypot(x, y, z)
     if norm == 0.0:
@@ -70,15 +72,17 @@ def _axis_angle_block(x, y, z, w):
     return vx, vy, vz, vnorm, angle, vnorm2 + w * w
 
 
-def _quat_blocks(quat: Any, normalize: bool, invalid: str, width: int, fill) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+def _quat_blocks(
+    quat: Any, normalize: bool, invalid: str, width: int, fill
+) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Run ``fill(block_out, *_axis_angle_block(...))`` over quaternions in blocks: (out, angle, bad)."""
-    q = float_array(quat, "quaternion", (4,))
+    q = float_array(quat, 'quaternion', (4,))
     flat = q.reshape(-1, 4)
     rows = len(flat)
     out = np.empty((rows, width))
     angle = np.empty(rows)
     norm2 = np.empty(rows)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         for start in range(0, rows, BLOCK_ROWS):
             stop = start + BLOCK_ROWS
             block = flat[start:stop]
@@ -110,7 +114,7 @@ def _fill_rotvec(out, vx, vy, vz, vnorm, angle) -> None:
 
 
 def quat_to_axis_angle(
-    quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = "raise"
+    quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = 'raise'
 ) -> AxisAngle:
     """(axis (..., 3), angle (...)) of quaternions (x, y, z, w): unit axis, angle in [0, pi] (or degrees).
 
@@ -126,7 +130,9 @@ def quat_to_axis_angle(
     return axis, angle * _DEG if degrees else angle
 
 
-def quat_to_rotvec(quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = "raise") -> np.ndarray:
+def quat_to_rotvec(
+    quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = 'raise'
+) -> np.ndarray:
     """Rotation vectors (..., 3) = unit axis * angle (angle in [0, pi]) of quaternions (x, y, z, w)."""
     check_policy(invalid)
     fast = scalar_components(quat, 4)
@@ -143,26 +149,32 @@ def _axis_angle_to_quat_kernel(ux, uy, uz, angle, m: Backend):
     return ux * s, uy * s, uz * s, m.cos(0.5 * angle)
 
 
-def axis_angle_to_quat(axis: Any, angle: Any, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def axis_angle_to_quat(
+    axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """Canonical unit quaternions (..., 4) (x, y, z, w) from axes (..., 3) (any non-zero length) and angles (...)."""
     check_policy(invalid)
     fast = scalar_components(axis, 3)
     if fast is not None and type(angle) in FAST_FLOAT_TYPES:
         theta = angle * _RAD if degrees else angle
         norm = math.hypot(*fast)
-        if math.isfinite(norm) and math.isfinite(theta) and (norm >= AXIS_MIN_NORM or theta == 0.0):
+        if (
+            math.isfinite(norm)
+            and math.isfinite(theta)
+            and (norm >= AXIS_MIN_NORM or theta == 0.0)
+        ):
             if norm < AXIS_MIN_NORM:
                 return np.array((0.0, 0.0, 0.0, 1.0))
             ax, ay, az = (v / norm for v in fast)
             x, y, z, w = _axis_angle_to_quat_kernel(ax, ay, az, theta, SCALAR)
             return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-        if invalid == "raise":
+        if invalid == 'raise':
             raise ConversionError(describe_axis(fast, theta))
         return np.full(4, np.nan)
     a, theta, norm, bad = axis_angle_arrays(axis, angle, invalid)
     if degrees:
         theta = theta * _RAD
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         usable = norm >= AXIS_MIN_NORM
         u = a / np.where(usable, norm, 1.0)[..., np.newaxis]
         u[~usable] = (1.0, 0.0, 0.0)  # a zero axis only passes validation with a zero angle
@@ -174,7 +186,7 @@ def axis_angle_to_quat(axis: Any, angle: Any, degrees: bool = False, *, invalid:
     return out
 
 
-def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
     """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation vectors (..., 3) (axis * angle)."""
     check_policy(invalid)
     fast = scalar_components(rotvec, 3)
@@ -187,7 +199,7 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise"
             x, y, z = rx * k, ry * k, rz * k
             return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
     r, theta, bad = rotvec_array(rotvec, invalid)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         if degrees:
             r = r * _RAD
             theta = theta * _RAD
@@ -195,7 +207,11 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise"
             r = np.where(bad[..., np.newaxis], 0.0, r)
             theta = np.where(bad, 0.0, theta)
         q = np.concatenate(
-            (r * _half_angle_sinc(theta, ARRAY)[..., np.newaxis], np.cos(0.5 * theta)[..., np.newaxis]), axis=-1
+            (
+                r * _half_angle_sinc(theta, ARRAY)[..., np.newaxis],
+                np.cos(0.5 * theta)[..., np.newaxis],
+            ),
+            axis=-1,
         )
         out = canonical_unit_quat(q)
     if bad is not None:
@@ -203,12 +219,14 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = "raise"
     return out
 
 
-def axis_angle_to_matrix(axis: Any, angle: Any, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def axis_angle_to_matrix(
+    axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """Rotation matrices (..., 3, 3) from axes (..., 3) and angles (...)."""
     return _unit_quat_to_matrix(axis_angle_to_quat(axis, angle, degrees, invalid=invalid))
 
 
-def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
     """Rotation matrices (..., 3, 3) from rotation vectors (..., 3)."""
     return _unit_quat_to_matrix(rotvec_to_quat(rotvec, degrees, invalid=invalid))
 
@@ -218,21 +236,25 @@ def _unit_quat_to_matrix(q: np.ndarray) -> np.ndarray:
     return np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
 
 
-def matrix_to_axis_angle(matrix: Any, degrees: bool = False, *, invalid: str = "raise") -> AxisAngle:
+def matrix_to_axis_angle(
+    matrix: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> AxisAngle:
     """(axis, angle) of rotation matrices; exact near 0 and pi (through Shepperd's quaternion and atan2)."""
-    return quat_to_axis_angle(matrix_to_quat(matrix, invalid=invalid), degrees, invalid="nan")
+    return quat_to_axis_angle(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
-def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
     """Rotation vectors (..., 3) of rotation matrices (..., 3, 3)."""
-    return quat_to_rotvec(matrix_to_quat(matrix, invalid=invalid), degrees, invalid="nan")
+    return quat_to_rotvec(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
 def euler_to_axis_angle(
-    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = "raise"
+    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> AxisAngle:
     """(axis, angle) from Euler angles (..., 3) in the order of ``axes``; ``degrees`` applies to both."""
-    return quat_to_axis_angle(euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid="nan")
+    return quat_to_axis_angle(
+        euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid='nan'
+    )
 
 
 def axis_angle_to_euler(
@@ -241,17 +263,21 @@ def axis_angle_to_euler(
     axes: str = DEFAULT_AXES,
     degrees: bool = False,
     *,
-    invalid: str = "raise",
+    invalid: str = 'raise',
     return_gimbal_lock: bool = False,
 ) -> EulerResult:
     """Euler angles (..., 3) in the order of ``axes`` from axes and angles; ``degrees`` applies to both."""
     q = axis_angle_to_quat(axis, angle, degrees, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid="nan", return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
 
 
-def euler_to_rotvec(angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = "raise") -> np.ndarray:
+def euler_to_rotvec(
+    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """Rotation vectors (..., 3) from Euler angles (..., 3); ``degrees`` applies to both."""
-    return quat_to_rotvec(euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid="nan")
+    return quat_to_rotvec(
+        euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid='nan'
+    )
 
 
 def rotvec_to_euler(
@@ -259,9 +285,9 @@ def rotvec_to_euler(
     axes: str = DEFAULT_AXES,
     degrees: bool = False,
     *,
-    invalid: str = "raise",
+    invalid: str = 'raise',
     return_gimbal_lock: bool = False,
 ) -> EulerResult:
     """Euler angles (..., 3) in the order of ``axes`` from rotation vectors (..., 3); ``degrees`` applies to both."""
     q = rotvec_to_quat(rotvec, degrees, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid="nan", return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)

@@ -30,13 +30,15 @@ def unwrap_angles(angles: Any, degrees: bool = False, *, previous: Any = None) -
     """
     a = np.asarray(angles, dtype=np.float64)
     if a.ndim not in (1, 2):
-        raise ConversionError(f"angles must have shape (N,) or (N, k), got shape {a.shape}")
+        raise ConversionError(f'angles must have shape (N,) or (N, k), got shape {a.shape}')
     columns = a.reshape(len(a), -1)
     turn = _TURN_DEGREES if degrees else _TURN_RADIANS
     out = columns.copy()
     start = None if previous is None else np.asarray(previous, dtype=np.float64).reshape(-1)
     if start is not None and start.size != columns.shape[1]:
-        raise ConversionError(f"previous has {start.size} angles, the series has {columns.shape[1]} columns")
+        raise ConversionError(
+            f'previous has {start.size} angles, the series has {columns.shape[1]} columns'
+        )
     for column in range(columns.shape[1]):
         values = columns[:, column]
         finite = np.flatnonzero(np.isfinite(values))
@@ -44,7 +46,9 @@ def unwrap_angles(angles: Any, degrees: bool = False, *, previous: Any = None) -
             continue
         kept = values[finite]
         if start is not None and math.isfinite(start[column]):
-            out[finite, column] = np.unwrap(np.concatenate(([start[column]], kept)), period=turn)[1:]
+            out[finite, column] = np.unwrap(np.concatenate(([start[column]], kept)), period=turn)[
+                1:
+            ]
         else:
             out[finite, column] = np.unwrap(kept, period=turn)
     return out.reshape(a.shape)
@@ -57,17 +61,17 @@ def quat_sign_continuity(quat: Any, *, previous: Optional[Any] = None) -> np.nda
     continuous.  ``previous`` (4,) is the last output row before ``quat``.
     NaN rows stay NaN and are skipped.
     """
-    q = float_array(quat, "quaternion", (4,)).reshape(-1, 4)
+    q = float_array(quat, 'quaternion', (4,)).reshape(-1, 4)
     out = q.copy()
     valid = np.flatnonzero(np.isfinite(q).all(axis=1))
     if valid.size == 0:
         return out
     kept = q[valid]
-    dots = np.einsum("ij,ij->i", kept[1:], kept[:-1])
+    dots = np.einsum('ij,ij->i', kept[1:], kept[:-1])
     steps = np.where(dots < 0.0, -1.0, 1.0)
     first = 1.0
     if previous is not None:
-        anchor = float_array(previous, "previous quaternion", (4,)).reshape(4)
+        anchor = float_array(previous, 'previous quaternion', (4,)).reshape(4)
         if np.isfinite(anchor).all() and float(kept[0] @ anchor) < 0.0:
             first = -1.0
     signs = np.cumprod(np.concatenate(([first], steps)))

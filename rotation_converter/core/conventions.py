@@ -15,8 +15,8 @@ from typing import NamedTuple
 
 from .errors import ConversionError
 
-AXIS_LETTERS = "xyz"
-DEFAULT_AXES = "sxyz"
+AXIS_LETTERS = 'xyz'
+DEFAULT_AXES = 'sxyz'
 
 
 class EulerConvention(NamedTuple):
@@ -41,31 +41,34 @@ class EulerConvention(NamedTuple):
 
 def _build_table() -> dict[str, EulerConvention]:
     table: dict[str, EulerConvention] = {}
-    for frame, letters in product("sr", product(AXIS_LETTERS, repeat=3)):
+    for frame, letters in product('sr', product(AXIS_LETTERS, repeat=3)):
         first, second, third = letters
         if first == second or second == third:
             continue
-        intrinsic = frame == "r"
+        intrinsic = frame == 'r'
         i, j = AXIS_LETTERS.index(first), AXIS_LETTERS.index(second)
         if intrinsic:
             i = AXIS_LETTERS.index(third)
         proper = first == third
         k = 3 - i - j
         parity = 1 if (j - i) % 3 == 1 else -1
-        name = frame + "".join(letters)
+        name = frame + ''.join(letters)
         table[name] = EulerConvention(name, letters, i, j, k, parity, proper, intrinsic)
     return table
 
 
 CONVENTIONS: dict[str, EulerConvention] = _build_table()
 AXES_STRINGS: tuple[str, ...] = tuple(sorted(CONVENTIONS))
-ALIASES: dict[str, str] = {"rpy": "sxyz"}
+ALIASES: dict[str, str] = {'rpy': 'sxyz'}
 for _name in AXES_STRINGS:
-    ALIASES[_name[1:] if _name[0] == "s" else _name[1:].upper()] = _name
+    ALIASES[_name[1:] if _name[0] == 's' else _name[1:].upper()] = _name
 del _name
 
 # Every accepted spelling (the 24 strings and their aliases) -> its convention.
-CONVENTION_LOOKUP: dict[str, EulerConvention] = {**CONVENTIONS, **{a: CONVENTIONS[n] for a, n in ALIASES.items()}}
+CONVENTION_LOOKUP: dict[str, EulerConvention] = {
+    **CONVENTIONS,
+    **{a: CONVENTIONS[n] for a, n in ALIASES.items()},
+}
 
 
 def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
@@ -74,7 +77,7 @@ def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
         return CONVENTION_LOOKUP[axes]
     except (KeyError, TypeError):
         raise ConversionError(
-            f"unknown Euler axes {axes!r}: expected one of {', '.join(AXES_STRINGS)} "
+            f'unknown Euler axes {axes!r}: expected one of {", ".join(AXES_STRINGS)} '
             f"(tf/transforms3d), their scipy spellings such as 'xyz' (extrinsic) or 'XYZ' "
             f"(intrinsic), or 'rpy' (= sxyz)"
         ) from None
@@ -83,11 +86,11 @@ def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
 def euler_angle_names(axes: str = DEFAULT_AXES) -> tuple[str, str, str]:
     """Names of the three angles in order: roll, pitch, yaw for sxyz; else the axis letters."""
     conv = euler_convention(axes)
-    if conv.name == "sxyz":
-        return ("roll", "pitch", "yaw")
-    if conv.name == "rzyx":
-        return ("yaw", "pitch", "roll")
+    if conv.name == 'sxyz':
+        return ('roll', 'pitch', 'yaw')
+    if conv.name == 'rzyx':
+        return ('yaw', 'pitch', 'roll')
     first, second, third = conv.axes
     if conv.proper:
-        return (first + "1", second, third + "2")
+        return (first + '1', second, third + '2')
     return (first, second, third)

@@ -42,7 +42,7 @@ from .tolerances import GIMBAL_LOCK_TOLERANCE, HALF_PI, PI, QUAT_NORM2_HIGH, QUA
 _DEG = 180.0 / math.pi
 _RAD = math.pi / 180.0
 _LOCK_HIGH = PI - GIMBAL_LOCK_TOLERANCE
-_NAN = float("nan")
+_NAN = float('nan')
 
 EulerResult = Union[np.ndarray, tuple]
 
@@ -145,7 +145,7 @@ def quat_to_euler(
     degrees: bool = False,
     *,
     normalize: bool = False,
-    invalid: str = "raise",
+    invalid: str = 'raise',
     return_gimbal_lock: bool = False,
 ) -> EulerResult:
     """Euler angles (..., 3) in the order of ``axes`` (default sxyz: roll, pitch, yaw) from (x, y, z, w).
@@ -156,22 +156,26 @@ def quat_to_euler(
     """
     conv = CONVENTION_LOOKUP.get(axes) if type(axes) is str else None
     if conv is None:
-        conv = euler_convention(axes)  # aliases are in the lookup too: this raises, naming the valid strings
-    if invalid != "raise":
+        conv = euler_convention(
+            axes
+        )  # aliases are in the lookup too: this raises, naming the valid strings
+    if invalid != 'raise':
         check_policy(invalid)
     kind = type(quat)
     if ((kind is tuple or kind is list) and len(quat) == 4) or (
-        kind is np.ndarray and quat.shape == (4,) and quat.dtype.kind == "f"
+        kind is np.ndarray and quat.shape == (4,) and quat.dtype.kind == 'f'
     ):
         x, y, z, w = quat.tolist() if kind is np.ndarray else quat
         # Python floats (the node's case) short-circuit; other types take the array path, exactly.
-        if (type(x) is float and type(y) is float and type(z) is float and type(w) is float) or all_floats(
-            x, y, z, w
-        ):
+        if (
+            type(x) is float and type(y) is float and type(z) is float and type(w) is float
+        ) or all_floats(x, y, z, w):
             # The single-item kernel, inline (a call costs ~10% here): the node's per-message path.
             norm2 = x * x + y * y + z * z + w * w
-            if not QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH and not quat_is_valid(norm2, normalize):
-                if invalid == "raise":
+            if not QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH and not quat_is_valid(
+                norm2, normalize
+            ):
+                if invalid == 'raise':
                     raise ConversionError(describe_quat((x, y, z, w), normalize))
                 angles = np.full(3, np.nan)
                 return (angles, False) if return_gimbal_lock else angles
@@ -185,7 +189,9 @@ def quat_to_euler(
             middle = 2.0 * atan2(hypot(c, d), hypot(a, b))
             locked = not GIMBAL_LOCK_TOLERANCE <= middle <= _LOCK_HIGH
             if locked:
-                first, third = _locked_angles(a, b, c, d, middle < GIMBAL_LOCK_TOLERANCE, conv, atan2)
+                first, third = _locked_angles(
+                    a, b, c, d, middle < GIMBAL_LOCK_TOLERANCE, conv, atan2
+                )
             else:
                 ac, bd, bc, ad = a * c, b * d, b * c, a * d
                 first = atan2(bc - ad + 0.0, ac + bd)
@@ -206,13 +212,13 @@ def quat_to_euler(
                 first, middle, third = first * _DEG, middle * _DEG, third * _DEG
             angles = np.array((first, middle, third))
             return (angles, locked) if return_gimbal_lock else angles
-    q = float_array(quat, "quaternion", (4,))
+    q = float_array(quat, 'quaternion', (4,))
     flat = q.reshape(-1, 4)
     rows = len(flat)
     out = np.empty((rows, 3))
     locked = np.empty(rows, dtype=bool)
     norm2 = np.empty(rows)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         for start in range(0, rows, BLOCK_ROWS):
             stop = start + BLOCK_ROWS
             block = flat[start:stop]
@@ -235,7 +241,7 @@ def quat_to_euler(
 
 
 def euler_to_quat(
-    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = "raise"
+    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
     """Canonical unit quaternions (..., 4) (x, y, z, w) from Euler angles (..., 3) in the order of ``axes``."""
     conv = euler_convention(axes)
@@ -247,10 +253,10 @@ def euler_to_quat(
             a1, a2, a3 = a1 * _RAD, a2 * _RAD, a3 * _RAD
         x, y, z, w = _euler_to_quat_kernel(a1, a2, a3, conv, SCALAR)
         return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-    e, bad = finite_array(angles, "Euler angles", (3,), invalid)
+    e, bad = finite_array(angles, 'Euler angles', (3,), invalid)
     if degrees:
         e = e * _RAD
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         x, y, z, w = _euler_to_quat_kernel(e[..., 0], e[..., 1], e[..., 2], conv, ARRAY)
         q = np.stack((x, y, z, w), axis=-1)
         out = canonical_unit_quat(q)
@@ -260,7 +266,7 @@ def euler_to_quat(
 
 
 def euler_to_matrix(
-    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = "raise"
+    angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
     """Rotation matrices (..., 3, 3) from Euler angles (..., 3); sxyz gives R = Rz(yaw) Ry(pitch) Rx(roll)."""
     q = euler_to_quat(angles, axes, degrees, invalid=invalid)
@@ -273,23 +279,30 @@ def matrix_to_euler(
     axes: str = DEFAULT_AXES,
     degrees: bool = False,
     *,
-    invalid: str = "raise",
+    invalid: str = 'raise',
     return_gimbal_lock: bool = False,
 ) -> EulerResult:
     """Euler angles (..., 3) in the order of ``axes`` from rotation matrices (..., 3, 3); see quat_to_euler."""
     q = matrix_to_quat(matrix, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid="nan", return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
 
 
 def euler_to_euler(
-    angles: Any, from_axes: str, to_axes: str, degrees: bool = False, *, invalid: str = "raise", return_gimbal_lock: bool = False
+    angles: Any,
+    from_axes: str,
+    to_axes: str,
+    degrees: bool = False,
+    *,
+    invalid: str = 'raise',
+    return_gimbal_lock: bool = False,
 ) -> EulerResult:
     """Re-express Euler angles (..., 3) given in ``from_axes`` in ``to_axes`` (same units)."""
     q = euler_to_quat(angles, from_axes, degrees, invalid=invalid)
-    return quat_to_euler(q, to_axes, degrees, invalid="nan", return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, to_axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
 
 
-def gimbal_lock(quat: Any, axes: str = DEFAULT_AXES, *, normalize: bool = False) -> Union[bool, np.ndarray]:
+def gimbal_lock(
+    quat: Any, axes: str = DEFAULT_AXES, *, normalize: bool = False
+) -> Union[bool, np.ndarray]:
     """Whether each rotation (x, y, z, w) is at gimbal lock for ``axes`` (see GIMBAL_LOCK_TOLERANCE)."""
     return quat_to_euler(quat, axes, normalize=normalize, return_gimbal_lock=True)[1]
-

@@ -21,15 +21,19 @@ from ._inputs import (
 from .errors import ConversionError
 from .tolerances import QUAT_MIN_NORM2
 
-_NAN4 = (float("nan"),) * 4
+_NAN4 = (float('nan'),) * 4
 
 
 def _flips(x: float, y: float, z: float, w: float) -> bool:
     """Whether -q rather than q is canonical, which has w > 0, or w == 0 and its first non-zero of x, y, z > 0."""
-    return w < 0.0 or (w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0)))))
+    return w < 0.0 or (
+        w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0))))
+    )
 
 
-def canonical_quat_scalar(x: float, y: float, z: float, w: float, norm2: float) -> tuple[float, float, float, float]:
+def canonical_quat_scalar(
+    x: float, y: float, z: float, w: float, norm2: float
+) -> tuple[float, float, float, float]:
     """Unit (x, y, z, w) with the canonical sign (see _flips)."""
     scale = -(norm2**-0.5) if _flips(x, y, z, w) else norm2**-0.5
     return (x * scale + 0.0, y * scale + 0.0, z * scale + 0.0, w * scale + 0.0)
@@ -54,7 +58,7 @@ def canonical_quat_array(q: np.ndarray, norm2: np.ndarray) -> np.ndarray:
 
 def canonical_unit_quat(q: np.ndarray) -> np.ndarray:
     """canonical_quat_array of quaternions (..., 4) whose squared norms are not known yet."""
-    return canonical_quat_array(q, np.einsum("...i,...i->...", q, q))
+    return canonical_quat_array(q, np.einsum('...i,...i->...', q, q))
 
 
 def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[tuple, float]:
@@ -63,30 +67,30 @@ def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[t
     norm2 = x * x + y * y + z * z + w * w
     if quat_is_valid(norm2, normalize):
         return quat, norm2
-    if invalid == "raise":
+    if invalid == 'raise':
         raise ConversionError(describe_quat(quat, normalize))
-    return _NAN4, float("nan")
+    return _NAN4, float('nan')
 
 
-def quat_normalize(quat: Any, *, invalid: str = "raise") -> np.ndarray:
+def quat_normalize(quat: Any, *, invalid: str = 'raise') -> np.ndarray:
     """Unit quaternions (x, y, z, w), sign kept; zero, NaN or Inf quaternions are errors."""
     check_policy(invalid)
     q, norm2, bad = quat_array(quat, True, invalid)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         out = q / np.sqrt(norm2)[..., np.newaxis]
     if bad is not None:
         out[bad] = np.nan
     return out
 
 
-def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = "raise") -> np.ndarray:
+def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = 'raise') -> np.ndarray:
     """Unit quaternions (x, y, z, w) with w >= 0: the one of q and -q that conversions return."""
     check_policy(invalid)
     fast = scalar_components(quat, 4)
     if fast is not None:
         q, norm2 = validated_quat_scalar(fast, normalize, invalid)
         return np.array(canonical_quat_scalar(*q, norm2))
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         q, norm2, bad = quat_array(quat, normalize, invalid)
         out = canonical_quat_array(q, norm2)
     if bad is not None:
@@ -96,12 +100,14 @@ def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = "raise"
 
 def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
     """Hamilton product q1 * q2 of (x, y, z, w) quaternions: rotate by q2, then by q1. Broadcasts."""
-    a = float_array(q1, "quaternion", (4,))
-    b = float_array(q2, "quaternion", (4,))
+    a = float_array(q1, 'quaternion', (4,))
+    b = float_array(q2, 'quaternion', (4,))
     try:
         np.broadcast_shapes(a.shape, b.shape)
     except ValueError:
-        raise ConversionError(f"quaternions of shapes {a.shape} and {b.shape} do not broadcast together") from None
+        raise ConversionError(
+            f'quaternions of shapes {a.shape} and {b.shape} do not broadcast together'
+        ) from None
     x1, y1, z1, w1 = np.moveaxis(a, -1, 0)
     x2, y2, z2, w2 = np.moveaxis(b, -1, 0)
     return np.stack(
@@ -117,17 +123,17 @@ def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
 
 def quat_conjugate(quat: Any) -> np.ndarray:
     """(-x, -y, -z, w): the inverse rotation of a unit quaternion."""
-    q = float_array(quat, "quaternion", (4,))
+    q = float_array(quat, 'quaternion', (4,))
     return q * np.array([-1.0, -1.0, -1.0, 1.0])
 
 
 def quat_inverse(quat: Any) -> np.ndarray:
     """Inverse quaternion conjugate(q) / |q|^2; a zero, NaN or Inf quaternion is an error."""
-    q = float_array(quat, "quaternion", (4,))
-    norm2 = np.einsum("...i,...i->...", q, q)
+    q = float_array(quat, 'quaternion', (4,))
+    norm2 = np.einsum('...i,...i->...', q, q)
     bad = ~((norm2 >= QUAT_MIN_NORM2) & np.isfinite(norm2))
     if bad.any():
-        raise batch_error("quaternions are", bad, lambda i: describe_quat(q[i].tolist(), True))
+        raise batch_error('quaternions are', bad, lambda i: describe_quat(q[i].tolist(), True))
     return quat_conjugate(q) / norm2[..., np.newaxis]
 
 
@@ -145,7 +151,7 @@ def _quat_to_matrix_kernel(x, y, z, w, norm2):
     )  # fmt: skip
 
 
-def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = "raise") -> np.ndarray:
+def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = 'raise') -> np.ndarray:
     """Rotation matrices (..., 3, 3), acting on column vectors, from quaternions (..., 4) (x, y, z, w)."""
     check_policy(invalid)
     fast = scalar_components(quat, 4)
@@ -153,7 +159,7 @@ def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = "raise"
         (x, y, z, w), norm2 = validated_quat_scalar(fast, normalize, invalid)
         return np.array(_quat_to_matrix_kernel(x, y, z, w, norm2)).reshape(3, 3)
     q, norm2, bad = quat_array(quat, normalize, invalid)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], norm2)
         out = np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
     if bad is not None:
@@ -191,16 +197,16 @@ def _matrix_to_quat_block(m: np.ndarray):
     return x * scale + 0.0, y * scale + 0.0, z * scale + 0.0, w * scale + 0.0, defect, det
 
 
-def matrix_to_quat(matrix: Any, *, invalid: str = "raise") -> np.ndarray:
+def matrix_to_quat(matrix: Any, *, invalid: str = 'raise') -> np.ndarray:
     """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation matrices (..., 3, 3) (v' = R v)."""
     check_policy(invalid)
-    m = float_array(matrix, "rotation matrix", (3, 3))
+    m = float_array(matrix, 'rotation matrix', (3, 3))
     flat = m.reshape(-1, 9)
     rows = len(flat)
     out = np.empty((rows, 4))
     defect = np.empty(rows)
     det = np.empty(rows)
-    with np.errstate(all="ignore"):  # bad rows are masked below, not warned about
+    with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         for start in range(0, rows, BLOCK_ROWS):
             stop = start + BLOCK_ROWS
             *quat, defect[start:stop], det[start:stop] = _matrix_to_quat_block(flat[start:stop])

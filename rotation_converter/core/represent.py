@@ -16,11 +16,11 @@ from .quaternion import matrix_to_quat, quat_canonical, quat_to_matrix
 
 # Input representation -> number of values it takes (axis_angle: axis x, y, z then angle; matrix: row-major).
 REPRESENTATION_SIZES: dict[str, int] = {
-    "quaternion": 4,
-    "euler": 3,
-    "axis_angle": 4,
-    "rotation_vector": 3,
-    "matrix": 9,
+    'quaternion': 4,
+    'euler': 3,
+    'axis_angle': 4,
+    'rotation_vector': 3,
+    'matrix': 9,
 }
 REPRESENTATIONS: tuple[str, ...] = tuple(REPRESENTATION_SIZES)
 
@@ -42,49 +42,59 @@ class Representations:
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready dict with the keys of the CLI's --json output."""
         return {
-            "quaternion": list(self.quaternion),
-            "matrix": [list(row) for row in self.matrix],
-            "euler": list(self.euler),
-            "axes": self.axes,
-            "degrees": self.degrees,
-            "axis": list(self.axis),
-            "angle": self.angle,
-            "rotation_vector": list(self.rotation_vector),
-            "gimbal_lock": self.gimbal_lock,
+            'quaternion': list(self.quaternion),
+            'matrix': [list(row) for row in self.matrix],
+            'euler': list(self.euler),
+            'axes': self.axes,
+            'degrees': self.degrees,
+            'axis': list(self.axis),
+            'angle': self.angle,
+            'rotation_vector': list(self.rotation_vector),
+            'gimbal_lock': self.gimbal_lock,
         }
 
 
 def quat_from_representation(
-    representation: str, values: Sequence[float], axes: str = DEFAULT_AXES, degrees: bool = False,
-    *, normalize: bool = False,
+    representation: str,
+    values: Sequence[float],
+    axes: str = DEFAULT_AXES,
+    degrees: bool = False,
+    *,
+    normalize: bool = False,
 ) -> np.ndarray:
     """Canonical quaternion (x, y, z, w) of one rotation given as ``representation`` and its values."""
     size = REPRESENTATION_SIZES.get(representation) if isinstance(representation, str) else None
     if size is None:
         raise ConversionError(
-            f"unknown representation {representation!r}: expected one of {', '.join(REPRESENTATIONS)}"
+            f'unknown representation {representation!r}: expected one of {", ".join(REPRESENTATIONS)}'
         )
     array = float64_values(values, representation)
     if array.shape != (size,):
-        raise ConversionError(f"{representation} takes {size} numbers, got shape {array.shape}: {values!r}")
+        raise ConversionError(
+            f'{representation} takes {size} numbers, got shape {array.shape}: {values!r}'
+        )
     values = array.tolist()
-    if representation == "quaternion":
+    if representation == 'quaternion':
         return quat_canonical(values, normalize=normalize)
-    if representation == "euler":
+    if representation == 'euler':
         return euler_to_quat(values, axes, degrees)
-    if representation == "axis_angle":
+    if representation == 'axis_angle':
         return axis_angle_to_quat(values[:3], float(values[3]), degrees)
-    if representation == "rotation_vector":
+    if representation == 'rotation_vector':
         return rotvec_to_quat(values, degrees)
     return matrix_to_quat(np.reshape(array, (3, 3)))
 
 
-def all_representations(quat: Any, axes: str = DEFAULT_AXES, degrees: bool = False) -> Representations:
+def all_representations(
+    quat: Any, axes: str = DEFAULT_AXES, degrees: bool = False
+) -> Representations:
     """Every representation of one rotation (x, y, z, w); Euler in ``axes``; ``degrees`` for Euler and angle."""
     conv = euler_convention(axes)
     q = quat_canonical(quat)
     if q.shape != (4,):
-        raise ConversionError(f"all_representations takes one rotation (x, y, z, w), got shape {q.shape[:-1] + (4,)}")
+        raise ConversionError(
+            f'all_representations takes one rotation (x, y, z, w), got shape {q.shape[:-1] + (4,)}'
+        )
     euler, locked = quat_to_euler(q, conv.name, degrees, return_gimbal_lock=True)
     axis, angle = quat_to_axis_angle(q, degrees)
     return Representations(
@@ -101,8 +111,16 @@ def all_representations(quat: Any, axes: str = DEFAULT_AXES, degrees: bool = Fal
 
 
 def convert(
-    representation: str, values: Sequence[float], axes: str = DEFAULT_AXES, degrees: bool = False,
-    *, normalize: bool = False,
+    representation: str,
+    values: Sequence[float],
+    axes: str = DEFAULT_AXES,
+    degrees: bool = False,
+    *,
+    normalize: bool = False,
 ) -> Representations:
     """Every representation of one rotation given as ``representation`` (see REPRESENTATION_SIZES)."""
-    return all_representations(quat_from_representation(representation, values, axes, degrees, normalize=normalize), axes, degrees)
+    return all_representations(
+        quat_from_representation(representation, values, axes, degrees, normalize=normalize),
+        axes,
+        degrees,
+    )
