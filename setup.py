@@ -13,6 +13,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     # rclpy and the message packages come from ROS (rosdep / the ROS wheels),
     # rosbags (optional, for bags without ROS) from pip: see README.md.
@@ -25,9 +26,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'rotation_converter_node = rotation_converter.node:main',
+            'rotation_converter_node = rotation_converter.entry_points:node_main',
             'rotation_converter = rotation_converter.cli:main',
-            'rotation_converter_bag = rotation_converter.bag:main',
+            'rotation_converter_bag = rotation_converter.entry_points:bag_main',
         ],
     },
 )

@@ -10,20 +10,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from importlib import import_module
 from typing import NoReturn, Optional, Sequence
 
 from .core import AXES_STRINGS, ConversionError, Representations, convert, euler_angle_names
 from .core.represent import REPRESENTATION_SIZES, REPRESENTATIONS
+from .entry_points import FRONT_ENDS, run_front_end
 
 PROG = 'rotation_converter'
 EXIT_USAGE = 2
-# Sub-command -> module whose main(argv) -> int runs it (imported on demand: they need ROS or rosbags).
-FRONT_ENDS = {
-    'node': 'rotation_converter.node',
-    'bag': 'rotation_converter.bag',
-    'demo': 'rotation_converter.demo',
-}
 OUTPUTS = REPRESENTATIONS + ('all',)
 
 
@@ -128,5 +122,5 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if command == 'convert':
         return run_convert(rest)
     if command in FRONT_ENDS:
-        return int(import_module(FRONT_ENDS[command]).main(rest) or 0)
+        return run_front_end(command, rest)
     return _fail(f'unknown command {command!r}: expected one of {commands}')

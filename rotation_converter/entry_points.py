@@ -1,0 +1,72 @@
+"""Start the front ends that need ROS or rosbags, or say in one line what is missing.
+
+``rotation_converter {node,bag,demo}``, ``rotation_converter_node`` and
+``rotation_converter_bag`` all come through here, so that a missing rclpy,
+message package or rosbags gives one line on stderr naming the fix and exit
+status 2 instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+from importlib import import_module
+from typing import Optional, Sequence
+
+__all__ = ['FRONT_ENDS', 'bag_main', 'missing_dependency_message', 'node_main', 'run_front_end']
+
+PROG = 'rotation_converter'
+EXIT_USAGE = 2
+# Sub-command -> module whose main(argv) -> int runs it (imported on demand).
+FRONT_ENDS = {
+    'node': 'rotation_converter.node',
+    'bag': 'rotation_converter.bag',
+    'demo': 'rotation_converter.demo',
+}
+_ROS_FIX = (
+    'source your ROS 2 Jazzy setup (source /opt/ros/jazzy/setup.bash, then your workspace\'s '
+    'install/setup.bash), or use the development environment (make run / make shell)'
+)
+# Top-level module that may be missing -> how to get it.
+_FIXES = {
+    'rosbags': "pip install 'rosbags==0.11.*' (it has no rosdep key)",
+    'rotation_converter_interfaces': (
+        'build rotation_converter_interfaces in your workspace (colcon build) and source '
+        'install/setup.bash'
+    ),
+}
+_ROS_MODULES = ('rclpy', 'rcl_interfaces', 'ament_index_python', 'rosidl_runtime_py')
+
+
+def missing_dependency_message(command: str, module: Optional[str]) -> Optional[str]:
+    """The one-line error for ``command`` when importing ``module`` failed, or None if unknown."""
+    top = (module or '').split('.')[0]
+    if top in _FIXES:
+        fix = _FIXES[top]
+    elif top in _ROS_MODULES or top.endswith('_msgs'):
+        fix = _ROS_FIX
+    else:
+        return None
+    return f'{PROG} {command}: error: needs the Python module {top!r}, which is not installed: {fix}'
+
+
+def run_front_end(command: str, argv: Sequence[str]) -> int:
+    """Import the front end of ``command`` and run its ``main(argv)``; return the exit status."""
+    # Some front ends import ROS lazily, inside main: a missing module shows up there too.
+    try:
+        return int(import_module(FRONT_ENDS[command]).main(list(argv)) or 0)
+    except ModuleNotFoundError as error:
+        message = missing_dependency_message(command, error.name)
+        if message is None:
+            raise
+        print(message, file=sys.stderr)
+        return EXIT_USAGE
+
+
+def node_main() -> int:
+    """Entry point of ``rotation_converter_node``."""
+    return run_front_end('node', sys.argv[1:])
+
+
+def bag_main() -> int:
+    """Entry point of ``rotation_converter_bag``."""
+    return run_front_end('bag', sys.argv[1:])

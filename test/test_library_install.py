@@ -1,0 +1,73 @@
+"""The library alone: ``pip install .`` into a virtual environment that has nothing else.
+
+The core, ``rotation_converter convert`` and the library API work with numpy only; the front
+ends that need ROS or rosbags say in one line what is missing (exit status 2), no traceback.
+"""
+
+import os
+import subprocess
+import sys
+
+from conftest import in_development_environment, REPO_ROOT
+import pytest
+
+pytestmark = pytest.mark.skipif(
+    not in_development_environment(),
+    reason='installs the development checkout; this run tests an installed build',
+)
+PIP_TIMEOUT_S = 600
+LIBRARY_SNIPPET = """
+import rotation_converter.core as rc
+roll, pitch, yaw = rc.quat_to_euler((0.0, 0.0, 0.7071067811865476, 0.7071067811865476), 'sxyz',
+                                    degrees=True)
+print(float(roll), float(pitch), float(yaw))
+"""
+
+
+@pytest.fixture(scope='module')
+def library_venv(tmp_path_factory):
+    venv = tmp_path_factory.mktemp('library') / 'venv'
+    subprocess.run([sys.executable, '-m', 'venv', str(venv)], check=True)
+    result = subprocess.run([str(venv / 'bin' / 'python'), '-m', 'pip', 'install', '-q', REPO_ROOT],
+                            capture_output=True, text=True, timeout=PIP_TIMEOUT_S)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return venv
+
+
+def _run(venv, *args):
+    env = {k: v for k, v in os.environ.items()
+           if k not in ('PYTHONPATH', 'AMENT_PREFIX_PATH', 'LD_LIBRARY_PATH')}
+    return subprocess.run([str(venv / 'bin' / args[0]), *args[1:]], capture_output=True,
+                          text=True, timeout=60, env=env, cwd=venv)
+
+
+def test_only_numpy_comes_with_it(library_venv):
+    listed = _run(library_venv, 'python', '-m', 'pip', 'list', '--format=freeze').stdout
+    names = {line.split('==')[0].lower().replace('_', '-') for line in listed.split()}
+    assert 'numpy' in names and 'rotation-converter' in names
+    assert not names & {'rclpy', 'rosbags', 'matplotlib', 'scipy'}, names
+
+
+def test_the_library_and_the_convert_command_work(library_venv):
+    result = _run(library_venv, 'python', '-c', LIBRARY_SNIPPET)
+    assert result.returncode == 0, result.stderr
+    roll, pitch, yaw = (float(v) for v in result.stdout.split())
+    assert abs(yaw - 90.0) < 1e-9 and abs(roll) < 1e-9 and abs(pitch) < 1e-9, result.stdout
+    result = _run(library_venv, 'rotation_converter', 'convert', '--from', 'euler', '0', '0',
+                  '90', '--degrees', '--to', 'quaternion')
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split()[-4:] == ['0', '0', '0.7071067812', '0.7071067812'], result.stdout
+
+
+@pytest.mark.parametrize('command, missing', [
+    (('rotation_converter', 'node'), 'rclpy'),
+    (('rotation_converter_node',), 'rclpy'),
+    (('rotation_converter', 'bag', 'some.bag'), 'rosbags'),
+    (('rotation_converter_bag', 'some.bag'), 'rosbags'),
+    (('rotation_converter', 'demo'), 'rclpy'),
+])
+def test_front_ends_name_what_is_missing(library_venv, command, missing):
+    result = _run(library_venv, *command)
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and f"'{missing}'" in lines[0] and 'install' in lines[0], lines
