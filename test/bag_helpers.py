@@ -2,8 +2,8 @@
 
 import csv
 import subprocess
-import sys
 
+from conftest import installed_command
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -51,9 +51,9 @@ def write_bag(path, storage, messages):
 
 
 def run_bag(*args, timeout=120):
-    """``python -m rotation_converter bag ARGS`` as a subprocess, as a user runs it."""
+    """``rotation_converter_bag ARGS`` (the installed executable) as a subprocess, as a user runs it."""
     return subprocess.run(
-        [sys.executable, '-m', 'rotation_converter', 'bag', *map(str, args)],
+        [*installed_command('rotation_converter_bag'), *map(str, args)],
         capture_output=True,
         text=True,
         timeout=timeout,

@@ -38,6 +38,19 @@ atexit.register(shutil.rmtree, _ros_log_dir, ignore_errors=True)
 os.environ.setdefault('AMENT_PREFIX_PATH', sys.prefix)
 
 REPO_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# What the linter tests (test_flake8, test_pep257, test_copyright) check: the package's own
+# Python files, not the virtual environments or build folders beside them.
+LINTED_PATHS = [
+    os.path.join(REPO_ROOT, name)
+    for name in ('rotation_converter', 'test', 'bench', 'tools', 'launch', 'setup.py')
+    if os.path.exists(os.path.join(REPO_ROOT, name))
+]
+LINTER_MARKERS = ('linter', 'flake8', 'pep257', 'copyright')
+
+
+def pytest_configure(config):
+    for marker in LINTER_MARKERS:
+        config.addinivalue_line('markers', f'{marker}: one of the ROS linter tests')
 
 
 def pytest_report_header(config):
@@ -113,6 +126,48 @@ class ManagedProcess:
             os.unlink(self._log.name)
         except OSError:
             pass
+
+
+# This package's executables and the ``python -m rotation_converter`` arguments that do the same
+# from a source tree.
+_MODULE_ARGS = {
+    'rotation_converter': (),
+    'rotation_converter_bag': ('bag',),
+    'rotation_converter_node': ('node',),
+}
+
+
+def installed_command(executable):
+    """The argv prefix that runs one of this package's executables, found as ``ros2 run`` finds it.
+
+    With ROS (ament_index_python importable): ``<prefix>/lib/rotation_converter/<executable>``,
+    where ``<prefix>`` is the package's prefix in the ament index, i.e. the install space of a
+    sourced colcon workspace, or .venv after ``make setup``.  Without ROS (the numpy-1.26 venv,
+    which tests the source tree on purpose): ``python -m rotation_converter ...``.
+    """
+    try:
+        from ament_index_python.packages import get_package_prefix
+    except ImportError:
+        return [sys.executable, '-m', 'rotation_converter', *_MODULE_ARGS[executable]]
+    path = os.path.join(get_package_prefix('rotation_converter'), 'lib', 'rotation_converter',
+                        executable)
+    if not os.access(path, os.X_OK):
+        pytest.fail(f'{path} is not an executable: build and source the workspace, or make setup')
+    return [path]
+
+
+def in_development_environment():
+    """Whether the tests run in the development .venv of ``make setup``, not an install space.
+
+    There the ament index has rotation_converter in the interpreter's own prefix (.venv, where the
+    Makefile installed it editable); in a colcon workspace its prefix is install/rotation_converter.
+    """
+    try:
+        from ament_index_python.packages import get_package_prefix
+    except ImportError:
+        return False
+    return os.path.realpath(get_package_prefix('rotation_converter')) == os.path.realpath(
+        sys.prefix)
 
 
 def wait_for(predicate, timeout, interval=0.05):

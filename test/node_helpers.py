@@ -4,12 +4,10 @@ Everything is real rclpy over DDS (shared memory, private domain: see conftest).
 """
 
 import os
-import sys
 import time
 
-from conftest import ManagedProcess
+from conftest import installed_command, ManagedProcess
 
-NODE_EXECUTABLE = os.path.join(sys.prefix, 'bin', 'rotation_converter_node')
 NODE_NAME = '/rotation_converter'
 # How long a node subprocess may take to come up (imports, DDS discovery) on a busy 2-core machine.
 START_TIMEOUT_S = 30.0
@@ -17,11 +15,22 @@ START_TIMEOUT_S = 30.0
 ARRIVAL_TIMEOUT_S = 10.0
 
 
-def start_node(
-    *ros_args, env=None, name='rotation_converter_node', executable=NODE_EXECUTABLE, args=()
-):
+def node_command():
+    """The installed rotation_converter_node, found through the ament index as ros2 run finds it."""
+    return installed_command('rotation_converter_node')
+
+
+def installed_params_file():
+    """The parameters file the package installs (share/rotation_converter/config)."""
+    from ament_index_python.packages import get_package_share_directory
+
+    return os.path.join(
+        get_package_share_directory('rotation_converter'), 'config', 'rotation_converter.yaml')
+
+
+def start_node(*ros_args, env=None, name='rotation_converter_node', executable=None, args=()):
     """Start the node from its installed entry point; close() it when done."""
-    command = [executable, *args]
+    command = [*(node_command() if executable is None else [executable]), *args]
     if ros_args:
         command += ['--ros-args', *ros_args]
     return ManagedProcess(command, env=env, name=name)

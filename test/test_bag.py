@@ -8,13 +8,13 @@ import math
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from conftest import installed_command
 from bag_helpers import (
     STORE,
     T,
@@ -594,7 +594,7 @@ def large_bag(tmp_path_factory):
 
 def _start_and_kill(args, temporary_glob, folder, sig):
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'rotation_converter', 'bag', *map(str, args)],
+        [*installed_command('rotation_converter_bag'), *map(str, args)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

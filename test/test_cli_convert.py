@@ -2,17 +2,16 @@
 
 import json
 import math
-import os
-import subprocess
-import sys
 
+import subprocess
+
+from conftest import installed_command
 import numpy as np
 import pytest
 from rotation_oracle import rotation_distance
 
 import rotation_converter.core as rc
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 JSON_KEYS = {
     'quaternion',
     'matrix',
@@ -27,13 +26,11 @@ JSON_KEYS = {
 
 
 def run(*args):
-    env = dict(os.environ, PYTHONPATH=REPO + os.pathsep + os.environ.get('PYTHONPATH', ''))
     return subprocess.run(
-        [sys.executable, '-m', 'rotation_converter', 'convert', *map(str, args)],
+        [*installed_command('rotation_converter'), 'convert', *map(str, args)],
         capture_output=True,
         text=True,
         timeout=60,
-        env=env,
     )
 
 
@@ -130,12 +127,10 @@ def test_bad_input_one_line_on_stderr_and_status_2(args, words):
 
 
 def test_unknown_command_and_help():
-    env = dict(os.environ, PYTHONPATH=REPO)
     done = subprocess.run(
-        [sys.executable, '-m', 'rotation_converter', 'frobnicate'],
+        [*installed_command('rotation_converter'), 'frobnicate'],
         capture_output=True,
         text=True,
-        env=env,
     )
     assert (
         done.returncode == 2
@@ -143,9 +138,8 @@ def test_unknown_command_and_help():
         and "'frobnicate'" in done.stderr
     )
     done = subprocess.run(
-        [sys.executable, '-m', 'rotation_converter', '--help'],
+        [*installed_command('rotation_converter'), '--help'],
         capture_output=True,
         text=True,
-        env=env,
     )
     assert done.returncode == 0 and 'convert' in done.stdout

@@ -3,9 +3,8 @@
 import math
 import re
 import subprocess
-import sys
 
-from conftest import REPO_ROOT
+from conftest import installed_command, REPO_ROOT
 
 from rotation_converter.demo import synthetic_euler
 
@@ -20,7 +19,7 @@ LAG_TOLERANCE_RAD = 0.2
 
 def test_demo_prints_converted_values_within_seconds():
     result = subprocess.run(
-        [sys.executable, '-m', 'rotation_converter', 'demo', '--duration', str(DURATION_S)],
+        [*installed_command('rotation_converter'), 'demo', '--duration', str(DURATION_S)],
         cwd=REPO_ROOT,
         capture_output=True,
         text=True,

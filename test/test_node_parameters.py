@@ -10,12 +10,11 @@ import os
 import pytest
 import yaml
 
-from conftest import REPO_ROOT
-from node_helpers import NODE_EXECUTABLE, Probe, start_node
+from node_helpers import installed_params_file, node_command, Probe, start_node
 
 from rotation_converter import core
 
-PARAMS_FILE = os.path.join(REPO_ROOT, 'config', 'rotation_converter.yaml')
+PARAMS_FILE = installed_params_file()
 # Parameters every rclpy node has; not the node's own.
 RCLPY_PARAMETERS = {'use_sim_time', 'start_type_description_service'}
 TOLERANCE = 1e-9
@@ -131,7 +130,7 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
     try:
         for namespace, path in (('/shipped', PARAMS_FILE), ('/custom', str(custom))):
             node = start_process(
-                [NODE_EXECUTABLE, '--ros-args', '-r', f'__ns:={namespace}', '--params-file', path],
+                [*node_command(), '--ros-args', '-r', f'__ns:={namespace}', '--params-file', path],
                 name=f'params{namespace.replace("/", "_")}',
             )
             probe.node_process = node

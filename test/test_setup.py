@@ -12,7 +12,7 @@ import uuid
 
 import pytest
 
-from conftest import REPO_ROOT, wait_for
+from conftest import in_development_environment, REPO_ROOT, wait_for
 
 
 def _udp_sockets_of(pid):
@@ -44,6 +44,8 @@ def test_ament_index_finds_both_packages():
         assert os.path.isfile(os.path.join(share, 'package.xml')), share
 
 
+@pytest.mark.skipif(not in_development_environment(),
+                    reason='checks make setup\'s editable install; this run tests an installed build')
 def test_console_scripts_in_the_environment_bin():
     """pip install -e . (PEP 660, thanks to pyproject.toml) puts the entry points
     in <venv>/bin, not in setup.cfg's lib/rotation_converter (colcon's place)."""
