@@ -4,6 +4,7 @@
 #                again against numpy 1.26 (.venv-np126)
 #   make demo    set up, then run the demo (DURATION=10 passes --duration 10)
 #   make run     set up, then run the node alone
+#   make shell   a shell with the same environment as make run (to reach the node)
 #   make bench   set up, then run every bench/*.py
 #   make clean   remove the environments and build products
 #
@@ -34,6 +35,11 @@ endif
 
 VENV := $(CURDIR)/.venv
 VENV_NP126 := $(CURDIR)/.venv-np126
+# A ROS prefix with the ROS 2 Jazzy wheels and the build and test tools but not
+# this project, like /opt/ros/jazzy: test/test_workspace.py builds and tests a
+# fresh colcon workspace against it.
+VENV_ROS := $(CURDIR)/.venv-ros
+export ROTATION_CONVERTER_TEST_ROS_PREFIX := $(VENV_ROS)
 STAMPS := $(CURDIR)/.stamps
 BUILD := $(CURDIR)/build
 CMAKE := $(VENV)/bin/cmake
@@ -53,10 +59,11 @@ DEMO_ARGS += --duration $(DURATION)
 endif
 PYTEST_ARGS ?=
 
+EXECUTABLES := rotation_converter rotation_converter_node rotation_converter_bag
 SETUP_STAMPS := $(STAMPS)/venv $(STAMPS)/interfaces $(STAMPS)/editable
 INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/null)
 
-.PHONY: setup setup-np126 check-tools test test-np126 demo run bench clean
+.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 demo run shell bench clean
 
 setup: $(SETUP_STAMPS)
 
@@ -100,15 +107,20 @@ $(STAMPS)/interfaces: $(STAMPS)/venv $(INTERFACE_FILES) | check-tools
 # 3. This package, editable.  pip's editable install (PEP 660) writes the
 #    console scripts to .venv/bin (setup.cfg's [develop]/[install] script
 #    folders only apply to `setup.py develop/install`, i.e. to colcon) but
-#    installs no data_files, so the ament index marker, package.xml and
-#    config/ are linked into .venv/share here, as colcon would install them.
-$(STAMPS)/editable: $(STAMPS)/venv pyproject.toml setup.py setup.cfg package.xml resource/rotation_converter | check-tools
+#    installs no data_files, so the ament index marker, package.xml, config/
+#    and launch/ are linked into .venv/share here, as colcon would install
+#    them, and the executables into .venv/lib/rotation_converter, where
+#    `ros2 run` (and the tests) look for them.
+$(STAMPS)/editable: $(STAMPS)/venv Makefile pyproject.toml setup.py setup.cfg package.xml resource/rotation_converter | check-tools
 	@echo "== setup: rotation_converter (editable) -> .venv"
 	$(VENV)/bin/python -m pip install -q --no-build-isolation --no-deps -e .
 	mkdir -p $(VENV)/share/ament_index/resource_index/packages $(VENV)/share/rotation_converter
 	ln -sfn $(CURDIR)/resource/rotation_converter $(VENV)/share/ament_index/resource_index/packages/rotation_converter
 	ln -sfn $(CURDIR)/package.xml $(VENV)/share/rotation_converter/package.xml
 	ln -sfn $(CURDIR)/config $(VENV)/share/rotation_converter/config
+	ln -sfn $(CURDIR)/launch $(VENV)/share/rotation_converter/launch
+	mkdir -p $(VENV)/lib/rotation_converter
+	for exe in $(EXECUTABLES); do ln -sfn ../../bin/$$exe $(VENV)/lib/rotation_converter/$$exe; done
 	@touch $@
 
 # The numpy 1.26 venv (no ROS): what users of Ubuntu 24.04's python3-numpy have.
@@ -120,10 +132,27 @@ $(STAMPS)/np126: requirements/np126.txt | check-tools
 
 setup-np126: $(STAMPS)/np126
 
-test: setup setup-np126
-	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
-	$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS)
+# The clean ROS prefix (see VENV_ROS): the same pinned wheels as .venv, nothing of this project.
+$(STAMPS)/ros-prefix: requirements/ros-jazzy.txt requirements/dev.txt | check-tools
+	@echo "== setup: .venv-ros (a ROS prefix without this project, for the workspace test)"
+	test -x $(VENV_ROS)/bin/python || $(PYTHON) -m venv $(VENV_ROS)
+	$(VENV_ROS)/bin/python -m pip install -q -r requirements/ros-jazzy.txt -r requirements/dev.txt
+	@mkdir -p $(STAMPS) && touch $@
+
+setup-ros-prefix: $(STAMPS)/ros-prefix
+
+# pytest exits 5 when it selects no test: fine in a stage when PYTEST_ARGS
+# (e.g. -k colcon) selected tests of the other stage only, an error otherwise.
+PYTEST_NO_TESTS_OK = rc=$$?; if [ $$rc = 5 ] && [ -n "$(strip $(PYTEST_ARGS))" ]; then \
+	  echo "== no test of this stage matches PYTEST_ARGS=$(PYTEST_ARGS)"; rc=0; fi; exit $$rc
+
+test: setup setup-np126 setup-ros-prefix
+	@$(MAKE) --no-print-directory test-venv
 	@$(MAKE) --no-print-directory test-np126
+
+test-venv: setup setup-ros-prefix
+	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
+	@$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
 # Core and CLI tests against numpy 1.26, from the source tree (PYTHONPATH).
 # pytest exits 5 when it collects no test: accepted only while no
@@ -135,13 +164,20 @@ test-np126: setup-np126
 	  exit 0; \
 	fi; \
 	echo "== test-np126: pytest" $$files "(.venv-np126, numpy 1.26)"; \
-	PYTHONPATH=$(CURDIR) $(VENV_NP126)/bin/python -m pytest $$files $(PYTEST_ARGS)
+	PYTHONPATH=$(CURDIR) $(VENV_NP126)/bin/python -m pytest $$files $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
 demo: setup
 	$(VENV)/bin/python -m rotation_converter demo $(DEMO_ARGS)
 
 run: setup
+	@echo "== the node runs on ROS_DOMAIN_ID=$(ROS_DOMAIN_ID), FASTDDS_BUILTIN_TRANSPORTS=$(FASTDDS_BUILTIN_TRANSPORTS);"
+	@echo "   to reach it, open another shell here and run: make shell"
 	$(VENV)/bin/rotation_converter_node
+
+shell: setup
+	@echo "== a shell with .venv on PATH, ROS_DOMAIN_ID=$(ROS_DOMAIN_ID) and FASTDDS_BUILTIN_TRANSPORTS=$(FASTDDS_BUILTIN_TRANSPORTS)"
+	@echo "   (what make run and make demo use); exit to leave. Examples: docs/development.md"
+	@bash -i
 
 bench: setup
 	@set -e; found=0; for f in bench/*.py; do \
@@ -151,6 +187,6 @@ bench: setup
 	[ $$found = 1 ] || echo "== bench: no bench/*.py yet"
 
 clean:
-	rm -rf $(VENV) $(VENV_NP126) $(STAMPS) $(BUILD) install log bench/out
+	rm -rf $(VENV) $(VENV_NP126) $(VENV_ROS) $(STAMPS) $(BUILD) install log bench/out
 	rm -rf *.egg-info .pytest_cache .hypothesis
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +

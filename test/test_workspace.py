@@ -1,9 +1,15 @@
-"""Both packages build with colcon, as the README says, and the install space works.
+"""A fresh colcon workspace, built and tested exactly as docs/install.md says, from a clean prefix.
 
-A temporary workspace gets a copy of the repository's files (tracked, or new
-and not ignored) in src/rotation_converter; colcon builds it against the ROS
-prefix, which is .venv here (on a real install: /opt/ros/jazzy, which
-sourcing its setup.bash puts into AMENT_PREFIX_PATH and CMAKE_PREFIX_PATH).
+The ROS prefix is .venv-ros (``make setup-ros-prefix``): the pinned ROS 2 Jazzy wheels and the
+build and test tools, but nothing of this project, as /opt/ros/jazzy on a real install.  A
+temporary workspace gets a copy of the repository's files (tracked, or new and not ignored) in
+src/rotation_converter plus the one extra step of the docs (a link that makes the nested
+interface package visible), then ``colcon build``, ``colcon test`` and ``colcon test-result``
+run there with the environment sourcing the prefix's setup.bash would give.
+
+These tests check the development checkout: in an install space (``colcon test`` of a user's
+workspace, including the one built here) they are skipped, or they would build workspaces inside
+workspaces.
 """
 
 import math
@@ -12,34 +18,45 @@ import shlex
 import shutil
 import subprocess
 import sys
+import xml.etree.ElementTree as ElementTree
 
 import pytest
 
-from conftest import REPO_ROOT, wait_for
+from conftest import in_development_environment, REPO_ROOT, wait_for
 
-# The command of README.md ("Real ROS 2 Jazzy install"), run in the workspace.
-COLCON_BUILD = [
-    'colcon',
-    'build',
-    '--base-paths',
-    'src/rotation_converter',
-    'src/rotation_converter/rotation_converter_interfaces',
-]
+pytestmark = pytest.mark.skipif(
+    not in_development_environment(),
+    reason='checks the development checkout; this run tests an installed build',
+)
+
+ROS_PREFIX = os.environ.get('ROTATION_CONVERTER_TEST_ROS_PREFIX') or os.path.join(
+    REPO_ROOT, '.venv-ros')
+# docs/install.md: clone into src/, link the nested package, then the plain commands.
+LINK_NESTED_PACKAGE = (
+    'ln -s rotation_converter/rotation_converter_interfaces src/rotation_converter_interfaces')
+COLCON_BUILD = ['colcon', 'build']
+COLCON_TEST = ['colcon', 'test']
+COLCON_TEST_RESULT = ['colcon', 'test-result', '--verbose']
+WORKSPACE_TIMEOUT_S = 1800
 
 INSTALLED_NODE = os.path.join(
     'install', 'rotation_converter', 'lib', 'rotation_converter', 'rotation_converter_node'
 )
+# Test files that check the development checkout itself (skipped in an install space).
+DEVELOPMENT_ONLY = ('test_workspace', 'test_setup', 'test_library_install')
 
 
 def _ros_prefix_env(tmp_root):
-    """os.environ plus what sourcing the ROS setup.bash would give (prefix = .venv)."""
+    """os.environ plus what sourcing the ROS prefix's setup.bash would give."""
+    if not os.path.isfile(os.path.join(ROS_PREFIX, 'bin', 'python')):
+        pytest.fail(f'no ROS prefix at {ROS_PREFIX}: run make setup-ros-prefix (make test does)')
     env = dict(os.environ)
-    prefix = sys.prefix
-    env['AMENT_PREFIX_PATH'] = prefix
-    env['CMAKE_PREFIX_PATH'] = prefix
-    env['PATH'] = os.pathsep.join([os.path.join(prefix, 'bin'), env.get('PATH', '')])
+    env['AMENT_PREFIX_PATH'] = ROS_PREFIX
+    env['CMAKE_PREFIX_PATH'] = ROS_PREFIX
+    env['PATH'] = os.pathsep.join([os.path.join(ROS_PREFIX, 'bin'), env.get('PATH', '')])
     env['COLCON_HOME'] = str(tmp_root / 'colcon_home')  # no user colcon settings
-    env.pop('PYTHONPATH', None)
+    for name in ('PYTHONPATH', 'VIRTUAL_ENV', 'ROTATION_CONVERTER_TEST_DOMAIN_ID'):
+        env.pop(name, None)
     return env
 
 
@@ -67,6 +84,7 @@ def workspace(tmp_path_factory):
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(os.path.join(REPO_ROOT, name), target)
     env = _ros_prefix_env(tmp_root)
+    subprocess.run(['bash', '-c', LINK_NESTED_PACKAGE], cwd=ws, env=env, check=True)
     result = subprocess.run(
         COLCON_BUILD, cwd=ws, env=env, capture_output=True, text=True, timeout=600
     )
@@ -76,36 +94,90 @@ def workspace(tmp_path_factory):
     return ws, env
 
 
-def test_base_paths_src_alone_misses_the_nested_package(workspace):
-    """Why the README names both folders: colcon does not crawl into a package."""
+def test_docs_give_the_commands_tested_here():
+    """docs/install.md shows the commands this file runs, word for word."""
+    with open(os.path.join(REPO_ROOT, 'docs', 'install.md'), encoding='utf-8') as f:
+        lines = {line.strip() for line in f}
+    for command in (LINK_NESTED_PACKAGE, COLCON_BUILD, COLCON_TEST, COLCON_TEST_RESULT,
+                    'rosdep install --from-paths src --ignore-src -y'):
+        text = command if isinstance(command, str) else shlex.join(command)
+        assert text in lines, f'docs/install.md does not show {text!r}'
+
+
+def test_the_plain_commands_find_both_packages_after_the_link(workspace):
+    """colcon and rosdep crawl src/ but not into a package: the link makes the nested one visible."""
+    from catkin_pkg.packages import find_packages
+
     ws, env = workspace
 
-    def listed(*base_paths):
-        out = subprocess.run(
-            ['colcon', 'list', '--names-only', '--base-paths', *base_paths],
-            cwd=ws,
-            env=env,
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout
+    def colcon_list():
+        out = subprocess.run(['colcon', 'list', '--names-only'], cwd=ws, env=env, check=True,
+                             capture_output=True, text=True).stdout
         return sorted(out.split())
 
-    assert listed('src') == ['rotation_converter']
-    assert listed(*COLCON_BUILD[3:]) == ['rotation_converter', 'rotation_converter_interfaces']
+    both = ['rotation_converter', 'rotation_converter_interfaces']
+    assert colcon_list() == both
+    assert sorted(p.name for p in find_packages(str(ws / 'src')).values()) == both
+    link = ws / 'src' / 'rotation_converter_interfaces'
+    target = os.readlink(link)
+    link.unlink()
+    try:
+        assert colcon_list() == ['rotation_converter']
+        assert [p.name for p in find_packages(str(ws / 'src')).values()] == ['rotation_converter']
+    finally:
+        link.symlink_to(target)
 
 
-def test_rosdep_crawl_needs_both_paths_too(workspace):
-    """rosdep's --from-paths crawls with catkin_pkg.packages.find_packages, which
-    does not descend into a package either: the README names both folders."""
+# rosdep keys of package.xml that are not ROS packages: each checked against rosdistro's
+# rosdep/base.yaml and python.yaml for Ubuntu noble.
+SYSTEM_KEYS = {'python3-numpy', 'python3-pytest', 'python3-scipy', 'python3-hypothesis',
+               'python3-matplotlib'}
+# ROS packages of Jazzy that no wheel provides here.
+ROS_PACKAGES_WITHOUT_WHEEL = {'tf2_msgs', 'ament_copyright', 'launch', 'launch_ros'}
+
+
+def test_rosdep_keys_are_ros_packages_or_known_system_keys(workspace):
+    """Every dependency of both package.xml files is a ROS package or a checked system key."""
     from catkin_pkg.packages import find_packages
 
     ws, _ = workspace
-    assert sorted(p.name for p in find_packages(str(ws / 'src')).values()) == [
-        'rotation_converter'
-    ]
-    names = [p.name for path in COLCON_BUILD[3:] for p in find_packages(str(ws / path)).values()]
-    assert sorted(names) == ['rotation_converter', 'rotation_converter_interfaces']
+    ament_index = os.path.join(ROS_PREFIX, 'share', 'ament_index', 'resource_index', 'packages')
+    ours = {'rotation_converter', 'rotation_converter_interfaces'}
+    for package in find_packages(str(ws / 'src')).values():
+        keys = {d.name for d in (package.build_depends + package.buildtool_depends
+                                 + package.exec_depends + package.test_depends)}
+        unknown = sorted(
+            key for key in keys
+            if key not in SYSTEM_KEYS | ROS_PACKAGES_WITHOUT_WHEEL | ours
+            and not os.path.exists(os.path.join(ament_index, key)))
+        assert not unknown, f'{package.name}: neither a ROS package nor a checked key: {unknown}'
+
+
+def test_colcon_test_passes_in_the_workspace(workspace):
+    """colcon test and colcon test-result, as the docs say: every test green.
+
+    The prefix has nothing of this project, so every executable the tests start comes from the
+    workspace's install space (the tests find them through the ament index, as ros2 run does).
+    """
+    ws, env = workspace
+    result = subprocess.run(COLCON_TEST, cwd=ws, env=env, capture_output=True, text=True,
+                            timeout=WORKSPACE_TIMEOUT_S)
+    assert result.returncode == 0, f'colcon test failed:\n{result.stdout[-20000:]}\n{result.stderr}'
+    summary = subprocess.run(COLCON_TEST_RESULT, cwd=ws, env=env, capture_output=True, text=True)
+    assert summary.returncode == 0, (
+        f'colcon test-result:\n{summary.stdout[-20000:]}\n{summary.stderr}\n'
+        f'colcon test output:\n{result.stdout[-20000:]}')
+    suite = ElementTree.parse(ws / 'build' / 'rotation_converter' / 'pytest.xml').getroot()
+    if suite.tag == 'testsuites':
+        suite = suite[0]
+    cases = suite.findall('testcase')
+    skipped = {case.get('classname') for case in cases if case.find('skipped') is not None}
+    assert int(suite.get('failures')) == 0 and int(suite.get('errors')) == 0, summary.stdout
+    assert len(cases) > 300, f'only {len(cases)} tests ran'
+    assert all(any(name in c for name in DEVELOPMENT_ONLY) for c in skipped), skipped
+    for module in ('test_node_topics', 'test_node_service', 'test_bag', 'test_cli_convert'):
+        assert any(module in (case.get('classname') or '') for case in cases
+                   if case.find('skipped') is None), f'no {module} test ran'
 
 
 def test_installed_executables(workspace):
@@ -126,6 +198,9 @@ def test_installed_executables(workspace):
     assert (
         ws / 'install' / 'rotation_converter' / 'share' / 'rotation_converter' / 'package.xml'
     ).is_file()
+    share = ws / 'install' / 'rotation_converter' / 'share' / 'rotation_converter'
+    assert (share / 'launch' / 'rotation_converter.launch.py').is_file()
+    assert (share / 'config' / 'rotation_converter.yaml').is_file()
 
 
 def test_install_space_has_every_subpackage(workspace):
@@ -174,7 +249,7 @@ def test_install_space_is_used_after_sourcing(workspace):
     ws, env = workspace
     script = (
         f'source install/setup.bash && '
-        f'exec {shlex.quote(sys.executable)} -c {shlex.quote(IMPORT_FROM_INSTALL)}'
+        f'exec python -c {shlex.quote(IMPORT_FROM_INSTALL)}'
     )
     result = subprocess.run(
         ['bash', '-c', script], cwd=ws, env=env, capture_output=True, text=True, timeout=120
