@@ -1,4 +1,5 @@
-"""Command line: ``rotation_converter {convert,node,bag,demo} ...``.
+"""
+Command line: ``rotation_converter {convert,node,bag,demo} ...``.
 
 ``convert`` needs no ROS: it converts one rotation to every representation.
 ``node``, ``bag`` and ``demo`` hand their arguments to those front ends, which
@@ -8,17 +9,20 @@ import ROS or rosbags only when called.  Errors: one line on stderr, status 2.
 from __future__ import annotations
 
 import argparse
+from importlib import import_module
 import json
 import sys
-from importlib import import_module
 from typing import NoReturn, Optional, Sequence
 
-from .core import AXES_STRINGS, ConversionError, Representations, convert, euler_angle_names
+from .core import AXES_STRINGS, ConversionError, convert, euler_angle_names, Representations
 from .core.represent import REPRESENTATION_SIZES, REPRESENTATIONS
+
+__all__ = ['format_representations', 'main', 'run_convert']
 
 PROG = 'rotation_converter'
 EXIT_USAGE = 2
-# Sub-command -> module whose main(argv) -> int runs it (imported on demand: they need ROS or rosbags).
+# Sub-command -> module whose main(argv) -> int runs it (imported on demand: they need ROS or
+# rosbags).
 FRONT_ENDS = {
     'node': 'rotation_converter.node',
     'bag': 'rotation_converter.bag',
@@ -61,8 +65,8 @@ def _convert_parser() -> argparse.ArgumentParser:
         '--axes',
         default='sxyz',
         metavar='AXES',
-        help=f'Euler convention for input and output (default sxyz = roll, pitch, yaw; one of {", ".join(AXES_STRINGS)}, '
-        "scipy's xyz/XYZ spellings, or rpy)",
+        help='Euler convention for input and output (default sxyz = roll, pitch, yaw; one of '
+        f"{', '.join(AXES_STRINGS)}, scipy's xyz/XYZ spellings, or rpy)",
     )
     parser.add_argument('--degrees', action='store_true', help='Euler angles and angle in degrees')
     parser.add_argument(
@@ -79,14 +83,15 @@ def _numbers(values: Sequence[float]) -> str:
 
 
 def format_representations(result: Representations, which: str = 'all') -> str:
-    """Readable lines, one per representation (or only ``which``)."""
+    """Format readable lines, one per representation (or only ``which``)."""
     unit = 'deg' if result.degrees else 'rad'
     names = ', '.join(euler_angle_names(result.axes))
     lines = {
         'quaternion': f'quaternion (x y z w):       {_numbers(result.quaternion)}',
         'euler': f'euler {result.axes} ({names}) [{unit}]: {_numbers(result.euler)}'
         + ('   (gimbal lock: third angle set to 0)' if result.gimbal_lock else ''),
-        'axis_angle': f'axis_angle (axis; angle {unit}): {_numbers(result.axis)}; {result.angle:.10g}',
+        'axis_angle': f'axis_angle (axis; angle {unit}): '
+        f'{_numbers(result.axis)}; {result.angle:.10g}',
         'rotation_vector': f'rotation_vector [{unit}]:     {_numbers(result.rotation_vector)}',
         'matrix': 'matrix (row-major):\n'
         + '\n'.join('  ' + _numbers(row) for row in result.matrix),
@@ -97,12 +102,13 @@ def format_representations(result: Representations, which: str = 'all') -> str:
 
 
 def run_convert(argv: Sequence[str]) -> int:
-    """The ``convert`` sub-command."""
+    """Run the ``convert`` sub-command; return the exit status."""
     args = _convert_parser().parse_args(argv)
     size = REPRESENTATION_SIZES[args.source]
     if len(args.values) != size:
         return _fail(
-            f'--from {args.source} takes {size} numbers, got {len(args.values)}: {_numbers(args.values)}'
+            f'--from {args.source} takes {size} numbers, '
+            f'got {len(args.values)}: {_numbers(args.values)}'
         )
     try:
         result = convert(
@@ -118,11 +124,11 @@ def run_convert(argv: Sequence[str]) -> int:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point of ``python -m rotation_converter`` and the ``rotation_converter`` command."""
+    """Run ``python -m rotation_converter`` and the ``rotation_converter`` command."""
     argv = list(sys.argv[1:] if argv is None else argv)
     commands = ', '.join(('convert',) + tuple(FRONT_ENDS))
     if not argv or argv[0] in ('-h', '--help'):
-        print(f'usage: {PROG} {{{commands}}} ...\n\n{__doc__}')
+        print(f'usage: {PROG} {{{commands}}} ...\n\n{__doc__.strip()}')
         return 0 if argv else EXIT_USAGE
     command, rest = argv[0], argv[1:]
     if command == 'convert':

@@ -241,7 +241,7 @@ def test_csv_euler_values_stamps_and_bad_rows(bag, tmp_path):
             r for r in rows if r['topic'] == topic and (child is None or r['frame_id'] == child)
         ]
         q = series_quats(topic, child)
-        want, locked = core.quat_to_euler(q, 'sxyz', True, invalid='nan', return_gimbal_lock=True)
+        want, locked = core.quat_to_euler_with_gimbal_lock(q, 'sxyz', True, invalid='nan')
         got = np.array([[float(r['roll']), float(r['pitch']), float(r['yaw'])] for r in mine])
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9, equal_nan=True)
         assert [r['gimbal_lock'] == '1' for r in mine] == locked.tolist()

@@ -100,13 +100,13 @@ def test_gimbal_lock_gives_inf_not_a_huge_number(axes):
     middle = 0.0 if rc.euler_convention(axes).proper else math.pi / 2
     for offset in (0.0, 1e-9, 1e-7):
         q = rc.euler_to_quat((0.3, middle + offset, 0.5), axes)
-        _, cov, locked = rc.euler_covariance(q, SIGMA, axes, return_gimbal_lock=True)
+        _, cov, locked = rc.euler_covariance_with_gimbal_lock(q, SIGMA, axes)
         assert locked is True
         assert cov[0, 0] == math.inf and cov[2, 2] == math.inf
         assert np.isfinite(cov[1, 1]) and cov[1, 1] > 0
         assert np.isnan(cov[0, 1]) and np.isnan(cov[1, 2])
     q = rc.euler_to_quat((0.3, middle + 1e-3, 0.5), axes)
-    _, cov, locked = rc.euler_covariance(q, SIGMA, axes, return_gimbal_lock=True)
+    _, cov, locked = rc.euler_covariance_with_gimbal_lock(q, SIGMA, axes)
     assert locked is False and np.isfinite(cov).all()
 
 

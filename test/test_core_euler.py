@@ -77,13 +77,13 @@ def test_gimbal_lock_sets_third_angle_to_zero_and_round_trips(axes, which):
         [rng.uniform(-3, 3, 500), np.full(500, middle), rng.uniform(-3, 3, 500)]
     )
     q = rc.euler_to_quat(angles, axes)
-    out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+    out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
     assert locked.all()
     assert (out[:, 2] == 0.0).all()
     assert rotation_distance(q, rc.euler_to_quat(out, axes)).max() < ROUND_TRIP_TOLERANCE
     # the single-item path agrees with the batch path
     for row in range(0, 500, 50):
-        single, single_locked = rc.quat_to_euler(tuple(q[row]), axes, return_gimbal_lock=True)
+        single, single_locked = rc.quat_to_euler_with_gimbal_lock(tuple(q[row]), axes)
         assert single_locked is True
         np.testing.assert_allclose(single, out[row], rtol=0, atol=1e-13)
 
@@ -97,16 +97,14 @@ def test_near_gimbal_lock_is_not_locked_and_round_trips(axes, offset):
             [rng.uniform(-3, 3, 300), np.full(300, middle + offset), rng.uniform(-3, 3, 300)]
         )
         q = rc.euler_to_quat(angles, axes)
-        out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+        out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
         assert not locked.any()
         assert rotation_distance(q, rc.euler_to_quat(out, axes)).max() < ROUND_TRIP_TOLERANCE
 
 
 def test_gimbal_lock_example_pitch_90():
     # sxyz at pitch +90 deg: only roll - yaw is defined; yaw (third) becomes 0, roll takes it all.
-    angles, locked = rc.quat_to_euler(
-        rc.euler_to_quat((0.1, math.pi / 2, 0.3)), return_gimbal_lock=True
-    )
+    angles, locked = rc.quat_to_euler_with_gimbal_lock(rc.euler_to_quat((0.1, math.pi / 2, 0.3)))
     assert locked
     np.testing.assert_allclose(angles, (-0.2, math.pi / 2, 0.0), atol=1e-15)
     assert rc.gimbal_lock(rc.euler_to_quat((0.1, 0.2, 0.3))) is False

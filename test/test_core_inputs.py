@@ -141,7 +141,7 @@ def test_batch_policy_nan_keeps_good_rows_exact():
         expected = function(q)
         np.testing.assert_array_equal(out[good], expected[good])
         assert np.isnan(out[~good]).all()
-    angles, locked = rc.quat_to_euler(bad, invalid='nan', return_gimbal_lock=True)
+    angles, locked = rc.quat_to_euler_with_gimbal_lock(bad, invalid='nan')
     assert not locked[~good].any()
     m = rc.quat_to_matrix(q)
     m[2] = np.diag([1.0, -1.0, -1.0]) * 2

@@ -40,7 +40,7 @@ def test_quat_euler_quat(q, axes):
 @given(angles, middles, angles, axes_strings)
 def test_euler_quat_euler_is_the_same_rotation(a, b, c, axes):
     q = rc.euler_to_quat((a, b, c), axes)
-    out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+    out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
     assert rotation_distance(q, rc.euler_to_quat(out, axes)) < ROUND_TRIP_TOLERANCE
     if locked:
         assert out[2] == 0.0

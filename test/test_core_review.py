@@ -45,7 +45,7 @@ def test_zeroing_at_the_lock_boundary_stays_below_1e_12():
             )
         ):
             q = rc.euler_to_quat((0.5, middle, 3.14), axes)
-            angles, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+            angles, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
             assert rotation_distance(q, rc.euler_to_quat(angles, axes)) < 1e-12
 
 
@@ -66,7 +66,7 @@ def test_numpy_scalars_in_lists_are_converted_exactly():
         rc.quat_to_euler([np.array([0, 0, 0, 2.0])] * 4)
     assert rc.quat_to_euler([np.array([0, 0, 0, 1.0])] * 4).shape == (4, 3)
     assert rc.quat_to_euler([0, 0, 0, 1]).tolist() == [0.0, 0.0, 0.0]
-    _, locked = rc.quat_to_euler(np.array([0, 0, 0, 1]), return_gimbal_lock=True)
+    _, locked = rc.quat_to_euler_with_gimbal_lock(np.array([0, 0, 0, 1]))
     assert locked is False
 
 

@@ -118,8 +118,8 @@ class Converter:
         bad = ~np.isfinite(quat).all(axis=1)
         euler = locked = axis = angle = None
         if opts.to == 'euler' or want_euler:
-            euler, locked = core.quat_to_euler(
-                quat, opts.axes, opts.degrees, invalid='nan', return_gimbal_lock=True
+            euler, locked = core.quat_to_euler_with_gimbal_lock(
+                quat, opts.axes, opts.degrees, invalid='nan'
             )
             if opts.unwrap and len(euler):
                 euler = unwrap_angles(euler, opts.degrees, previous=self._last_euler.get(rows.key))

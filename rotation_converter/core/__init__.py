@@ -1,16 +1,25 @@
-"""The conversion core: every rotation representation, numpy only, no ROS.
+"""
+The conversion core: every rotation representation, numpy only, no ROS.
 
 Conventions: quaternions are (x, y, z, w) as in geometry_msgs; matrices act
 on column vectors (v' = R v); Euler angles are in the order of the axes
 string (default 'sxyz': roll, pitch, yaw about fixed axes, R = Rz Ry Rx);
-angles are radians unless degrees=True.  Every function takes one item or a
-batch (..., n) and returns the same leading shape.
+angles are radians unless degrees=True.
+
+Types of results: every function takes one item (shape (n,), however it is
+written: a tuple or list of floats or ints, numpy scalars, an array) or a
+batch (..., n), and returns numpy float64 arrays of the same leading shape.
+A value that is one number per item (an axis-angle's angle, a gimbal-lock
+flag) is a Python float or bool for one item and an array of the batch's
+shape for a batch.  Several values come as a NamedTuple (AxisAngle,
+EulerWithGimbalLock, EulerCovariance, ...); no flag changes what is returned.
 """
 
 from .axis_angle import (
     axis_angle_to_euler,
     axis_angle_to_matrix,
     axis_angle_to_quat,
+    AxisAngle,
     euler_to_axis_angle,
     euler_to_rotvec,
     matrix_to_axis_angle,
@@ -21,30 +30,35 @@ from .axis_angle import (
     rotvec_to_matrix,
     rotvec_to_quat,
 )
+from .continuity import quat_sign_continuity, unwrap_angles
 from .conventions import (
     ALIASES,
     AXES_STRINGS,
     CONVENTIONS,
     DEFAULT_AXES,
-    EulerConvention,
     euler_angle_names,
     euler_convention,
+    EulerConvention,
 )
-from .continuity import quat_sign_continuity, unwrap_angles
 from .covariance import (
-    COVARIANCE_GIMBAL_TOLERANCE,
-    INTERPRETATIONS,
     covariance_available,
+    COVARIANCE_GIMBAL_TOLERANCE,
     euler_covariance,
+    euler_covariance_with_gimbal_lock,
+    EulerCovariance,
+    EulerCovarianceWithGimbalLock,
+    INTERPRETATIONS,
 )
 from .errors import ConversionError
 from .euler import (
     euler_to_euler,
     euler_to_matrix,
     euler_to_quat,
+    EulerWithGimbalLock,
     gimbal_lock,
     matrix_to_euler,
     quat_to_euler,
+    quat_to_euler_with_gimbal_lock,
 )
 from .quaternion import (
     matrix_to_quat,
@@ -56,11 +70,11 @@ from .quaternion import (
     quat_to_matrix,
 )
 from .represent import (
-    REPRESENTATIONS,
-    Representations,
     all_representations,
     convert,
     quat_from_representation,
+    REPRESENTATIONS,
+    Representations,
 )
 from .tolerances import (
     AXIS_MIN_NORM,
@@ -73,12 +87,16 @@ from .tolerances import (
 __all__ = [
     'ALIASES',
     'AXES_STRINGS',
+    'AxisAngle',
     'AXIS_MIN_NORM',
     'CONVENTIONS',
     'COVARIANCE_GIMBAL_TOLERANCE',
     'ConversionError',
     'DEFAULT_AXES',
     'EulerConvention',
+    'EulerCovariance',
+    'EulerCovarianceWithGimbalLock',
+    'EulerWithGimbalLock',
     'GIMBAL_LOCK_TOLERANCE',
     'INTERPRETATIONS',
     'MATRIX_ORTHONORMAL_TOLERANCE',
@@ -95,6 +113,7 @@ __all__ = [
     'euler_angle_names',
     'euler_convention',
     'euler_covariance',
+    'euler_covariance_with_gimbal_lock',
     'euler_to_axis_angle',
     'euler_to_euler',
     'euler_to_matrix',
@@ -114,6 +133,7 @@ __all__ = [
     'quat_sign_continuity',
     'quat_to_axis_angle',
     'quat_to_euler',
+    'quat_to_euler_with_gimbal_lock',
     'quat_to_matrix',
     'quat_to_rotvec',
     'rotvec_to_euler',

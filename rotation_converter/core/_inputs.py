@@ -1,4 +1,10 @@
-"""Coercion and validation of inputs: one place for shapes, finiteness and tolerances.
+"""
+Coercion and validation of inputs: one place for shapes, finiteness and tolerances.
+
+One item, however it is written (a tuple or list of floats or ints, numpy
+scalars, an array of shape (n,)), reaches the single-item paths as a tuple of
+numbers they compute with directly (item_or_batch); anything with a batch
+shape reaches the batch paths as a float64 array.
 
 Batch rule: with ``invalid="raise"`` (the default) any invalid row raises
 ConversionError naming the first bad row and how many there are; with
@@ -9,7 +15,7 @@ good rows are converted as if alone.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, NamedTuple, Optional, Sequence
+from typing import Any, Callable, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 
@@ -24,8 +30,42 @@ from .tolerances import (
     QUAT_NORM_TOLERANCE,
 )
 
+__all__ = [
+    'ARRAY',
+    'BLOCK_ROWS',
+    'Backend',
+    'FAST_FLOAT_TYPES',
+    'SCALAR',
+    'axis_angle_arrays',
+    'batch_error',
+    'check_policy',
+    'describe_axis',
+    'describe_quat',
+    'finite_array',
+    'float64_values',
+    'float_array',
+    'item_or_batch',
+    'matrix_check',
+    'matrix_defects',
+    'new_array',
+    'new_tuple',
+    'one_number',
+    'quat_array',
+    'quat_is_valid',
+    'quat_norm_check',
+    'rotvec_array',
+]
+
 INVALID_POLICIES = ('raise', 'nan')
 _INF = math.inf
+# Types the single-item paths compute with directly: float64 arithmetic, exact.
+FAST_FLOAT_TYPES = frozenset((float, np.float64))
+# Batches are converted in blocks of this many rows, so temporaries stay in cache.
+BLOCK_ROWS = 8192
+# For the single-item paths, bound once: looking up np.array costs ~30 ns per call, and a
+# NamedTuple built by tuple.__new__ skips its Python-level __new__ (~100 ns).
+new_array = np.array
+new_tuple = tuple.__new__
 
 
 class Backend(NamedTuple):
@@ -42,8 +82,6 @@ def _select_scalar(condition: bool, if_true: float, if_false: float) -> float:
 
 SCALAR = Backend(math.sin, math.cos, _select_scalar)
 ARRAY = Backend(np.sin, np.cos, np.where)
-# Batches are converted in blocks of this many rows, so temporaries stay in cache.
-BLOCK_ROWS = 8192
 
 
 def check_policy(invalid: str) -> None:
@@ -52,38 +90,41 @@ def check_policy(invalid: str) -> None:
         raise ConversionError(f"invalid={invalid!r}: expected 'raise' or 'nan'")
 
 
-def scalar_components(value: Any, size: int) -> Optional[tuple]:
-    """One item's components as Python floats (the fast path), or None: then the array path decides.
+def item_or_batch(value: Any, what: str, size: int) -> Union[tuple, np.ndarray]:
+    """
+    Return one item (shape (size,)) as a tuple of numbers, or a batch as a float64 array.
 
-    Only a tuple or list of Python floats, or a float array of shape (size,),
-    qualifies: anything else (ints, numpy scalars, strings) goes through
-    float_array, which converts exactly or names the problem.
+    However one item is written (floats, ints, numpy scalars, an array), it
+    comes out as a tuple, so every spelling takes the same single-item path
+    and gives the same result, of the same type.  A tuple or list of Python
+    floats (or np.float64), or a float array of shape (size,), is passed on
+    at once (the fast path); anything else goes through float_array, which
+    converts exactly or names the problem.
     """
     kind = type(value)
     if kind is tuple or kind is list:
-        if len(value) != size:
-            return None
-        for v in value:  # a plain loop: all() over a generator costs a microsecond here
-            if type(v) not in FAST_FLOAT_TYPES:
-                return None
-        return value if kind is tuple else tuple(value)
-    if kind is np.ndarray and value.shape == (size,) and value.dtype.kind == 'f':
+        if len(value) == size:
+            for v in value:  # a plain loop: all() over a generator costs a microsecond here
+                if type(v) not in FAST_FLOAT_TYPES:
+                    break
+            else:
+                return value if kind is tuple else tuple(value)
+    elif kind is np.ndarray and value.shape == (size,) and value.dtype.kind == 'f':
         return tuple(value.tolist())
-    return None
+    array = float_array(value, what, (size,))
+    return tuple(array.tolist()) if array.ndim == 1 else array
 
 
-# Types the single-item paths compute with directly: float64 arithmetic, exact.
-FAST_FLOAT_TYPES = frozenset((float, np.float64))
-
-
-def all_floats(a: Any, b: Any, c: Any, d: Any) -> bool:
-    """Whether four values are float64 numbers (the single-item fast path's condition)."""
-    fast = FAST_FLOAT_TYPES
-    return type(a) in fast and type(b) in fast and type(c) in fast and type(d) in fast
+def one_number(value: Any, what: str) -> Optional[float]:
+    """Return ``value`` as a Python float when it is one real number (of any type), else None."""
+    if type(value) in FAST_FLOAT_TYPES:
+        return value
+    array = float64_values(value, what)
+    return float(array) if array.ndim == 0 else None
 
 
 def float64_values(value: Any, what: str) -> np.ndarray:
-    """``value`` as a float64 array: real numbers only (ints, floats), never strings, bools or complex."""
+    """Return ``value`` as a float64 array of real numbers (ints, floats; no bools, complex)."""
     if isinstance(value, np.ma.MaskedArray):
         raise ConversionError(
             f'{what} is a masked array: fill the masked entries (e.g. with NaN) first'
@@ -98,13 +139,13 @@ def float64_values(value: Any, what: str) -> np.ndarray:
 
 
 def float_array(value: Any, what: str, item_shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a float64 array of shape (..., *item_shape); never a view that we write to."""
+    """Return ``value`` as a float64 array of shape (..., *item_shape); never written to."""
     array = float64_values(value, what)
-    ndim = len(item_shape)
-    if array.ndim < ndim or array.shape[array.ndim - ndim :] != item_shape:
+    if array.shape[max(array.ndim - len(item_shape), 0):] != item_shape:
         want = ', '.join(map(str, item_shape))
         raise ConversionError(
-            f'{what} must have shape {item_shape} or (..., {want}), got shape {array.shape}: {_short(value)}'
+            f'{what} must have shape {item_shape} or (..., {want}), '
+            f'got shape {array.shape}: {_short(value)}'
         )
     return array
 
@@ -119,7 +160,7 @@ def _fmt(values: Sequence[float]) -> str:
 
 
 def describe_quat(values: Sequence[float], normalize: bool) -> str:
-    """Why one quaternion (x, y, z, w) is invalid."""
+    """Say why one quaternion (x, y, z, w) is invalid."""
     text = f'quaternion (x, y, z, w) = {_fmt(values)}'
     if not all(math.isfinite(v) for v in values):
         return f'{text} has a NaN or Inf component'
@@ -135,14 +176,14 @@ def describe_quat(values: Sequence[float], normalize: bool) -> str:
 
 
 def quat_is_valid(norm2: float, normalize: bool) -> bool:
-    """Whether a quaternion with this squared norm is accepted (NaN is never)."""
+    """Tell whether a quaternion with this squared norm is accepted (NaN never is)."""
     if QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH:
         return True
     return normalize and QUAT_MIN_NORM2 <= norm2 < _INF
 
 
 def batch_error(what: str, bad: np.ndarray, describe: Callable[[tuple], str]) -> ConversionError:
-    """One error for a batch: how many rows are bad and why the first one is."""
+    """Build one error for a batch: how many rows are bad and why the first one is."""
     index = tuple(int(i) for i in np.argwhere(bad)[0])
     reason = describe(index)
     if bad.ndim == 0:
@@ -157,7 +198,7 @@ def batch_error(what: str, bad: np.ndarray, describe: Callable[[tuple], str]) ->
 def quat_array(
     quat: Any, normalize: bool, invalid: str
 ) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
-    """Validate quaternions (..., 4): returns the array, its squared norms and the bad-row mask or None."""
+    """Validate quaternions (..., 4): return them, their squared norms, their bad-row mask."""
     q = float_array(quat, 'quaternion', (4,))
     norm2 = np.einsum('...i,...i->...', q, q)
     return q, norm2, quat_norm_check(q, norm2, normalize, invalid)
@@ -166,7 +207,7 @@ def quat_array(
 def quat_norm_check(
     q: np.ndarray, norm2: np.ndarray, normalize: bool, invalid: str
 ) -> Optional[np.ndarray]:
-    """The bad-row mask of quaternions q (..., 4) with squared norms norm2, or None; raises per ``invalid``."""
+    """Return the bad-row mask of quaternions q (..., 4) of squared norms norm2, or None."""
     if normalize:
         ok = (norm2 >= QUAT_MIN_NORM2) & (norm2 < _INF)
     else:
@@ -184,7 +225,7 @@ def quat_norm_check(
 def finite_array(
     value: Any, what: str, item_shape: tuple[int, ...], invalid: str
 ) -> tuple[np.ndarray, Optional[np.ndarray]]:
-    """Validate that every item is finite: returns the array and the bad-row mask or None."""
+    """Validate that every item is finite: return the array and the bad-row mask or None."""
     array = float_array(value, what, item_shape)
     axes = tuple(range(-len(item_shape), 0))
     ok = np.isfinite(array).all(axis=axes)
@@ -201,8 +242,12 @@ def finite_array(
 
 
 def matrix_defects(m00, m01, m02, m10, m11, m12, m20, m21, m22):
-    """(defect, det) of 3x3 matrices given by entries: defect is the largest of |c0.c0 - 1|,
-    |c1.c1 - 1|, |c0.c1| and the entries of |c0 x c1 - c2| (columns c0, c1, c2); 0 for a rotation."""
+    """
+    Return (defect, det) of 3x3 matrices given by their entries.
+
+    The defect is the largest of |c0.c0 - 1|, |c1.c1 - 1|, |c0.c1| and the
+    entries of |c0 x c1 - c2| (columns c0, c1, c2): 0 for a rotation.
+    """
     defect = np.abs(m00 * m00 + m10 * m10 + m20 * m20 - 1.0)
     np.maximum(defect, np.abs(m01 * m01 + m11 * m11 + m21 * m21 - 1.0), out=defect)
     np.maximum(defect, np.abs(m00 * m01 + m10 * m11 + m20 * m21), out=defect)
@@ -219,20 +264,20 @@ def matrix_defects(m00, m01, m02, m10, m11, m12, m20, m21, m22):
 def matrix_check(
     m: np.ndarray, defect: np.ndarray, det: np.ndarray, invalid: str
 ) -> Optional[np.ndarray]:
-    """The bad-row mask of matrices (..., 3, 3) from their defects, or None; raises per ``invalid``."""
+    """Return the bad-row mask of matrices (..., 3, 3) from their defects, or None."""
     ok = defect <= MATRIX_ORTHONORMAL_TOLERANCE
     if ok.all():
         return None
     bad = ~ok
     if invalid == 'raise':
         raise batch_error(
-            'matrices are', bad, lambda i: describe_matrix(m[i], float(defect[i]), float(det[i]))
+            'matrices are', bad, lambda i: _describe_matrix(m[i], float(defect[i]), float(det[i]))
         )
     return bad
 
 
-def describe_matrix(m: np.ndarray, defect: float, det: float) -> str:
-    """Why one 3x3 matrix is not a rotation."""
+def _describe_matrix(m: np.ndarray, defect: float, det: float) -> str:
+    """Say why one 3x3 matrix is not a rotation."""
     text = 'rotation matrix [' + ', '.join(_fmt(row) for row in m.tolist()) + ']'
     if not np.isfinite(m).all():
         return f'{text} has a NaN or Inf entry'
@@ -245,15 +290,18 @@ def describe_matrix(m: np.ndarray, defect: float, det: float) -> str:
 
 
 def describe_axis(axis: Sequence[float], angle: float) -> str:
-    """Why one axis-angle pair is invalid."""
+    """Say why one axis-angle pair is invalid."""
     text = f'axis {_fmt(axis)} with angle {angle:.9g}'
     if not (all(math.isfinite(v) for v in axis) and math.isfinite(angle)):
         return f'{text} has a NaN or Inf component'
-    return f'{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) but the angle is not zero'
+    return (
+        f'{text}: the axis has norm {math.hypot(*axis):.3g} (below {AXIS_MIN_NORM:g}) '
+        'but the angle is not zero'
+    )
 
 
-def describe_rotvec(rotvec: Sequence[float]) -> str:
-    """Why one rotation vector is invalid."""
+def _describe_rotvec(rotvec: Sequence[float]) -> str:
+    """Say why one rotation vector is invalid."""
     text = f'rotation vector {_fmt(rotvec)}'
     if not all(math.isfinite(v) for v in rotvec):
         return f'{text} has a NaN or Inf component'
@@ -263,7 +311,12 @@ def describe_rotvec(rotvec: Sequence[float]) -> str:
 def axis_angle_arrays(
     axis: Any, angle: Any, invalid: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, Optional[np.ndarray]]:
-    """Validate axis (..., 3) and angle (...): returns axis, angle, axis norm (overflow-safe), bad mask or None."""
+    """
+    Validate axes (..., 3) and angles (...), which broadcast together.
+
+    Return the axes, the angles, the axis norms (overflow-safe) and the
+    bad-row mask or None.
+    """
     a = float_array(axis, 'axis', (3,))
     theta = float64_values(angle, 'angle')
     try:
@@ -287,7 +340,7 @@ def axis_angle_arrays(
 
 
 def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
-    """Validate rotation vectors (..., 3): returns them, their norms and the bad-row mask or None."""
+    """Validate rotation vectors (..., 3): return them, their norms and their bad-row mask."""
     r = float_array(rotvec, 'rotation vector', (3,))
     with np.errstate(all='ignore'):
         norm = np.sqrt(np.einsum('...i,...i->...', r, r))
@@ -296,5 +349,5 @@ def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Opt
         return r, norm, None
     bad = ~ok
     if invalid == 'raise':
-        raise batch_error('rotation vectors are', bad, lambda i: describe_rotvec(r[i].tolist()))
+        raise batch_error('rotation vectors are', bad, lambda i: _describe_rotvec(r[i].tolist()))
     return r, norm, bad

@@ -3,63 +3,101 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Optional
+from typing import Any, NamedTuple, Optional, Union
 
 import numpy as np
 
 from ._inputs import (
     ARRAY,
-    BLOCK_ROWS,
-    FAST_FLOAT_TYPES,
-    SCALAR,
-    Backend,
     axis_angle_arrays,
+    Backend,
+    BLOCK_ROWS,
     check_policy,
     describe_axis,
-    float_array,
+    item_or_batch,
+    new_array,
+    new_tuple,
+    one_number,
     quat_norm_check,
     rotvec_array,
-    scalar_components,
+    SCALAR,
 )
 from .conventions import DEFAULT_AXES
 from .errors import ConversionError
-from .euler import EulerResult, euler_to_quat, quat_to_euler
+from .euler import euler_to_quat, quat_to_euler
 from .quaternion import (
     _quat_to_matrix_kernel,
-    canonical_unit_quat,
     canonical_quat_scalar,
     canonical_sign,
+    canonical_unit_quat,
+    flips_to_canonical,
     matrix_to_quat,
     validated_quat_scalar,
 )
 from .tolerances import AXIS_MIN_NORM, SMALL_ANGLE
 
+__all__ = [
+    'AxisAngle',
+    'axis_angle_to_euler',
+    'axis_angle_to_matrix',
+    'axis_angle_to_quat',
+    'euler_to_axis_angle',
+    'euler_to_rotvec',
+    'matrix_to_axis_angle',
+    'matrix_to_rotvec',
+    'quat_to_axis_angle',
+    'quat_to_rotvec',
+    'rotvec_to_euler',
+    'rotvec_to_matrix',
+    'rotvec_to_quat',
+]
+
 _DEG = 180.0 / math.pi
 _RAD = math.pi / 180.0
-AxisAngle = tuple  # (axis (..., 3), angle (...))
 # Below this norm the squares of a vector's components lose precision to underflow.
 _UNDERFLOW_NORM = 1e-150
 
 
+class AxisAngle(NamedTuple):
+    """
+    Rotations as a unit axis and an angle.
+
+    ``axis`` is an array (3,) or (..., 3); ``angle`` is a float for one
+    rotation, an array (...) for a batch, in [0, pi] (or degrees).
+    """
+
+    axis: np.ndarray
+    angle: Union[float, np.ndarray]
+
+
 def _half_angle_sinc(theta, m: Backend):
-    """sin(theta/2)/theta, exact also at and near theta = 0."""
+    """Return sin(theta/2)/theta, exact also at and near theta = 0."""
     series = 0.5 - theta * theta / 48.0
     safe = m.select(theta > SMALL_ANGLE, theta, 1.0)
     return m.select(theta > SMALL_ANGLE, m.sin(0.5 * safe) / safe, series)
 
 
-def _unit_quat_to_axis_angle_scalar(
+def _axis_angle_scalar(
     x: float, y: float, z: float, w: float
 ) -> tuple[float, float, float, float]:
-    """(ax, ay, az, angle) of a canonical unit quaternion; the identity has axis (1, 0, 0)."""
+    """
+    Return (ax, ay, az, angle) of one quaternion of any norm; the identity has axis (1, 0, 0).
+
+    The axis is that of the canonical quaternion (see flips_to_canonical), as
+    in _axis_angle_block: the vector part over its norm, which needs no
+    normalized q.
+    """
     norm = math.hypot(x, y, z)
     if norm == 0.0:
         return 1.0, 0.0, 0.0, 0.0
-    return x / norm, y / norm, z / norm, 2.0 * math.atan2(norm, w)
+    angle = 2.0 * math.atan2(norm, abs(w))
+    if w < 0.0 or (w == 0.0 and flips_to_canonical(x, y, z, w)):
+        norm = -norm
+    return x / norm + 0.0, y / norm + 0.0, z / norm + 0.0, angle
 
 
 def _axis_angle_block(x, y, z, w):
-    """(vx, vy, vz, |v|, angle, norm2) of 1-D component arrays: v is the vector part of the canonical q."""
+    """Return (vx, vy, vz, |v|, angle, norm2) of component arrays; v: the canonical vector part."""
     sign = canonical_sign(x, y, z, w)
     vx, vy, vz = x * sign, y * sign, z * sign
     vnorm2 = vx * vx + vy * vy + vz * vz
@@ -73,10 +111,9 @@ def _axis_angle_block(x, y, z, w):
 
 
 def _quat_blocks(
-    quat: Any, normalize: bool, invalid: str, width: int, fill
+    q: np.ndarray, normalize: bool, invalid: str, width: int, fill
 ) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
-    """Run ``fill(block_out, *_axis_angle_block(...))`` over quaternions in blocks: (out, angle, bad)."""
-    q = float_array(quat, 'quaternion', (4,))
+    """Run ``fill(block_out, *_axis_angle_block(...))`` over quaternions (..., 4) in blocks."""
     flat = q.reshape(-1, 4)
     rows = len(flat)
     out = np.empty((rows, width))
@@ -116,35 +153,105 @@ def _fill_rotvec(out, vx, vy, vz, vnorm, angle) -> None:
 def quat_to_axis_angle(
     quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = 'raise'
 ) -> AxisAngle:
-    """(axis (..., 3), angle (...)) of quaternions (x, y, z, w): unit axis, angle in [0, pi] (or degrees).
-
-    The identity gives axis (1, 0, 0); at exactly pi the axis is the canonical quaternion's vector part.
     """
-    check_policy(invalid)
-    fast = scalar_components(quat, 4)
-    if fast is not None:
-        q, norm2 = validated_quat_scalar(fast, normalize, invalid)
-        ax, ay, az, angle = _unit_quat_to_axis_angle_scalar(*canonical_quat_scalar(*q, norm2))
-        return np.array((ax, ay, az)), angle * _DEG if degrees else angle
-    axis, angle, _bad = _quat_blocks(quat, normalize, invalid, 3, _fill_axis)
-    return axis, angle * _DEG if degrees else angle
+    Convert quaternions (x, y, z, w) to a unit axis and an angle.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w).
+    degrees : bool, optional
+        Return the angle in degrees instead of radians.
+    normalize : bool, optional
+        Accept quaternions whose norm is further than QUAT_NORM_TOLERANCE
+        from 1.
+    invalid : {'raise', 'nan'}, optional
+        What an invalid quaternion gives: an error, or NaN axis and angle.
+
+    Returns
+    -------
+    AxisAngle
+        ``axis``: unit axes, an array (3,) or (..., 3).  ``angle``: in
+        [0, pi] (or [0, 180] degrees), a float for one rotation, an array of
+        shape (...) for a batch.  The identity gives axis (1, 0, 0); at
+        exactly pi the axis is the canonical quaternion's vector part.
+
+    Raises
+    ------
+    ConversionError
+        As quat_canonical.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> axis, angle = rc.quat_to_axis_angle((0, 0, 0.6, 0.8), degrees=True)
+    >>> axis
+    array([0., 0., 1.])
+    >>> round(angle, 6)
+    73.739795
+    >>> rc.quat_to_axis_angle([(0, 0, 0, 1), (0, 1, 0, 0)]).angle
+    array([0.        , 3.14159265])
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(quat, 'quaternion', 4)
+    if type(item) is tuple:
+        ax, ay, az, angle = _axis_angle_scalar(*validated_quat_scalar(item, normalize, invalid)[0])
+        return new_tuple(AxisAngle, (new_array((ax, ay, az)), angle * _DEG if degrees else angle))
+    axis, angle, _bad = _quat_blocks(item, normalize, invalid, 3, _fill_axis)
+    return AxisAngle(axis, angle * _DEG if degrees else angle)
 
 
 def quat_to_rotvec(
     quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = 'raise'
 ) -> np.ndarray:
-    """Rotation vectors (..., 3) = unit axis * angle (angle in [0, pi]) of quaternions (x, y, z, w)."""
-    check_policy(invalid)
-    fast = scalar_components(quat, 4)
-    if fast is not None:
-        axis, angle = quat_to_axis_angle(fast, degrees, normalize=normalize, invalid=invalid)
-        return axis * angle
-    rotvec, _angle, _bad = _quat_blocks(quat, normalize, invalid, 3, _fill_rotvec)
+    """
+    Convert quaternions (x, y, z, w) to rotation vectors (unit axis times angle).
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w).
+    degrees : bool, optional
+        Return the vectors' length (the angle) in degrees instead of radians.
+    normalize : bool, optional
+        Accept quaternions whose norm is further than QUAT_NORM_TOLERANCE
+        from 1.
+    invalid : {'raise', 'nan'}, optional
+        What an invalid quaternion gives: an error, or a NaN vector.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        axis * angle with the angle in [0, pi]: the shortest rotation vector.
+
+    Raises
+    ------
+    ConversionError
+        As quat_canonical.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.quat_to_rotvec((0, 0, 0.7071067811865476, 0.7071067811865476)).round(6))
+    [0.       0.       1.570796]
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(quat, 'quaternion', 4)
+    if type(item) is tuple:
+        ax, ay, az, angle = _axis_angle_scalar(*validated_quat_scalar(item, normalize, invalid)[0])
+        if degrees:
+            angle *= _DEG
+        return new_array((ax * angle, ay * angle, az * angle))
+    rotvec, _angle, _bad = _quat_blocks(item, normalize, invalid, 3, _fill_rotvec)
     return rotvec * _DEG if degrees else rotvec
 
 
 def _axis_angle_to_quat_kernel(ux, uy, uz, angle, m: Backend):
-    """(x, y, z, w) of a unit axis and an angle in radians."""
+    """Return (x, y, z, w) of a unit axis and an angle in radians."""
     s = m.sin(0.5 * angle)
     return ux * s, uy * s, uz * s, m.cos(0.5 * angle)
 
@@ -152,26 +259,63 @@ def _axis_angle_to_quat_kernel(ux, uy, uz, angle, m: Backend):
 def axis_angle_to_quat(
     axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
-    """Canonical unit quaternions (..., 4) (x, y, z, w) from axes (..., 3) (any non-zero length) and angles (...)."""
-    check_policy(invalid)
-    fast = scalar_components(axis, 3)
-    if fast is not None and type(angle) in FAST_FLOAT_TYPES:
-        theta = angle * _RAD if degrees else angle
-        norm = math.hypot(*fast)
+    """
+    Convert axes and angles to canonical unit quaternions (x, y, z, w).
+
+    Parameters
+    ----------
+    axis : array_like, shape (3,) or (..., 3)
+        Rotation axes of any non-zero length (they are normalized); a zero
+        axis is accepted with a zero angle only (the identity).
+    angle : float or array_like, shape (...)
+        Rotation angles about the axes (right-handed); broadcast against the
+        axes' leading shape.
+    degrees : bool, optional
+        The angles are in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What an invalid pair gives: an error, or a NaN quaternion.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        Unit quaternions with w >= 0 (see quat_canonical).
+
+    Raises
+    ------
+    ConversionError
+        For wrong or mismatched shapes, entries that are not real numbers,
+        and (with invalid='raise') NaN or Inf values or a zero axis with a
+        non-zero angle.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.axis_angle_to_quat((0, 0, 2), 90, degrees=True).round(6))
+    [0.       0.       0.707107 0.707107]
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(axis, 'axis', 3)
+    theta = one_number(angle, 'angle') if type(item) is tuple else None
+    if theta is not None:
+        if degrees:
+            theta = theta * _RAD
+        norm = math.hypot(*item)
         if (
             math.isfinite(norm)
             and math.isfinite(theta)
             and (norm >= AXIS_MIN_NORM or theta == 0.0)
         ):
             if norm < AXIS_MIN_NORM:
-                return np.array((0.0, 0.0, 0.0, 1.0))
-            ax, ay, az = (v / norm for v in fast)
+                return new_array((0.0, 0.0, 0.0, 1.0))
+            ax, ay, az = (v / norm for v in item)
             x, y, z, w = _axis_angle_to_quat_kernel(ax, ay, az, theta, SCALAR)
-            return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
+            return new_array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
         if invalid == 'raise':
-            raise ConversionError(describe_axis(fast, theta))
+            raise ConversionError(describe_axis(item, theta))
         return np.full(4, np.nan)
-    a, theta, norm, bad = axis_angle_arrays(axis, angle, invalid)
+    a, theta, norm, bad = axis_angle_arrays(item, angle, invalid)
     if degrees:
         theta = theta * _RAD
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
@@ -187,18 +331,51 @@ def axis_angle_to_quat(
 
 
 def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
-    """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation vectors (..., 3) (axis * angle)."""
-    check_policy(invalid)
-    fast = scalar_components(rotvec, 3)
-    if fast is not None:
-        rx, ry, rz = (v * _RAD for v in fast) if degrees else fast
+    """
+    Convert rotation vectors (axis times angle) to canonical unit quaternions (x, y, z, w).
+
+    Parameters
+    ----------
+    rotvec : array_like, shape (3,) or (..., 3)
+        Rotation vectors: the direction is the axis, the length the angle;
+        any length (2 pi is the identity again).
+    degrees : bool, optional
+        The vectors' length is in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a NaN or Inf vector (or one whose norm overflows) gives: an
+        error, or a NaN quaternion.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        Unit quaternions with w >= 0 (see quat_canonical); rotations of
+        1e-12 rad keep full precision.
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape, entries that are not real numbers, and (with
+        invalid='raise') NaN or Inf entries or a norm that overflows.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.rotvec_to_quat((0, 0, 90), degrees=True).round(6))
+    [0.       0.       0.707107 0.707107]
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(rotvec, 'rotation vector', 3)
+    if type(item) is tuple:
+        rx, ry, rz = (v * _RAD for v in item) if degrees else item
         theta = math.sqrt(rx * rx + ry * ry + rz * rz)
         if math.isfinite(theta):
             k = _half_angle_sinc(theta, SCALAR)
             w = math.cos(0.5 * theta)
             x, y, z = rx * k, ry * k, rz * k
-            return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-    r, theta, bad = rotvec_array(rotvec, invalid)
+            return new_array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
+    r, theta, bad = rotvec_array(item, invalid)
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         if degrees:
             r = r * _RAD
@@ -219,39 +396,172 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise'
     return out
 
 
-def axis_angle_to_matrix(
-    axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
-) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) from axes (..., 3) and angles (...)."""
-    return _unit_quat_to_matrix(axis_angle_to_quat(axis, angle, degrees, invalid=invalid))
-
-
-def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
-    """Rotation matrices (..., 3, 3) from rotation vectors (..., 3)."""
-    return _unit_quat_to_matrix(rotvec_to_quat(rotvec, degrees, invalid=invalid))
-
-
 def _unit_quat_to_matrix(q: np.ndarray) -> np.ndarray:
     entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], 1.0)
     return np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
 
 
+def axis_angle_to_matrix(
+    axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
+    """
+    Convert axes and angles to rotation matrices (v' = R v).
+
+    Parameters
+    ----------
+    axis, angle, degrees, invalid
+        As axis_angle_to_quat.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3, 3) or (..., 3, 3)
+        Rotation matrices acting on column vectors.
+
+    Raises
+    ------
+    ConversionError
+        As axis_angle_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.axis_angle_to_matrix((0, 0, 1), 90, degrees=True).round(6) + 0.0)
+    [[ 0. -1.  0.]
+     [ 1.  0.  0.]
+     [ 0.  0.  1.]]
+
+    """
+    return _unit_quat_to_matrix(axis_angle_to_quat(axis, angle, degrees, invalid=invalid))
+
+
+def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
+    """
+    Convert rotation vectors to rotation matrices (v' = R v).
+
+    Parameters
+    ----------
+    rotvec, degrees, invalid
+        As rotvec_to_quat.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3, 3) or (..., 3, 3)
+        Rotation matrices acting on column vectors.
+
+    Raises
+    ------
+    ConversionError
+        As rotvec_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.rotvec_to_matrix([(0, 0, 0), (0, 0, 1)]).shape
+    (2, 3, 3)
+
+    """
+    return _unit_quat_to_matrix(rotvec_to_quat(rotvec, degrees, invalid=invalid))
+
+
 def matrix_to_axis_angle(
     matrix: Any, degrees: bool = False, *, invalid: str = 'raise'
 ) -> AxisAngle:
-    """(axis, angle) of rotation matrices; exact near 0 and pi (through Shepperd's quaternion and atan2)."""
+    """
+    Convert rotation matrices (v' = R v) to a unit axis and an angle.
+
+    Exact near 0 and pi: the angle comes from Shepperd's quaternion through
+    atan2, never from acos of the trace.
+
+    Parameters
+    ----------
+    matrix : array_like, shape (3, 3) or (..., 3, 3)
+        Rotation matrices (see matrix_to_quat).
+    degrees : bool, optional
+        Return the angle in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a matrix that is not a rotation gives: an error, or NaN.
+
+    Returns
+    -------
+    AxisAngle
+        As quat_to_axis_angle.
+
+    Raises
+    ------
+    ConversionError
+        As matrix_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> axis, angle = rc.matrix_to_axis_angle([[1, 0, 0], [0, -1, 0], [0, 0, -1]])
+    >>> axis, round(angle, 6)
+    (array([1., 0., 0.]), 3.141593)
+
+    """
     return quat_to_axis_angle(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
 def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
-    """Rotation vectors (..., 3) of rotation matrices (..., 3, 3)."""
+    """
+    Convert rotation matrices (v' = R v) to rotation vectors.
+
+    Parameters
+    ----------
+    matrix, degrees, invalid
+        As matrix_to_axis_angle.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        As quat_to_rotvec.
+
+    Raises
+    ------
+    ConversionError
+        As matrix_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.matrix_to_rotvec([[0, -1, 0], [1, 0, 0], [0, 0, 1]], degrees=True)
+    array([ 0.,  0., 90.])
+
+    """
     return quat_to_rotvec(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
 def euler_to_axis_angle(
     angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> AxisAngle:
-    """(axis, angle) from Euler angles (..., 3) in the order of ``axes``; ``degrees`` applies to both."""
+    """
+    Convert Euler angles in the order of ``axes`` to a unit axis and an angle.
+
+    Parameters
+    ----------
+    angles, axes, invalid
+        As euler_to_quat.
+    degrees : bool, optional
+        The Euler angles, and the angle returned, are in degrees.
+
+    Returns
+    -------
+    AxisAngle
+        As quat_to_axis_angle.
+
+    Raises
+    ------
+    ConversionError
+        As euler_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> axis, angle = rc.euler_to_axis_angle((0, 0, 90), degrees=True)
+    >>> axis, round(angle, 6)
+    (array([0., 0., 1.]), 90.0)
+
+    """
     return quat_to_axis_angle(
         euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid='nan'
     )
@@ -264,17 +574,71 @@ def axis_angle_to_euler(
     degrees: bool = False,
     *,
     invalid: str = 'raise',
-    return_gimbal_lock: bool = False,
-) -> EulerResult:
-    """Euler angles (..., 3) in the order of ``axes`` from axes and angles; ``degrees`` applies to both."""
+) -> np.ndarray:
+    """
+    Convert axes and angles to Euler angles in the order of ``axes``.
+
+    Parameters
+    ----------
+    axis, angle, invalid
+        As axis_angle_to_quat.
+    axes : str, optional
+        The Euler convention, default 'sxyz' (see quat_to_euler).
+    degrees : bool, optional
+        The angle given, and the Euler angles returned, are in degrees.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        As quat_to_euler.  For the gimbal-lock flag, use
+        ``quat_to_euler_with_gimbal_lock(axis_angle_to_quat(axis, angle), axes)``.
+
+    Raises
+    ------
+    ConversionError
+        As axis_angle_to_quat, and for an unknown axes string.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.axis_angle_to_euler((0, 0, 1), 90, degrees=True)
+    array([ 0.,  0., 90.])
+
+    """
     q = axis_angle_to_quat(axis, angle, degrees, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan')
 
 
 def euler_to_rotvec(
     angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
-    """Rotation vectors (..., 3) from Euler angles (..., 3); ``degrees`` applies to both."""
+    """
+    Convert Euler angles in the order of ``axes`` to rotation vectors.
+
+    Parameters
+    ----------
+    angles, axes, invalid
+        As euler_to_quat.
+    degrees : bool, optional
+        The Euler angles, and the vectors' length, are in degrees.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        As quat_to_rotvec.
+
+    Raises
+    ------
+    ConversionError
+        As euler_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.euler_to_rotvec((0, 0, 90), degrees=True)
+    array([ 0.,  0., 90.])
+
+    """
     return quat_to_rotvec(
         euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid='nan'
     )
@@ -286,8 +650,35 @@ def rotvec_to_euler(
     degrees: bool = False,
     *,
     invalid: str = 'raise',
-    return_gimbal_lock: bool = False,
-) -> EulerResult:
-    """Euler angles (..., 3) in the order of ``axes`` from rotation vectors (..., 3); ``degrees`` applies to both."""
+) -> np.ndarray:
+    """
+    Convert rotation vectors to Euler angles in the order of ``axes``.
+
+    Parameters
+    ----------
+    rotvec, invalid
+        As rotvec_to_quat.
+    axes : str, optional
+        The Euler convention, default 'sxyz' (see quat_to_euler).
+    degrees : bool, optional
+        The vectors' length, and the Euler angles returned, are in degrees.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        As quat_to_euler.
+
+    Raises
+    ------
+    ConversionError
+        As rotvec_to_quat, and for an unknown axes string.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.rotvec_to_euler((0, 0, 90), degrees=True)
+    array([ 0.,  0., 90.])
+
+    """
     q = rotvec_to_quat(rotvec, degrees, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan')

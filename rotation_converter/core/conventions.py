@@ -1,4 +1,5 @@
-"""Euler-angle conventions: one table for all 24 axes strings, parsed once at import.
+"""
+Euler-angle conventions: one table for all 24 axes strings, parsed once at import.
 
 An axes string is 's' (static, extrinsic: fixed axes) or 'r' (rotating,
 intrinsic: moving axes) followed by the three axes in the order the angles are
@@ -15,12 +16,23 @@ from typing import NamedTuple
 
 from .errors import ConversionError
 
+__all__ = [
+    'ALIASES',
+    'AXES_STRINGS',
+    'CONVENTIONS',
+    'DEFAULT_AXES',
+    'EulerConvention',
+    'euler_angle_names',
+    'euler_convention',
+]
+
 AXIS_LETTERS = 'xyz'
 DEFAULT_AXES = 'sxyz'
 
 
 class EulerConvention(NamedTuple):
-    """One Euler convention, reduced to the extrinsic sequence the kernels work on.
+    """
+    One Euler convention, reduced to the extrinsic sequence the kernels work on.
 
     ``i, j, k`` are the axis indices (0 = x) of the extrinsic sequence: first,
     second and the axis that is neither (for proper Euler angles ``k`` is not
@@ -72,7 +84,33 @@ CONVENTION_LOOKUP: dict[str, EulerConvention] = {
 
 
 def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
-    """Return the convention for an axes string ('sxyz', 'rzyx', 'xyz', 'ZYX', 'rpy', ...)."""
+    """
+    Look up the convention of an axes string.
+
+    Parameters
+    ----------
+    axes : str, optional
+        One of the 24 strings ('sxyz', 'rzyx', ...: 's' static or 'r'
+        rotating, then the axes in the order of the angles), a scipy
+        spelling ('xyz' extrinsic, 'ZYX' intrinsic) or 'rpy' (= 'sxyz').
+
+    Returns
+    -------
+    EulerConvention
+        Its ``name`` is the 24-string spelling.
+
+    Raises
+    ------
+    ConversionError
+        For any other value; the message lists the valid strings.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.euler_convention('ZYX').name, rc.euler_convention('rpy').name
+    ('rzyx', 'sxyz')
+
+    """
     try:
         return CONVENTION_LOOKUP[axes]
     except (KeyError, TypeError):
@@ -84,7 +122,32 @@ def euler_convention(axes: str = DEFAULT_AXES) -> EulerConvention:
 
 
 def euler_angle_names(axes: str = DEFAULT_AXES) -> tuple[str, str, str]:
-    """Names of the three angles in order: roll, pitch, yaw for sxyz; else the axis letters."""
+    """
+    Name the three angles of an axes string, in order.
+
+    Parameters
+    ----------
+    axes : str, optional
+        The Euler convention, default 'sxyz'.
+
+    Returns
+    -------
+    tuple of three str
+        roll, pitch, yaw for sxyz; yaw, pitch, roll for rzyx; otherwise the
+        axis letters, numbered where an axis repeats (proper Euler angles).
+
+    Raises
+    ------
+    ConversionError
+        For an unknown axes string.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.euler_angle_names(), rc.euler_angle_names('szxz')
+    (('roll', 'pitch', 'yaw'), ('z1', 'x', 'z2'))
+
+    """
     conv = euler_convention(axes)
     if conv.name == 'sxyz':
         return ('roll', 'pitch', 'yaw')

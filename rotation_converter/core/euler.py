@@ -1,4 +1,5 @@
-"""Euler angles in all 24 conventions, through one code path for every axes string.
+"""
+Euler angles in all 24 conventions, through one code path for every axes string.
 
 Angles are given in the order of the axes string; radians unless degrees=True.
 quat -> Euler is the direct method of Bernardes and Viollet (PLOS ONE, 2022):
@@ -9,46 +10,68 @@ singularity instead of an ill-conditioned asin/acos.
 from __future__ import annotations
 
 import math
-from typing import Any, Union
+from math import atan2, hypot
+from typing import Any, NamedTuple, Union
 
 import numpy as np
 
-from math import atan2, hypot
-
 from ._inputs import (
     ARRAY,
-    all_floats,
-    BLOCK_ROWS,
-    SCALAR,
     Backend,
+    BLOCK_ROWS,
     check_policy,
     describe_quat,
+    FAST_FLOAT_TYPES,
     finite_array,
     float_array,
+    item_or_batch,
+    new_array,
+    new_tuple,
     quat_is_valid,
     quat_norm_check,
-    scalar_components,
+    SCALAR,
 )
-from .conventions import CONVENTION_LOOKUP, DEFAULT_AXES, EulerConvention, euler_convention
+from .conventions import CONVENTION_LOOKUP, DEFAULT_AXES, euler_convention, EulerConvention
 from .errors import ConversionError
 from .quaternion import (
     _quat_to_matrix_kernel,
-    canonical_unit_quat,
     canonical_quat_scalar,
+    canonical_unit_quat,
     matrix_to_quat,
 )
 from .tolerances import GIMBAL_LOCK_TOLERANCE, HALF_PI, PI, QUAT_NORM2_HIGH, QUAT_NORM2_LOW
 
+__all__ = [
+    'EulerWithGimbalLock',
+    'euler_to_euler',
+    'euler_to_matrix',
+    'euler_to_quat',
+    'gimbal_lock',
+    'matrix_to_euler',
+    'quat_to_euler',
+    'quat_to_euler_with_gimbal_lock',
+]
+
 _DEG = 180.0 / math.pi
 _RAD = math.pi / 180.0
 _LOCK_HIGH = PI - GIMBAL_LOCK_TOLERANCE
-_NAN = float('nan')
 
-EulerResult = Union[np.ndarray, tuple]
+
+class EulerWithGimbalLock(NamedTuple):
+    """
+    Euler angles and where they are at gimbal lock.
+
+    ``angles`` is an array (3,) or (..., 3) in the order of the axes string;
+    ``gimbal_lock`` is a bool for one rotation, a bool array (...) for a
+    batch: True where the third angle was set to 0.
+    """
+
+    angles: np.ndarray
+    gimbal_lock: Union[bool, np.ndarray]
 
 
 def _abcd(x, y, z, w, conv: EulerConvention):
-    """The four terms of the direct method; arithmetic only, so for floats and arrays alike."""
+    """Return the four terms of the direct method; arithmetic only, for floats and arrays."""
     q = (x, y, z)
     s = conv.parity
     qi, qj, qk = q[conv.i], q[conv.j], q[conv.k]
@@ -62,7 +85,8 @@ def _third_sign(conv: EulerConvention) -> int:
 
 
 def _locked_angles(a, b, c, d, at_zero, conv: EulerConvention, atan2):
-    """(first, third) at gimbal lock: the angle that ends up third in the axes string is 0.
+    """
+    Return (first, third) at gimbal lock: the angle that ends up third in the axes string is 0.
 
     At middle = 0 only first + third = 2 atan2(b, a) is defined; at middle = pi
     only third - first = 2 atan2(d, c).  ``+ 0.0`` keeps atan2 in (-pi, pi].
@@ -78,7 +102,7 @@ def _locked_angles(a, b, c, d, at_zero, conv: EulerConvention, atan2):
 
 
 def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
-    """((first, second, third), locked, norm2) in radians for 1-D arrays of components."""
+    """Return ((first, second, third), locked, norm2) in radians for 1-D component arrays."""
     a, b, c, d = _abcd(x, y, z, w, conv)
     # In-place arithmetic on fresh temporaries: this is the batch hot path.
     ab2 = a * a
@@ -104,7 +128,7 @@ def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
         first[at], third[at] = _locked_angles(
             a[at], b[at], c[at], d[at], middle[at] < GIMBAL_LOCK_TOLERANCE, conv, np.arctan2
         )
-    for angle in (first, third):  # see quat_to_euler's single-item path: into (-pi, pi]
+    for angle in (first, third):  # see the single-item path of _quat_to_euler: (-pi, pi]
         np.copyto(angle, PI, where=(angle <= -PI) | (angle > PI))
     np.minimum(middle, PI, out=middle)
     norm2 = ab2
@@ -117,7 +141,7 @@ def _quat_to_euler_block(x, y, z, w, conv: EulerConvention):
 
 
 def _euler_to_quat_kernel(a1, a2, a3, conv: EulerConvention, m: Backend):
-    """Unnormalized-free (x, y, z, w) of Euler angles in radians, in the order of conv's axes string."""
+    """Return (x, y, z, w), not normalized, of Euler angles in radians in conv's order."""
     if conv.intrinsic:
         a1, a3 = a3, a1
     ca, sa = m.cos(0.5 * a1), m.sin(0.5 * a1)
@@ -139,26 +163,12 @@ def _euler_to_quat_kernel(a1, a2, a3, conv: EulerConvention, m: Backend):
     return q[0], q[1], q[2], w
 
 
-def quat_to_euler(
-    quat: Any,
-    axes: str = DEFAULT_AXES,
-    degrees: bool = False,
-    *,
-    normalize: bool = False,
-    invalid: str = 'raise',
-    return_gimbal_lock: bool = False,
-) -> EulerResult:
-    """Euler angles (..., 3) in the order of ``axes`` (default sxyz: roll, pitch, yaw) from (x, y, z, w).
-
-    Ranges: first and third angle in (-pi, pi]; middle in [-pi/2, pi/2]
-    (Tait-Bryan) or [0, pi] (proper Euler).  At gimbal lock the third angle
-    is 0; with ``return_gimbal_lock=True`` the result is (angles, locked).
-    """
-    conv = CONVENTION_LOOKUP.get(axes) if type(axes) is str else None
-    if conv is None:
-        conv = euler_convention(
-            axes
-        )  # aliases are in the lookup too: this raises, naming the valid strings
+def _quat_to_euler(quat: Any, axes: str, degrees: bool, normalize: bool, invalid: str) -> tuple:
+    """Return (angles, gimbal_lock) for quat_to_euler and quat_to_euler_with_gimbal_lock."""
+    try:
+        conv = CONVENTION_LOOKUP[axes]
+    except (KeyError, TypeError):
+        conv = euler_convention(axes)  # raises, naming the valid strings
     if invalid != 'raise':
         check_policy(invalid)
     kind = type(quat)
@@ -166,10 +176,13 @@ def quat_to_euler(
         kind is np.ndarray and quat.shape == (4,) and quat.dtype.kind == 'f'
     ):
         x, y, z, w = quat.tolist() if kind is np.ndarray else quat
-        # Python floats (the node's case) short-circuit; other types take the array path, exactly.
+        fast = FAST_FLOAT_TYPES
+        # Python floats (the node's case) short-circuit; other spellings are converted below.
         if (
             type(x) is float and type(y) is float and type(z) is float and type(w) is float
-        ) or all_floats(x, y, z, w):
+        ) or (
+            type(x) in fast and type(y) in fast and type(z) in fast and type(w) in fast
+        ):
             # The single-item kernel, inline (a call costs ~10% here): the node's per-message path.
             norm2 = x * x + y * y + z * z + w * w
             if not QUAT_NORM2_LOW <= norm2 <= QUAT_NORM2_HIGH and not quat_is_valid(
@@ -177,8 +190,7 @@ def quat_to_euler(
             ):
                 if invalid == 'raise':
                     raise ConversionError(describe_quat((x, y, z, w), normalize))
-                angles = np.full(3, np.nan)
-                return (angles, False) if return_gimbal_lock else angles
+                return np.full(3, np.nan), False
             _name, _axes, i, j, k, sign, proper, intrinsic = conv
             q = (x, y, z)
             qi, qj, qk = q[i], q[j], q[k]
@@ -210,9 +222,10 @@ def quat_to_euler(
                 first, third = third, first
             if degrees:
                 first, middle, third = first * _DEG, middle * _DEG, third * _DEG
-            angles = np.array((first, middle, third))
-            return (angles, locked) if return_gimbal_lock else angles
+            return new_array((first, middle, third)), locked
     q = float_array(quat, 'quaternion', (4,))
+    if q.ndim == 1:  # one item written with ints or other numpy scalars: the same path as floats
+        return _quat_to_euler(tuple(q.tolist()), conv.name, degrees, normalize, invalid)
     flat = q.reshape(-1, 4)
     rows = len(flat)
     out = np.empty((rows, 3))
@@ -235,25 +248,181 @@ def quat_to_euler(
     if bad is not None:
         out[bad] = np.nan
         locked &= ~bad
-    if not return_gimbal_lock:
-        return out
-    return out, (bool(locked) if locked.ndim == 0 else locked)
+    return out, locked
+
+
+def quat_to_euler(
+    quat: Any,
+    axes: str = DEFAULT_AXES,
+    degrees: bool = False,
+    *,
+    normalize: bool = False,
+    invalid: str = 'raise',
+) -> np.ndarray:
+    """
+    Convert quaternions (x, y, z, w) to Euler angles in the order of ``axes``.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w), the order of
+        geometry_msgs/Quaternion; q and -q give the same angles.
+    axes : str, optional
+        One of the 24 axes strings (see docs/conventions.md), a scipy
+        spelling ('xyz' extrinsic, 'XYZ' intrinsic) or 'rpy'.  Default
+        'sxyz': roll, pitch, yaw about the fixed x, y, z axes.
+    degrees : bool, optional
+        Return degrees instead of radians.
+    normalize : bool, optional
+        Accept quaternions whose norm is further than QUAT_NORM_TOLERANCE
+        from 1 (they are normalized; those within it always are).
+    invalid : {'raise', 'nan'}, optional
+        'raise' (default) raises for any invalid quaternion; 'nan' returns
+        NaN angles for the invalid rows and converts the others.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        The angles (a1, a2, a3) in the order of ``axes``.  First and third
+        angle in (-pi, pi]; the middle one in [-pi/2, pi/2] (Tait-Bryan) or
+        [0, pi] (proper Euler).  At gimbal lock the third angle is 0.
+
+    Raises
+    ------
+    ConversionError
+        For an unknown axes string, a wrong shape, entries that are not real
+        numbers, and (with invalid='raise') a quaternion that is zero, NaN,
+        Inf or too far from unit norm.  The message names the value.
+
+    See Also
+    --------
+    quat_to_euler_with_gimbal_lock : the same angles and the gimbal-lock flag.
+    euler_to_quat : the inverse.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_to_euler((0.0, 0.0, 0.7071067811865476, 0.7071067811865476), degrees=True)
+    array([ 0.,  0., 90.])
+    >>> rc.quat_to_euler([[0, 0, 0, 1], [1, 0, 0, 0]])
+    array([[0.        , 0.        , 0.        ],
+           [3.14159265, 0.        , 0.        ]])
+    >>> rc.quat_to_euler([(0, 0, 0, 1), (0, 0, 0, 0)], invalid='nan')
+    array([[ 0.,  0.,  0.],
+           [nan, nan, nan]])
+
+    """
+    return _quat_to_euler(quat, axes, degrees, normalize, invalid)[0]
+
+
+def quat_to_euler_with_gimbal_lock(
+    quat: Any,
+    axes: str = DEFAULT_AXES,
+    degrees: bool = False,
+    *,
+    normalize: bool = False,
+    invalid: str = 'raise',
+) -> EulerWithGimbalLock:
+    """
+    Convert quaternions (x, y, z, w) to Euler angles and tell where they are at gimbal lock.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w).
+    axes : str, optional
+        The Euler convention, default 'sxyz' (see quat_to_euler).
+    degrees : bool, optional
+        Return degrees instead of radians.
+    normalize : bool, optional
+        Accept quaternions far from unit norm (see quat_to_euler).
+    invalid : {'raise', 'nan'}, optional
+        What an invalid quaternion gives: an error, or NaN angles (and
+        gimbal_lock False).
+
+    Returns
+    -------
+    EulerWithGimbalLock
+        ``angles``: as quat_to_euler returns them.  ``gimbal_lock``: a bool
+        for one rotation, a bool array of shape (...) for a batch; True where
+        the middle angle is within GIMBAL_LOCK_TOLERANCE (1e-13 rad) of its
+        singular value, so that the third angle was set to 0.
+
+    Raises
+    ------
+    ConversionError
+        As quat_to_euler.
+
+    Examples
+    --------
+    >>> import math
+    >>> import rotation_converter.core as rc
+    >>> pitch_up = rc.euler_to_quat((0.1, math.pi / 2, 0.3))
+    >>> angles, locked = rc.quat_to_euler_with_gimbal_lock(pitch_up)
+    >>> locked
+    True
+    >>> print(angles.round(6))
+    [-0.2       1.570796  0.      ]
+    >>> rc.quat_to_euler_with_gimbal_lock([[0, 0, 0, 1], [0, 0.6, 0, 0.8]]).gimbal_lock
+    array([False, False])
+
+    """
+    return new_tuple(EulerWithGimbalLock, _quat_to_euler(quat, axes, degrees, normalize, invalid))
 
 
 def euler_to_quat(
     angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
-    """Canonical unit quaternions (..., 4) (x, y, z, w) from Euler angles (..., 3) in the order of ``axes``."""
-    conv = euler_convention(axes)
-    check_policy(invalid)
-    fast = scalar_components(angles, 3)
-    if fast is not None and all(map(math.isfinite, fast)):
-        a1, a2, a3 = fast
+    """
+    Convert Euler angles in the order of ``axes`` to canonical unit quaternions (x, y, z, w).
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,) or (..., 3)
+        The angles (a1, a2, a3) in the order of the axes string; any real
+        values (they need not be in the canonical ranges).
+    axes : str, optional
+        The Euler convention, default 'sxyz' (see quat_to_euler).
+    degrees : bool, optional
+        The angles are in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a NaN or Inf angle gives: an error, or a NaN quaternion.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        Unit quaternions (x, y, z, w) with w >= 0 (canonical sign, see
+        quat_canonical).
+
+    Raises
+    ------
+    ConversionError
+        For an unknown axes string, a wrong shape, entries that are not real
+        numbers, and (with invalid='raise') NaN or Inf angles.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.euler_to_quat((0, 0, 90), degrees=True).round(6))
+    [0.       0.       0.707107 0.707107]
+    >>> rc.euler_to_quat([(0, 0, 0), (0, 0, 0)]).shape
+    (2, 4)
+
+    """
+    try:
+        conv = CONVENTION_LOOKUP[axes]
+    except (KeyError, TypeError):
+        conv = euler_convention(axes)  # raises, naming the valid strings
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(angles, 'Euler angles', 3)
+    if type(item) is tuple and all(map(math.isfinite, item)):
+        a1, a2, a3 = item
         if degrees:
             a1, a2, a3 = a1 * _RAD, a2 * _RAD, a3 * _RAD
         x, y, z, w = _euler_to_quat_kernel(a1, a2, a3, conv, SCALAR)
-        return np.array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-    e, bad = finite_array(angles, 'Euler angles', (3,), invalid)
+        return new_array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
+    e, bad = finite_array(item, 'Euler angles', (3,), invalid)
     if degrees:
         e = e * _RAD
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
@@ -268,7 +437,39 @@ def euler_to_quat(
 def euler_to_matrix(
     angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) from Euler angles (..., 3); sxyz gives R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    """
+    Convert Euler angles in the order of ``axes`` to rotation matrices.
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,) or (..., 3)
+        The angles in the order of the axes string.
+    axes : str, optional
+        The Euler convention, default 'sxyz': R = Rz(yaw) Ry(pitch) Rx(roll).
+    degrees : bool, optional
+        The angles are in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a NaN or Inf angle gives: an error, or a NaN matrix.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3, 3) or (..., 3, 3)
+        Rotation matrices acting on column vectors (v' = R v).
+
+    Raises
+    ------
+    ConversionError
+        As euler_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.euler_to_matrix((0, 0, 90), degrees=True).round(6) + 0.0)
+    [[ 0. -1.  0.]
+     [ 1.  0.  0.]
+     [ 0.  0.  1.]]
+
+    """
     q = euler_to_quat(angles, axes, degrees, invalid=invalid)
     entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], 1.0)
     return np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
@@ -280,11 +481,41 @@ def matrix_to_euler(
     degrees: bool = False,
     *,
     invalid: str = 'raise',
-    return_gimbal_lock: bool = False,
-) -> EulerResult:
-    """Euler angles (..., 3) in the order of ``axes`` from rotation matrices (..., 3, 3); see quat_to_euler."""
+) -> np.ndarray:
+    """
+    Convert rotation matrices (v' = R v) to Euler angles in the order of ``axes``.
+
+    Parameters
+    ----------
+    matrix : array_like, shape (3, 3) or (..., 3, 3)
+        Rotation matrices (see matrix_to_quat for what counts as one).
+    axes : str, optional
+        The Euler convention, default 'sxyz' (see quat_to_euler).
+    degrees : bool, optional
+        Return degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a matrix that is not a rotation gives: an error, or NaN angles.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        As quat_to_euler.  For the gimbal-lock flag, use
+        ``quat_to_euler_with_gimbal_lock(matrix_to_quat(matrix), axes)``.
+
+    Raises
+    ------
+    ConversionError
+        As matrix_to_quat, and for an unknown axes string.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.matrix_to_euler([[0, -1, 0], [1, 0, 0], [0, 0, 1]], degrees=True)
+    array([ 0.,  0., 90.])
+
+    """
     q = matrix_to_quat(matrix, invalid=invalid)
-    return quat_to_euler(q, axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, axes, degrees, invalid='nan')
 
 
 def euler_to_euler(
@@ -294,15 +525,76 @@ def euler_to_euler(
     degrees: bool = False,
     *,
     invalid: str = 'raise',
-    return_gimbal_lock: bool = False,
-) -> EulerResult:
-    """Re-express Euler angles (..., 3) given in ``from_axes`` in ``to_axes`` (same units)."""
+) -> np.ndarray:
+    """
+    Re-express Euler angles given in ``from_axes`` in ``to_axes``.
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,) or (..., 3)
+        The angles in the order of ``from_axes``.
+    from_axes, to_axes : str
+        The two Euler conventions (see quat_to_euler).
+    degrees : bool, optional
+        Angles in and out are in degrees instead of radians.
+    invalid : {'raise', 'nan'}, optional
+        What a NaN or Inf angle gives: an error, or NaN angles.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        The same rotations as angles in the order of ``to_axes``, in the
+        canonical ranges.
+
+    Raises
+    ------
+    ConversionError
+        As euler_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.euler_to_euler((10, 20, 30), 'sxyz', 'rzyx', degrees=True).round(6))
+    [30. 20. 10.]
+
+    """
     q = euler_to_quat(angles, from_axes, degrees, invalid=invalid)
-    return quat_to_euler(q, to_axes, degrees, invalid='nan', return_gimbal_lock=return_gimbal_lock)
+    return quat_to_euler(q, to_axes, degrees, invalid='nan')
 
 
 def gimbal_lock(
     quat: Any, axes: str = DEFAULT_AXES, *, normalize: bool = False
 ) -> Union[bool, np.ndarray]:
-    """Whether each rotation (x, y, z, w) is at gimbal lock for ``axes`` (see GIMBAL_LOCK_TOLERANCE)."""
-    return quat_to_euler(quat, axes, normalize=normalize, return_gimbal_lock=True)[1]
+    """
+    Tell whether each rotation (x, y, z, w) is at gimbal lock for ``axes``.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w).
+    axes : str, optional
+        The Euler convention, default 'sxyz'.
+    normalize : bool, optional
+        Accept quaternions far from unit norm (see quat_to_euler).
+
+    Returns
+    -------
+    bool or numpy.ndarray of bool, shape (...)
+        A bool for one rotation, an array for a batch: True where the middle
+        angle is within GIMBAL_LOCK_TOLERANCE of its singular value.
+
+    Raises
+    ------
+    ConversionError
+        As quat_to_euler with invalid='raise'.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.gimbal_lock(rc.euler_to_quat((0, 90, 0), degrees=True))
+    True
+    >>> rc.gimbal_lock(rc.euler_to_quat((0, 90, 0), degrees=True), 'szyz')
+    False
+
+    """
+    return _quat_to_euler(quat, axes, False, normalize, 'raise')[1]

@@ -8,24 +8,35 @@ import numpy as np
 
 from ._inputs import (
     batch_error,
+    BLOCK_ROWS,
     check_policy,
     describe_quat,
     float_array,
-    BLOCK_ROWS,
+    item_or_batch,
     matrix_check,
     matrix_defects,
+    new_array,
     quat_array,
     quat_is_valid,
-    scalar_components,
 )
 from .errors import ConversionError
 from .tolerances import QUAT_MIN_NORM2
 
+__all__ = [
+    'matrix_to_quat',
+    'quat_canonical',
+    'quat_conjugate',
+    'quat_inverse',
+    'quat_multiply',
+    'quat_normalize',
+    'quat_to_matrix',
+]
+
 _NAN4 = (float('nan'),) * 4
 
 
-def _flips(x: float, y: float, z: float, w: float) -> bool:
-    """Whether -q rather than q is canonical, which has w > 0, or w == 0 and its first non-zero of x, y, z > 0."""
+def flips_to_canonical(x: float, y: float, z: float, w: float) -> bool:
+    """Tell whether -q rather than q is canonical: w > 0, or w == 0 and its first non-zero > 0."""
     return w < 0.0 or (
         w == 0.0 and (x < 0.0 or (x == 0.0 and (y < 0.0 or (y == 0.0 and z < 0.0))))
     )
@@ -34,35 +45,35 @@ def _flips(x: float, y: float, z: float, w: float) -> bool:
 def canonical_quat_scalar(
     x: float, y: float, z: float, w: float, norm2: float
 ) -> tuple[float, float, float, float]:
-    """Unit (x, y, z, w) with the canonical sign (see _flips)."""
-    scale = -(norm2**-0.5) if _flips(x, y, z, w) else norm2**-0.5
+    """Return the unit (x, y, z, w) with the canonical sign (see flips_to_canonical)."""
+    scale = -(norm2**-0.5) if flips_to_canonical(x, y, z, w) else norm2**-0.5
     return (x * scale + 0.0, y * scale + 0.0, z * scale + 0.0, w * scale + 0.0)
 
 
 def canonical_sign(x: np.ndarray, y: np.ndarray, z: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Per row +1.0 or -1.0: the sign that makes the quaternion canonical (see _flips)."""
+    """Return per row +1.0 or -1.0: the sign that makes the quaternion canonical."""
     sign = np.copysign(1.0, w)
     zero = w == 0.0
-    if zero.any():  # 180-degree rotations: the vectorized form of _flips
+    if zero.any():  # 180-degree rotations: the vectorized form of flips_to_canonical
         x0, y0, z0 = x[zero], y[zero], z[zero]
         flips = (x0 < 0.0) | ((x0 == 0.0) & ((y0 < 0.0) | ((y0 == 0.0) & (z0 < 0.0))))
         sign[zero] = np.where(flips, -1.0, 1.0)
     return sign
 
 
-def canonical_quat_array(q: np.ndarray, norm2: np.ndarray) -> np.ndarray:
-    """New array of unit quaternions (..., 4) with the canonical sign (see canonical_quat_scalar)."""
+def _canonical_quat_array(q: np.ndarray, norm2: np.ndarray) -> np.ndarray:
+    """Return a new array of unit quaternions (..., 4) with the canonical sign."""
     scale = canonical_sign(q[..., 0], q[..., 1], q[..., 2], q[..., 3]) / np.sqrt(norm2)
     return q * scale[..., np.newaxis] + 0.0  # + 0.0 turns -0.0 into 0.0
 
 
 def canonical_unit_quat(q: np.ndarray) -> np.ndarray:
-    """canonical_quat_array of quaternions (..., 4) whose squared norms are not known yet."""
-    return canonical_quat_array(q, np.einsum('...i,...i->...', q, q))
+    """Return _canonical_quat_array of quaternions (..., 4) whose squared norms are not known."""
+    return _canonical_quat_array(q, np.einsum('...i,...i->...', q, q))
 
 
 def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[tuple, float]:
-    """One quaternion as floats and its squared norm; NaNs (norm2 NaN) when invalid='nan'."""
+    """Return one quaternion and its squared norm; NaNs (norm2 NaN) when invalid='nan'."""
     x, y, z, w = quat
     norm2 = x * x + y * y + z * z + w * w
     if quat_is_valid(norm2, normalize):
@@ -73,7 +84,34 @@ def validated_quat_scalar(quat: tuple, normalize: bool, invalid: str) -> tuple[t
 
 
 def quat_normalize(quat: Any, *, invalid: str = 'raise') -> np.ndarray:
-    """Unit quaternions (x, y, z, w), sign kept; zero, NaN or Inf quaternions are errors."""
+    """
+    Scale quaternions (x, y, z, w) to unit norm, keeping their sign.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Quaternions (x, y, z, w) of any non-zero, finite norm.
+    invalid : {'raise', 'nan'}, optional
+        What a zero, NaN or Inf quaternion gives: an error, or NaN.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        q / |q|; the sign is kept (quat_canonical also chooses it).
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape, entries that are not real numbers, and (with
+        invalid='raise') a zero, NaN or Inf quaternion.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_normalize((0, 0, 0, -2))
+    array([ 0.,  0.,  0., -1.])
+
+    """
     check_policy(invalid)
     q, norm2, bad = quat_array(quat, True, invalid)
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
@@ -84,22 +122,84 @@ def quat_normalize(quat: Any, *, invalid: str = 'raise') -> np.ndarray:
 
 
 def quat_canonical(quat: Any, *, normalize: bool = False, invalid: str = 'raise') -> np.ndarray:
-    """Unit quaternions (x, y, z, w) with w >= 0: the one of q and -q that conversions return."""
-    check_policy(invalid)
-    fast = scalar_components(quat, 4)
-    if fast is not None:
-        q, norm2 = validated_quat_scalar(fast, normalize, invalid)
-        return np.array(canonical_quat_scalar(*q, norm2))
+    """
+    Return the canonical one of q and -q: unit norm and w >= 0.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Quaternions (x, y, z, w).
+    normalize : bool, optional
+        Accept quaternions whose norm is further than QUAT_NORM_TOLERANCE
+        from 1.
+    invalid : {'raise', 'nan'}, optional
+        What an invalid quaternion gives: an error, or NaN.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        Unit quaternions with w >= 0; where w == 0 (180 degrees), the first
+        non-zero of x, y, z is positive.  Every conversion to a quaternion
+        returns this form.
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape, entries that are not real numbers, and (with
+        invalid='raise') a quaternion that is zero, NaN, Inf or too far from
+        unit norm.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_canonical((0, 0, -0.6, -0.8))
+    array([0. , 0. , 0.6, 0.8])
+    >>> rc.quat_canonical([0, 0, 0, 3], normalize=True)
+    array([0., 0., 0., 1.])
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(quat, 'quaternion', 4)
+    if type(item) is tuple:
+        q, norm2 = validated_quat_scalar(item, normalize, invalid)
+        return new_array(canonical_quat_scalar(*q, norm2))
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
-        q, norm2, bad = quat_array(quat, normalize, invalid)
-        out = canonical_quat_array(q, norm2)
+        q, norm2, bad = quat_array(item, normalize, invalid)
+        out = _canonical_quat_array(q, norm2)
     if bad is not None:
         out[bad] = np.nan
     return out
 
 
 def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
-    """Hamilton product q1 * q2 of (x, y, z, w) quaternions: rotate by q2, then by q1. Broadcasts."""
+    """
+    Multiply quaternions (x, y, z, w): the Hamilton product q1 * q2.
+
+    Parameters
+    ----------
+    q1, q2 : array_like, shape (4,) or (..., 4)
+        Quaternions (x, y, z, w); the leading shapes broadcast.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        q1 * q2: rotate by q2, then by q1.  Not normalized, sign kept.
+
+    Raises
+    ------
+    ConversionError
+        For wrong shapes, shapes that do not broadcast, or entries that are
+        not real numbers.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> quarter_turn = rc.euler_to_quat((0, 0, 90), degrees=True)
+    >>> rc.quat_to_euler(rc.quat_multiply(quarter_turn, quarter_turn), degrees=True)
+    array([  0.,   0., 180.])
+
+    """
     a = float_array(q1, 'quaternion', (4,))
     b = float_array(q2, 'quaternion', (4,))
     try:
@@ -122,13 +222,62 @@ def quat_multiply(q1: Any, q2: Any) -> np.ndarray:
 
 
 def quat_conjugate(quat: Any) -> np.ndarray:
-    """(-x, -y, -z, w): the inverse rotation of a unit quaternion."""
+    """
+    Return the conjugates (-x, -y, -z, w): the inverse rotations of unit quaternions.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Quaternions (x, y, z, w).
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        (-x, -y, -z, w), of the same norm.
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape or entries that are not real numbers.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_conjugate((0.0, 0.0, 0.6, 0.8))
+    array([-0. , -0. , -0.6,  0.8])
+
+    """
     q = float_array(quat, 'quaternion', (4,))
     return q * np.array([-1.0, -1.0, -1.0, 1.0])
 
 
 def quat_inverse(quat: Any) -> np.ndarray:
-    """Inverse quaternion conjugate(q) / |q|^2; a zero, NaN or Inf quaternion is an error."""
+    """
+    Return the inverse quaternions conjugate(q) / |q|^2.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Quaternions (x, y, z, w) of any non-zero, finite norm.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        q^-1, so that quat_multiply(q, q^-1) = (0, 0, 0, 1).
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape, entries that are not real numbers, or a zero,
+        NaN or Inf quaternion.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_inverse((0, 0, 0, 2))
+    array([-0.  , -0.  , -0.  ,  0.5])
+
+    """
     q = float_array(quat, 'quaternion', (4,))
     norm2 = np.einsum('...i,...i->...', q, q)
     bad = ~((norm2 >= QUAT_MIN_NORM2) & np.isfinite(norm2))
@@ -138,7 +287,7 @@ def quat_inverse(quat: Any) -> np.ndarray:
 
 
 def _quat_to_matrix_kernel(x, y, z, w, norm2):
-    """Rotation matrix entries (row-major) of (x, y, z, w); exact for non-unit q via 2/|q|^2."""
+    """Return rotation matrix entries (row-major) of (x, y, z, w); exact for any norm (2/|q|^2)."""
     s = 2.0 / norm2
     xs, ys, zs = x * s, y * s, z * s
     xx, yy, zz = x * xs, y * ys, z * zs
@@ -152,13 +301,45 @@ def _quat_to_matrix_kernel(x, y, z, w, norm2):
 
 
 def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = 'raise') -> np.ndarray:
-    """Rotation matrices (..., 3, 3), acting on column vectors, from quaternions (..., 4) (x, y, z, w)."""
-    check_policy(invalid)
-    fast = scalar_components(quat, 4)
-    if fast is not None:
-        (x, y, z, w), norm2 = validated_quat_scalar(fast, normalize, invalid)
-        return np.array(_quat_to_matrix_kernel(x, y, z, w, norm2)).reshape(3, 3)
-    q, norm2, bad = quat_array(quat, normalize, invalid)
+    """
+    Convert quaternions (x, y, z, w) to rotation matrices.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (..., 4)
+        Rotations as quaternions (x, y, z, w).
+    normalize : bool, optional
+        Accept quaternions whose norm is further than QUAT_NORM_TOLERANCE
+        from 1.
+    invalid : {'raise', 'nan'}, optional
+        What an invalid quaternion gives: an error, or a NaN matrix.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3, 3) or (..., 3, 3)
+        Rotation matrices acting on column vectors (v' = R v).
+
+    Raises
+    ------
+    ConversionError
+        As quat_canonical.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.quat_to_matrix((1, 0, 0, 0))
+    array([[ 1.,  0.,  0.],
+           [ 0., -1.,  0.],
+           [ 0.,  0., -1.]])
+
+    """
+    if invalid != 'raise':
+        check_policy(invalid)
+    item = item_or_batch(quat, 'quaternion', 4)
+    if type(item) is tuple:
+        (x, y, z, w), norm2 = validated_quat_scalar(item, normalize, invalid)
+        return new_array(_quat_to_matrix_kernel(x, y, z, w, norm2)).reshape(3, 3)
+    q, norm2, bad = quat_array(item, normalize, invalid)
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         entries = _quat_to_matrix_kernel(q[..., 0], q[..., 1], q[..., 2], q[..., 3], norm2)
         out = np.stack(entries, axis=-1).reshape(q.shape[:-1] + (3, 3))
@@ -168,7 +349,8 @@ def quat_to_matrix(quat: Any, *, normalize: bool = False, invalid: str = 'raise'
 
 
 def _matrix_to_quat_block(m: np.ndarray):
-    """(x, y, z, w, defect, det) for rows of 9 row-major matrix entries: Shepperd's method.
+    """
+    Return (x, y, z, w, defect, det) for rows of 9 row-major matrix entries: Shepperd's method.
 
     Each candidate is 4 q_c q for one component q_c; the one with the largest
     q_c is used (never only sqrt(1 + trace)), so it is exact at 180 degrees.
@@ -198,7 +380,39 @@ def _matrix_to_quat_block(m: np.ndarray):
 
 
 def matrix_to_quat(matrix: Any, *, invalid: str = 'raise') -> np.ndarray:
-    """Canonical unit quaternions (..., 4) (x, y, z, w) from rotation matrices (..., 3, 3) (v' = R v)."""
+    """
+    Convert rotation matrices (v' = R v) to canonical unit quaternions (x, y, z, w).
+
+    Parameters
+    ----------
+    matrix : array_like, shape (3, 3) or (..., 3, 3)
+        Rotation matrices acting on column vectors.  A matrix is accepted
+        when its columns are orthonormal and right-handed to within
+        MATRIX_ORTHONORMAL_TOLERANCE (1e-6): matrices printed to 7 digits
+        pass, reflections never do.
+    invalid : {'raise', 'nan'}, optional
+        What a matrix that is not a rotation gives: an error, or NaN.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,) or (..., 4)
+        Unit quaternions with w >= 0 (see quat_canonical), computed by
+        Shepperd's method: exact at and near 180 degrees.
+
+    Raises
+    ------
+    ConversionError
+        For a wrong shape, entries that are not real numbers, and (with
+        invalid='raise') a matrix with a NaN or Inf entry, a reflection or a
+        matrix off orthonormal.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.matrix_to_quat([[0, -1, 0], [1, 0, 0], [0, 0, 1]]).round(6))
+    [0.       0.       0.707107 0.707107]
+
+    """
     check_policy(invalid)
     m = float_array(matrix, 'rotation matrix', (3, 3))
     flat = m.reshape(-1, 9)

@@ -11,10 +11,20 @@ from ._inputs import float64_values
 from .axis_angle import axis_angle_to_quat, quat_to_axis_angle, rotvec_to_quat
 from .conventions import DEFAULT_AXES, euler_convention
 from .errors import ConversionError
-from .euler import euler_to_quat, quat_to_euler
+from .euler import euler_to_quat, quat_to_euler_with_gimbal_lock
 from .quaternion import matrix_to_quat, quat_canonical, quat_to_matrix
 
-# Input representation -> number of values it takes (axis_angle: axis x, y, z then angle; matrix: row-major).
+__all__ = [
+    'REPRESENTATIONS',
+    'REPRESENTATION_SIZES',
+    'Representations',
+    'all_representations',
+    'convert',
+    'quat_from_representation',
+]
+
+# Input representation -> how many numbers it takes (axis_angle: axis x, y, z then the angle;
+# matrix: row-major).
 REPRESENTATION_SIZES: dict[str, int] = {
     'quaternion': 4,
     'euler': 3,
@@ -27,7 +37,14 @@ REPRESENTATIONS: tuple[str, ...] = tuple(REPRESENTATION_SIZES)
 
 @dataclass(frozen=True)
 class Representations:
-    """One rotation as quaternion (x, y, z, w), matrix, Euler angles, axis-angle and rotation vector."""
+    """
+    One rotation in every representation, as Python floats and tuples.
+
+    ``quaternion`` (x, y, z, w) is canonical (w >= 0); ``matrix`` is three
+    rows; ``euler`` is in the order of ``axes``; ``euler`` and ``angle`` are
+    in degrees when ``degrees``, as is the length of ``rotation_vector``;
+    ``gimbal_lock`` tells whether the third Euler angle was set to 0.
+    """
 
     quaternion: tuple[float, float, float, float]
     matrix: tuple[tuple[float, float, float], ...]
@@ -40,7 +57,7 @@ class Representations:
     gimbal_lock: bool
 
     def as_dict(self) -> dict[str, Any]:
-        """Plain JSON-ready dict with the keys of the CLI's --json output."""
+        """Return a plain JSON-ready dict with the keys of the command line's --json output."""
         return {
             'quaternion': list(self.quaternion),
             'matrix': [list(row) for row in self.matrix],
@@ -62,11 +79,48 @@ def quat_from_representation(
     *,
     normalize: bool = False,
 ) -> np.ndarray:
-    """Canonical quaternion (x, y, z, w) of one rotation given as ``representation`` and its values."""
+    """
+    Convert one rotation given as ``representation`` and its numbers to a quaternion.
+
+    Parameters
+    ----------
+    representation : {'quaternion', 'euler', 'axis_angle', 'rotation_vector', 'matrix'}
+        What ``values`` are.
+    values : sequence of float
+        4 numbers x, y, z, w; 3 Euler angles in the order of ``axes``; 4
+        numbers axis x, y, z and the angle; 3 rotation-vector components;
+        or 9 matrix entries, row-major.
+    axes : str, optional
+        The Euler convention of Euler input, default 'sxyz'.
+    degrees : bool, optional
+        Euler angles, the axis-angle angle and the rotation vector's length
+        are in degrees.
+    normalize : bool, optional
+        Accept a quaternion whose norm is far from 1.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (4,)
+        The canonical unit quaternion (x, y, z, w), w >= 0.
+
+    Raises
+    ------
+    ConversionError
+        For an unknown representation, the wrong count of numbers, and
+        values that are not a valid rotation.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> print(rc.quat_from_representation('euler', [0, 0, 90], degrees=True).round(6))
+    [0.       0.       0.707107 0.707107]
+
+    """
     size = REPRESENTATION_SIZES.get(representation) if isinstance(representation, str) else None
     if size is None:
         raise ConversionError(
-            f'unknown representation {representation!r}: expected one of {", ".join(REPRESENTATIONS)}'
+            f'unknown representation {representation!r}: '
+            f'expected one of {", ".join(REPRESENTATIONS)}'
         )
     array = float64_values(values, representation)
     if array.shape != (size,):
@@ -79,7 +133,7 @@ def quat_from_representation(
     if representation == 'euler':
         return euler_to_quat(values, axes, degrees)
     if representation == 'axis_angle':
-        return axis_angle_to_quat(values[:3], float(values[3]), degrees)
+        return axis_angle_to_quat(values[:3], values[3], degrees)
     if representation == 'rotation_vector':
         return rotvec_to_quat(values, degrees)
     return matrix_to_quat(np.reshape(array, (3, 3)))
@@ -88,14 +142,45 @@ def quat_from_representation(
 def all_representations(
     quat: Any, axes: str = DEFAULT_AXES, degrees: bool = False
 ) -> Representations:
-    """Every representation of one rotation (x, y, z, w); Euler in ``axes``; ``degrees`` for Euler and angle."""
+    """
+    Express one rotation (x, y, z, w) in every representation.
+
+    Parameters
+    ----------
+    quat : array_like, shape (4,)
+        One rotation as a quaternion (x, y, z, w), within
+        QUAT_NORM_TOLERANCE of unit norm.
+    axes : str, optional
+        The Euler convention of the Euler angles, default 'sxyz'.
+    degrees : bool, optional
+        Euler angles, the angle and the rotation vector's length in degrees.
+
+    Returns
+    -------
+    Representations
+        Python floats and tuples, ready for JSON (``as_dict()``) or a
+        message.
+
+    Raises
+    ------
+    ConversionError
+        For a batch, an unknown axes string or an invalid quaternion.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> result = rc.all_representations((0, 0, 0.6, 0.8), degrees=True)
+    >>> result.axis, round(result.angle, 6), result.gimbal_lock
+    ((0.0, 0.0, 1.0), 73.739795, False)
+
+    """
     conv = euler_convention(axes)
     q = quat_canonical(quat)
     if q.shape != (4,):
         raise ConversionError(
             f'all_representations takes one rotation (x, y, z, w), got shape {q.shape[:-1] + (4,)}'
         )
-    euler, locked = quat_to_euler(q, conv.name, degrees, return_gimbal_lock=True)
+    euler, locked = quat_to_euler_with_gimbal_lock(q, conv.name, degrees)
     axis, angle = quat_to_axis_angle(q, degrees)
     return Representations(
         quaternion=tuple(q.tolist()),
@@ -104,9 +189,9 @@ def all_representations(
         axes=conv.name,
         degrees=bool(degrees),
         axis=tuple(axis.tolist()),
-        angle=float(angle),
+        angle=angle,
         rotation_vector=tuple((axis * angle).tolist()),
-        gimbal_lock=bool(locked),
+        gimbal_lock=locked,
     )
 
 
@@ -118,7 +203,34 @@ def convert(
     *,
     normalize: bool = False,
 ) -> Representations:
-    """Every representation of one rotation given as ``representation`` (see REPRESENTATION_SIZES)."""
+    """
+    Express one rotation, given as ``representation`` and its numbers, in every representation.
+
+    Parameters
+    ----------
+    representation, values, axes, degrees, normalize
+        As quat_from_representation; ``axes`` and ``degrees`` apply to the
+        input and to the output.
+
+    Returns
+    -------
+    Representations
+        As all_representations.
+
+    Raises
+    ------
+    ConversionError
+        As quat_from_representation.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.convert('quaternion', [0, 0, 0.7071068, 0.7071068], degrees=True).euler
+    (0.0, 0.0, 90.0)
+    >>> rc.convert('euler', [10, 20, 30], 'rzyx', degrees=True).as_dict()['axes']
+    'rzyx'
+
+    """
     return all_representations(
         quat_from_representation(representation, values, axes, degrees, normalize=normalize),
         axes,

@@ -1,6 +1,14 @@
-"""Named thresholds of the conversion core; every one is documented in the README."""
+"""Named thresholds of the conversion core; docs/conventions.md documents each one."""
 
 import math
+
+__all__ = [
+    'AXIS_MIN_NORM',
+    'GIMBAL_LOCK_TOLERANCE',
+    'MATRIX_ORTHONORMAL_TOLERANCE',
+    'QUAT_MIN_NORM',
+    'QUAT_NORM_TOLERANCE',
+]
 
 # A quaternion whose norm is within this of 1 is normalized silently (the tf2 rule
 # rejects |norm^2 - 1| > 0.01, about the same); beyond it, it is rejected unless the
@@ -26,7 +34,5 @@ SMALL_ANGLE = 1e-4
 QUAT_NORM2_LOW = (1.0 - QUAT_NORM_TOLERANCE) ** 2
 QUAT_NORM2_HIGH = (1.0 + QUAT_NORM_TOLERANCE) ** 2
 QUAT_MIN_NORM2 = QUAT_MIN_NORM**2
-AXIS_MIN_NORM2 = AXIS_MIN_NORM**2
 PI = math.pi
-TAU = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
