@@ -8,9 +8,8 @@ import sys
 
 import numpy as np
 import pytest
-from rotation_oracle import rotation_distance
-
 import rotation_converter.core as rc
+from rotation_oracle import rotation_distance
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 JSON_KEYS = {

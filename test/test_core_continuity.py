@@ -1,10 +1,10 @@
-"""Tests of rotation_converter.core.continuity: unwrapped angles and quaternion sign continuity, chunked or not."""
+"""rotation_converter.core.continuity: unwrapped angles, quaternion sign continuity, in chunks."""
 
 import math
 
 import numpy as np
 import pytest
-
+import rotation_converter.core as rc
 from rotation_converter.core.continuity import quat_sign_continuity, unwrap_angles
 
 
@@ -32,7 +32,7 @@ def test_unwrap_in_chunks_equals_unwrap_at_once():
     whole = unwrap_angles(wrapped)
     parts, previous = [], None
     for start in range(0, 1000, 137):
-        part = unwrap_angles(wrapped[start : start + 137], previous=previous)
+        part = unwrap_angles(wrapped[start:][:137], previous=previous)
         previous = part[-1]
         parts.append(part)
     np.testing.assert_allclose(np.concatenate(parts), whole, atol=1e-12)
@@ -76,3 +76,19 @@ def test_sign_continuity_with_previous_and_nan_rows():
     out = quat_sign_continuity(q, previous=np.array([0.0, 0.0, 0.0, 1.0]))
     assert out[0, 3] == 1.0 and out[2, 3] == pytest.approx(0.995)
     assert np.isnan(out[1]).all()
+
+
+def test_one_quaternion_is_a_series_of_one_and_keeps_its_shape():
+    # Streaming one sample at a time: (4,) in, (4,) out, the sign chosen against previous.
+    out = quat_sign_continuity((0.0, 0.0, -0.6, -0.8), previous=(0.0, 0.0, 0.6, 0.8))
+    assert out.shape == (4,) and out.tolist() == [0.0, 0.0, 0.6, 0.8]
+    assert quat_sign_continuity([(0.0, 0.0, -0.6, -0.8)]).shape == (1, 4)
+    with pytest.raises(rc.ConversionError, match=r'\(N, 4\) or \(4,\)'):
+        quat_sign_continuity(np.zeros((2, 2, 4)))
+
+
+def test_unwrap_names_bad_input():
+    with pytest.raises(rc.ConversionError, match='not numeric'):
+        unwrap_angles(['a', 'b'])
+    with pytest.raises(rc.ConversionError, match=r'\(N,\) or \(N, k\)'):
+        unwrap_angles(np.zeros((2, 2, 2)))

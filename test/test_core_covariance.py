@@ -1,14 +1,13 @@
-"""Orientation covariance to Euler covariance: finite differences, Monte Carlo, gimbal lock, ROS markers."""
+"""Orientation covariance to Euler covariance: finite differences, Monte Carlo, gimbal lock."""
 
 import math
 
 import numpy as np
 import pytest
-from rotation_oracle import angle_difference
-from scipy.spatial.transform import Rotation
-
 import rotation_converter.core as rc
 from rotation_converter.core.covariance import _jacobian
+from rotation_oracle import angle_difference
+from scipy.spatial.transform import Rotation
 
 pytestmark = pytest.mark.filterwarnings('error')
 ATTITUDES = [(0.2, 0.3, 0.4), (-2.5, 1.2, 3.0), (1.0, -1.4, -0.3), (0.0, 0.0, 0.0)]
@@ -33,7 +32,7 @@ def numeric_jacobian(q, axes, body=False, step=1e-6):
     return np.stack(columns, axis=-1)
 
 
-# The identity is a gimbal lock of every proper Euler convention: those pairs are the gimbal test's.
+# The identity is a gimbal lock of every proper Euler convention: the gimbal test has those.
 REGULAR = [
     (axes, attitude)
     for axes in CONVENTIONS

@@ -4,23 +4,22 @@ import math
 
 import numpy as np
 import pytest
+import rotation_converter.core as rc
 from rotation_oracle import (
-    ROUND_TRIP_TOLERANCE,
-    SCIPY_SEQ,
     angle_difference,
     random_quats,
     rotation_distance,
+    ROUND_TRIP_TOLERANCE,
     scipy_euler,
+    SCIPY_SEQ,
 )
 from scipy.spatial.transform import Rotation
-
-import rotation_converter.core as rc
 
 ALL_AXES = list(rc.AXES_STRINGS)
 
 
 def singular_middles(axes):
-    """The middle-angle values at which ``axes`` is in gimbal lock."""
+    """Return the middle-angle values at which ``axes`` is in gimbal lock."""
     return (0.0, math.pi) if rc.euler_convention(axes).proper else (math.pi / 2, -math.pi / 2)
 
 
@@ -137,7 +136,8 @@ def test_rpy_is_rz_ry_rx():
 
 
 def test_errata_second_row_of_the_blog_matrix():
-    # The reference's printed entries (2,2) and (2,3) are wrong; the true ones (see shared/reference/README.md).
+    # The reference's printed entries (2,2) and (2,3) are wrong; the true ones
+    # (see shared/reference/README.md).
     m = rc.euler_to_matrix((0.3, -0.4, 0.7))
     assert m[1, 1] == pytest.approx(0.657, abs=5e-4)
     assert m[1, 2] == pytest.approx(-0.466, abs=5e-4)
@@ -148,7 +148,8 @@ def test_errata_second_row_of_the_blog_matrix():
     assert m[1, 2] == pytest.approx(
         math.sin(z) * math.sin(y) * math.cos(x) - math.cos(z) * math.sin(x), abs=1e-15
     )
-    # ...and matrix -> Euler inverts it (the reference's formulas return about (-0.417, 0.556, 0.326)).
+    # ...and matrix -> Euler inverts it (the reference's formulas return about
+    # (-0.417, 0.556, 0.326)).
     np.testing.assert_allclose(rc.matrix_to_euler(m), (0.3, -0.4, 0.7), atol=1e-15)
 
 

@@ -6,9 +6,8 @@ import textwrap
 
 import numpy as np
 import pytest
-from rotation_oracle import random_quats
-
 import rotation_converter.core as rc
+from rotation_oracle import random_quats
 
 pytestmark = pytest.mark.filterwarnings('error')
 
@@ -159,9 +158,10 @@ def test_core_imports_without_ros():
     script = textwrap.dedent(
         """
         import sys
+        BLOCKED = ('rclpy', 'rosbags', 'geometry_msgs', 'rotation_converter_interfaces')
         class Block:
             def find_spec(self, name, path=None, target=None):
-                if name.split('.')[0] in ('rclpy', 'rosbags', 'geometry_msgs', 'rotation_converter_interfaces'):
+                if name.split('.')[0] in BLOCKED:
                     raise ImportError('blocked for this test: ' + name)
         sys.meta_path.insert(0, Block())
         import rotation_converter.core as rc

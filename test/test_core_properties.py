@@ -2,12 +2,11 @@
 
 import math
 
-import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rotation_oracle import ROUND_TRIP_TOLERANCE, angle_difference, rotation_distance
-
+import numpy as np
 import rotation_converter.core as rc
+from rotation_oracle import angle_difference, rotation_distance, ROUND_TRIP_TOLERANCE
 
 components = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False)
 quats = st.tuples(components, components, components, components).filter(

@@ -1,13 +1,12 @@
-"""Regressions found by an adversarial review of the core: each test names the finding it pins down."""
+"""Regressions found by an adversarial review of the core: each test names its finding."""
 
 import math
 
 import numpy as np
 import pytest
+import rotation_converter.core as rc
 from rotation_oracle import random_quats, rotation_distance
 from scipy.spatial.transform import Rotation
-
-import rotation_converter.core as rc
 
 pytestmark = pytest.mark.filterwarnings('error')
 

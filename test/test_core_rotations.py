@@ -1,13 +1,12 @@
-"""Quaternions, matrices, axis-angle and rotation vectors: against scipy, at 0 and at 180 degrees."""
+"""Quaternions, matrices, axis-angle, rotation vectors: against scipy, at 0 and 180 degrees."""
 
 import math
 
 import numpy as np
 import pytest
-from rotation_oracle import ROUND_TRIP_TOLERANCE, random_quats, rotation_distance
-from scipy.spatial.transform import Rotation
-
 import rotation_converter.core as rc
+from rotation_oracle import random_quats, rotation_distance, ROUND_TRIP_TOLERANCE
+from scipy.spatial.transform import Rotation
 
 AXES_180 = {
     'x': (1.0, 0.0, 0.0),
