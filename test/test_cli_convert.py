@@ -8,9 +8,8 @@ import subprocess
 from conftest import installed_command
 import numpy as np
 import pytest
-from rotation_oracle import rotation_distance
-
 import rotation_converter.core as rc
+from rotation_oracle import rotation_distance
 
 JSON_KEYS = {
     'quaternion',

@@ -1,14 +1,13 @@
-"""Orientation covariance to Euler covariance: finite differences, Monte Carlo, gimbal lock, ROS markers."""
+"""Orientation covariance to Euler covariance: finite differences, Monte Carlo, gimbal lock."""
 
 import math
 
 import numpy as np
 import pytest
-from rotation_oracle import angle_difference
-from scipy.spatial.transform import Rotation
-
 import rotation_converter.core as rc
 from rotation_converter.core.covariance import _jacobian
+from rotation_oracle import angle_difference
+from scipy.spatial.transform import Rotation
 
 pytestmark = pytest.mark.filterwarnings('error')
 ATTITUDES = [(0.2, 0.3, 0.4), (-2.5, 1.2, 3.0), (1.0, -1.4, -0.3), (0.0, 0.0, 0.0)]
@@ -33,7 +32,7 @@ def numeric_jacobian(q, axes, body=False, step=1e-6):
     return np.stack(columns, axis=-1)
 
 
-# The identity is a gimbal lock of every proper Euler convention: those pairs are the gimbal test's.
+# The identity is a gimbal lock of every proper Euler convention: the gimbal test has those.
 REGULAR = [
     (axes, attitude)
     for axes in CONVENTIONS
@@ -100,13 +99,13 @@ def test_gimbal_lock_gives_inf_not_a_huge_number(axes):
     middle = 0.0 if rc.euler_convention(axes).proper else math.pi / 2
     for offset in (0.0, 1e-9, 1e-7):
         q = rc.euler_to_quat((0.3, middle + offset, 0.5), axes)
-        _, cov, locked = rc.euler_covariance(q, SIGMA, axes, return_gimbal_lock=True)
+        _, cov, locked = rc.euler_covariance_with_gimbal_lock(q, SIGMA, axes)
         assert locked is True
         assert cov[0, 0] == math.inf and cov[2, 2] == math.inf
         assert np.isfinite(cov[1, 1]) and cov[1, 1] > 0
         assert np.isnan(cov[0, 1]) and np.isnan(cov[1, 2])
     q = rc.euler_to_quat((0.3, middle + 1e-3, 0.5), axes)
-    _, cov, locked = rc.euler_covariance(q, SIGMA, axes, return_gimbal_lock=True)
+    _, cov, locked = rc.euler_covariance_with_gimbal_lock(q, SIGMA, axes)
     assert locked is False and np.isfinite(cov).all()
 
 

@@ -4,23 +4,22 @@ import math
 
 import numpy as np
 import pytest
+import rotation_converter.core as rc
 from rotation_oracle import (
-    ROUND_TRIP_TOLERANCE,
-    SCIPY_SEQ,
     angle_difference,
     random_quats,
     rotation_distance,
+    ROUND_TRIP_TOLERANCE,
     scipy_euler,
+    SCIPY_SEQ,
 )
 from scipy.spatial.transform import Rotation
-
-import rotation_converter.core as rc
 
 ALL_AXES = list(rc.AXES_STRINGS)
 
 
 def singular_middles(axes):
-    """The middle-angle values at which ``axes`` is in gimbal lock."""
+    """Return the middle-angle values at which ``axes`` is in gimbal lock."""
     return (0.0, math.pi) if rc.euler_convention(axes).proper else (math.pi / 2, -math.pi / 2)
 
 
@@ -77,13 +76,13 @@ def test_gimbal_lock_sets_third_angle_to_zero_and_round_trips(axes, which):
         [rng.uniform(-3, 3, 500), np.full(500, middle), rng.uniform(-3, 3, 500)]
     )
     q = rc.euler_to_quat(angles, axes)
-    out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+    out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
     assert locked.all()
     assert (out[:, 2] == 0.0).all()
     assert rotation_distance(q, rc.euler_to_quat(out, axes)).max() < ROUND_TRIP_TOLERANCE
     # the single-item path agrees with the batch path
     for row in range(0, 500, 50):
-        single, single_locked = rc.quat_to_euler(tuple(q[row]), axes, return_gimbal_lock=True)
+        single, single_locked = rc.quat_to_euler_with_gimbal_lock(tuple(q[row]), axes)
         assert single_locked is True
         np.testing.assert_allclose(single, out[row], rtol=0, atol=1e-13)
 
@@ -97,16 +96,14 @@ def test_near_gimbal_lock_is_not_locked_and_round_trips(axes, offset):
             [rng.uniform(-3, 3, 300), np.full(300, middle + offset), rng.uniform(-3, 3, 300)]
         )
         q = rc.euler_to_quat(angles, axes)
-        out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+        out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
         assert not locked.any()
         assert rotation_distance(q, rc.euler_to_quat(out, axes)).max() < ROUND_TRIP_TOLERANCE
 
 
 def test_gimbal_lock_example_pitch_90():
     # sxyz at pitch +90 deg: only roll - yaw is defined; yaw (third) becomes 0, roll takes it all.
-    angles, locked = rc.quat_to_euler(
-        rc.euler_to_quat((0.1, math.pi / 2, 0.3)), return_gimbal_lock=True
-    )
+    angles, locked = rc.quat_to_euler_with_gimbal_lock(rc.euler_to_quat((0.1, math.pi / 2, 0.3)))
     assert locked
     np.testing.assert_allclose(angles, (-0.2, math.pi / 2, 0.0), atol=1e-15)
     assert rc.gimbal_lock(rc.euler_to_quat((0.1, 0.2, 0.3))) is False
@@ -139,7 +136,8 @@ def test_rpy_is_rz_ry_rx():
 
 
 def test_errata_second_row_of_the_blog_matrix():
-    # The reference's printed entries (2,2) and (2,3) are wrong; the true ones (see shared/reference/README.md).
+    # The reference's printed entries (2,2) and (2,3) are wrong; the true ones
+    # (see shared/reference/README.md).
     m = rc.euler_to_matrix((0.3, -0.4, 0.7))
     assert m[1, 1] == pytest.approx(0.657, abs=5e-4)
     assert m[1, 2] == pytest.approx(-0.466, abs=5e-4)
@@ -150,7 +148,8 @@ def test_errata_second_row_of_the_blog_matrix():
     assert m[1, 2] == pytest.approx(
         math.sin(z) * math.sin(y) * math.cos(x) - math.cos(z) * math.sin(x), abs=1e-15
     )
-    # ...and matrix -> Euler inverts it (the reference's formulas return about (-0.417, 0.556, 0.326)).
+    # ...and matrix -> Euler inverts it (the reference's formulas return about
+    # (-0.417, 0.556, 0.326)).
     np.testing.assert_allclose(rc.matrix_to_euler(m), (0.3, -0.4, 0.7), atol=1e-15)
 
 

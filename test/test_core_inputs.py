@@ -6,9 +6,8 @@ import textwrap
 
 import numpy as np
 import pytest
-from rotation_oracle import random_quats
-
 import rotation_converter.core as rc
+from rotation_oracle import random_quats
 
 pytestmark = pytest.mark.filterwarnings('error')
 
@@ -141,7 +140,7 @@ def test_batch_policy_nan_keeps_good_rows_exact():
         expected = function(q)
         np.testing.assert_array_equal(out[good], expected[good])
         assert np.isnan(out[~good]).all()
-    angles, locked = rc.quat_to_euler(bad, invalid='nan', return_gimbal_lock=True)
+    angles, locked = rc.quat_to_euler_with_gimbal_lock(bad, invalid='nan')
     assert not locked[~good].any()
     m = rc.quat_to_matrix(q)
     m[2] = np.diag([1.0, -1.0, -1.0]) * 2
@@ -159,9 +158,10 @@ def test_core_imports_without_ros():
     script = textwrap.dedent(
         """
         import sys
+        BLOCKED = ('rclpy', 'rosbags', 'geometry_msgs', 'rotation_converter_interfaces')
         class Block:
             def find_spec(self, name, path=None, target=None):
-                if name.split('.')[0] in ('rclpy', 'rosbags', 'geometry_msgs', 'rotation_converter_interfaces'):
+                if name.split('.')[0] in BLOCKED:
                     raise ImportError('blocked for this test: ' + name)
         sys.meta_path.insert(0, Block())
         import rotation_converter.core as rc

@@ -2,12 +2,11 @@
 
 import math
 
-import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from rotation_oracle import ROUND_TRIP_TOLERANCE, angle_difference, rotation_distance
-
+import numpy as np
 import rotation_converter.core as rc
+from rotation_oracle import angle_difference, rotation_distance, ROUND_TRIP_TOLERANCE
 
 components = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False)
 quats = st.tuples(components, components, components, components).filter(
@@ -40,7 +39,7 @@ def test_quat_euler_quat(q, axes):
 @given(angles, middles, angles, axes_strings)
 def test_euler_quat_euler_is_the_same_rotation(a, b, c, axes):
     q = rc.euler_to_quat((a, b, c), axes)
-    out, locked = rc.quat_to_euler(q, axes, return_gimbal_lock=True)
+    out, locked = rc.quat_to_euler_with_gimbal_lock(q, axes)
     assert rotation_distance(q, rc.euler_to_quat(out, axes)) < ROUND_TRIP_TOLERANCE
     if locked:
         assert out[2] == 0.0
