@@ -552,7 +552,10 @@ def test_bad_inputs(sqlite_bag, tmp_path):
         run_bag(sqlite_bag, '--csv', tmp_path / 'no_dir' / 'x.csv'), 'no_dir', 'cannot write'
     )
     one_line_error(run_bag(sqlite_bag, '--plot', text / 'x.png'), 'x.png', 'cannot write')
-    one_line_error(run_bag(sqlite_bag, '--out-bag', sqlite_bag), str(sqlite_bag), 'exists already')
+    one_line_error(run_bag(sqlite_bag, '--out-bag', sqlite_bag), str(sqlite_bag), 'is the input')
+    existing = tmp_path / 'existing'
+    existing.mkdir()
+    one_line_error(run_bag(sqlite_bag, '--out-bag', existing), str(existing), 'exists already')
     one_line_error(run_bag(sqlite_bag, '--axes', 'abc'), '--axes')
     assert not (tmp_path / 'x.csv').exists()
 

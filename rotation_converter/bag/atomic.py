@@ -1,98 +1,248 @@
-"""Outputs that appear only when complete: written under a temporary name, renamed at the end.
+"""Outputs that appear together, and only when every one of them is complete.
 
-The temporary name is hidden (a leading dot) and next to the target, so the
-rename stays on one file system.  An interrupted run leaves at most a
-``.NAME.PID.tmp`` file or folder, never NAME itself.
+Each output is written under its own hidden temporary name next to its final
+path (``.NAME.PID.RANDOM.tmp``, created exclusively, so two outputs never
+share one), then ``publish_all`` renames them all into place.  A rename is
+on one file system, so it either happens or not; if one fails, the renames
+already made are undone (a replaced file gets its old content back), so
+either every output appears or none does.  ``discard`` removes a temporary:
+a failed or interrupted run (Ctrl-C, SIGTERM) leaves nothing behind, a
+killed one (SIGKILL) at most hidden temporaries.
 """
 
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
+import signal
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
-from typing import BinaryIO, Optional
+from typing import BinaryIO, Optional, Protocol, TypeVar
 
 from .errors import BagError
 
+__all__ = ['AtomicDirectory', 'AtomicFile', 'Staged', 'publish_all']
 
-def temporary_path(final: Path) -> Path:
-    """The hidden temporary name of ``final`` for this process."""
-    return final.with_name(f'.{final.name}.{os.getpid()}.tmp')
+TEMPORARY_SUFFIX = '.tmp'
+BACKUP_SUFFIX = '.old'
+NAME_ATTEMPTS = 100  # random names tried before giving up (a clash is a 1 in 2**32 event)
+RANDOM_BYTES = 4
+DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+Made = TypeVar('Made')
+
+
+def hidden_name(final: Path, suffix: str) -> Path:
+    """A new hidden name next to ``final``: ``.NAME.PID.RANDOM<suffix>``."""
+    return final.with_name(
+        f'.{final.name}.{os.getpid()}.{secrets.token_hex(RANDOM_BYTES)}{suffix}'
+    )
 
 
 def _problem(exc: OSError) -> str:
     return f'cannot write ({exc.strerror or exc})'
 
 
+def _create(final: Path, make: Callable[[Path], Made]) -> tuple[Path, Made]:
+    """Create a fresh hidden temporary next to ``final`` with ``make`` (which must fail if it exists)."""
+    for _attempt in range(NAME_ATTEMPTS):
+        candidate = hidden_name(final, TEMPORARY_SUFFIX)
+        try:
+            made = make(candidate)
+        except FileExistsError:
+            continue
+        except OSError as exc:
+            raise BagError(str(final), _problem(exc)) from None
+        return candidate, made
+    raise BagError(str(final), 'cannot write (no free temporary name)')
+
+
+class Staged(Protocol):
+    """One output's temporary: moved to its final name, moved back, or removed."""
+
+    final: Path
+
+    def publish(self) -> None:
+        """Move the finished temporary to the final name (BagError if it cannot)."""
+
+    def unpublish(self) -> None:
+        """Undo publish(): the final name as it was before, the output back in its temporary."""
+
+    def settle(self) -> None:
+        """Forget what publish() kept for unpublish() (once every output is in place)."""
+
+    def discard(self) -> None:
+        """Remove the temporary and everything in it."""
+
+
 class AtomicFile:
-    """A file written as ``.NAME.PID.tmp`` and renamed to NAME by commit(); discard() removes it."""
+    """A file written as a hidden temporary; publish() renames it to its final name (replacing a file there)."""
 
     def __init__(self, final: Path) -> None:
         self.final = final
-        self.temporary = temporary_path(final)
+        self.temporary: Optional[Path] = None
         self.stream: Optional[BinaryIO] = None
+        self._backup: Optional[Path] = None
 
     def open(self) -> BinaryIO:
         """Create the temporary file (BagError when the place is not writable)."""
         if self.final.is_dir():
             raise BagError(str(self.final), 'is a directory')
-        try:
-            self.stream = open(self.temporary, 'wb')
-        except OSError as exc:
-            raise BagError(str(self.final), _problem(exc)) from None
+        self.temporary, self.stream = _create(self.final, lambda path: open(path, 'xb'))
         return self.stream
 
-    def commit(self) -> None:
-        """Flush, close and rename to the final name."""
+    def finish(self) -> None:
+        """Flush and close the temporary file."""
+        if self.stream is not None:
+            stream, self.stream = self.stream, None
+            try:
+                stream.close()
+            except OSError as exc:
+                raise BagError(str(self.final), _problem(exc)) from None
+
+    def publish(self) -> None:
+        """Rename the temporary to the final name; a file already there is kept aside until settle()."""
+        if self.final.is_dir():
+            raise BagError(str(self.final), 'is a directory')
         try:
-            if self.stream is not None:
-                self.stream.close()
-                self.stream = None
-            os.replace(self.temporary, self.final)
+            if os.path.lexists(self.final):
+                backup = hidden_name(self.final, BACKUP_SUFFIX)
+                os.rename(self.final, backup)
+                self._backup = backup
+            os.rename(self.temporary, self.final)
         except OSError as exc:
+            self._restore()
             raise BagError(str(self.final), _problem(exc)) from None
+
+    def unpublish(self) -> None:
+        """Move the file back to its temporary name and restore what was at the final name."""
+        try:
+            os.rename(self.final, self.temporary)
+        except OSError:
+            pass  # nothing more can be done; discard() still removes the temporary if it is there
+        self._restore()
+
+    def _restore(self) -> None:
+        if self._backup is not None:
+            try:
+                os.rename(self._backup, self.final)
+            except OSError:
+                pass  # left under its hidden backup name, never deleted
+            self._backup = None
+
+    def settle(self) -> None:
+        """Delete the replaced file kept aside by publish()."""
+        if self._backup is not None:
+            try:
+                os.unlink(self._backup)
+            except OSError:
+                pass  # a hidden leftover, never the output
+            self._backup = None
 
     def discard(self) -> None:
         """Close and remove the temporary file, if any."""
         if self.stream is not None:
-            self.stream.close()
+            try:
+                self.stream.close()
+            except OSError:
+                pass  # the file goes anyway
             self.stream = None
-        try:
-            self.temporary.unlink()
-        except OSError:
-            pass  # never created (the place was not writable) or already gone
+        if self.temporary is not None:
+            try:
+                self.temporary.unlink()
+            except OSError:
+                pass  # never created or already published
 
 
 class AtomicDirectory:
-    """A folder built as ``.NAME.PID.tmp/NAME`` (so files inside it are named after NAME), then moved to NAME."""
+    """An output (a bag folder or file) built as ``.NAME.PID.RANDOM.tmp/NAME``, then moved to NAME.
+
+    Building it inside a staging folder keeps its own name, so the files that
+    a bag writer names after its folder are named after NAME.  An existing
+    NAME is an error: it is never replaced.
+    """
 
     def __init__(self, final: Path) -> None:
         self.final = final
-        self.staging = temporary_path(final)
-        self.inner = self.staging / final.name
+        self.staging: Optional[Path] = None
+
+    @property
+    def inner(self) -> Path:
+        """Where the output is built."""
+        assert self.staging is not None, 'open() first'
+        return self.staging / self.final.name
 
     def open(self) -> Path:
         """Create the staging folder and return where to build NAME; an existing NAME is an error."""
-        if self.final.exists():
+        if os.path.lexists(self.final):
             raise BagError(str(self.final), 'exists already; not overwriting it')
-        try:
-            self.staging.mkdir()
-        except OSError as exc:
-            raise BagError(str(self.final), _problem(exc)) from None
+        self.staging, _ = _create(self.final, Path.mkdir)
         return self.inner
 
-    def commit(self) -> None:
-        """Move NAME into place and remove the staging folder."""
-        if self.final.exists():
-            raise BagError(
-                str(self.final), 'appeared while writing; the result is left in ' + str(self.inner)
-            )
+    def finish(self) -> None:
+        """Nothing to do: the writer has closed what it built."""
+
+    def publish(self) -> None:
+        """Move NAME into place (BagError if NAME appeared meanwhile)."""
+        if os.path.lexists(self.final):
+            raise BagError(str(self.final), 'appeared while writing; not overwriting it')
         try:
             os.rename(self.inner, self.final)
-            self.staging.rmdir()
         except OSError as exc:
             raise BagError(str(self.final), _problem(exc)) from None
+
+    def unpublish(self) -> None:
+        """Move NAME back into the staging folder."""
+        try:
+            os.rename(self.final, self.inner)
+        except OSError:
+            pass  # nothing more can be done
+
+    def settle(self) -> None:
+        """Remove the empty staging folder."""
+        if self.staging is not None:
+            try:
+                self.staging.rmdir()
+            except OSError:
+                pass  # a hidden leftover, never the output
 
     def discard(self) -> None:
         """Remove the staging folder and everything in it."""
-        shutil.rmtree(self.staging, ignore_errors=True)
+        if self.staging is not None:
+            shutil.rmtree(self.staging, ignore_errors=True)
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold off Ctrl-C and SIGTERM while outputs are renamed (main thread only): the renames finish together.
+
+    A signal that arrives meanwhile is dropped: by then every output is
+    complete, and the run ends a moment later as if it had come after.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {number: signal.signal(number, signal.SIG_IGN) for number in DEFERRED_SIGNALS}
+    try:
+        yield
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+
+def publish_all(outputs: Sequence[Staged]) -> None:
+    """Move every finished output into place, or none: a failure undoes the renames already made."""
+    done: list[Staged] = []
+    with _signals_deferred():
+        try:
+            for output in outputs:
+                output.publish()
+                done.append(output)
+        except BaseException:
+            for output in reversed(done):
+                output.unpublish()
+            raise
+        for output in outputs:
+            output.settle()

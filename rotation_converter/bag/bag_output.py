@@ -1,25 +1,46 @@
-"""The --out-bag bag: the input's messages as they are, plus ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
+"""The --out-bag bag: every message of the input as it is, plus ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
+
+Every connection of the input is copied whatever its type: its topic, type
+name, serialization format, QoS profiles (ROS 2) or caller id and latching
+(ROS 1), its message definition and hash exactly as the input has them (none
+when the input stores none, as bags recorded by ROS 2 Humble), and every
+message's bytes and receive time.  Only the new topics need definitions, and
+they are written.  A ROS 2 input gives a ROS 2 bag folder (sqlite3 or mcap);
+a ROS 1 input gives a ROS 1 .bag file (its messages are ROS 1 bytes, which
+no ROS 2 storage holds as they are).
 
 ``<series>`` is the topic, ``<topic>/<child_frame>`` for an element-wise
 series keyed by child frame (TFMessage), ``<topic>/element_<i>`` for one
 keyed by index.  With --covariance, series whose type carries a covariance
 also get ``/euler_covariance`` (EulerWithCovarianceStamped, in the units of
-the angles squared, NaN when not available).  The
-new messages keep the source's header (stamp and frame_id; the receive time
-and '' for unstamped types) and its receive time.  Euler angles follow --axes
-and --degrees (stored in the bag's custom data); AxisAngleStamped is always
-radians, as its definition says.
+the angles squared, NaN when not available).  The new messages keep the
+source's header (stamp and frame_id; the receive time and '' for unstamped
+types; ``seq`` 0 in ROS 1) and its receive time.  Euler angles follow --axes
+and --degrees (stored in a ROS 2 bag's custom data); AxisAngleStamped is
+always radians, as its definition says.
 """
 
 from __future__ import annotations
 
+from io import StringIO
 from pathlib import Path
-from typing import Optional
+from typing import Any, Optional, Union
 
 import numpy as np
 from rosbags.highlevel import AnyReader
-from rosbags.interfaces import Connection, MessageDefinitionFormat
+from rosbags.interfaces import (
+    Connection,
+    ConnectionExtRosbag1,
+    ConnectionExtRosbag2,
+    MessageDefinitionFormat,
+)
+from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.errors import WriterError
+from rosbags.rosbag2.metadata import dump_qos_v9
+from rosbags.rosbag2.storage_mcap import McapWriter, Schema, write_schema
+from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
+from ruamel.yaml import YAML
 
 from .. import core, messages
 from ..fieldpaths import element_topic
@@ -34,13 +55,17 @@ from .definitions import (
 from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 
+__all__ = ['BAG_VERSION', 'STORAGES', 'BagOutput', 'check_out_bag', 'input_storage', 'series_topic']
+
 STORAGES = ('sqlite3', 'mcap')
 BAG_VERSION = 9
+ROS1_SUFFIX = '.bag'
 EULER_SUFFIX = 'euler'
 AXIS_ANGLE_SUFFIX = 'axis_angle'
 EULER_COVARIANCE_SUFFIX = 'euler_covariance'
 COVARIANCE_ENTRIES = 9  # float64[9], row-major 3x3
 CUSTOM_DATA_PREFIX = 'rotation_converter.'
+NO_SCHEMA_ENCODING = ''  # an MCAP schema with no definition (rosbags reads it back as none)
 
 
 def input_storage(paths: list[Path]) -> str:
@@ -55,6 +80,22 @@ def input_storage(paths: list[Path]) -> str:
     return 'sqlite3'
 
 
+def check_out_bag(path: Path, ros2: bool, storage: Optional[str]) -> None:
+    """Raise BagError when --out-bag / --storage cannot hold a copy of this input byte for byte."""
+    if ros2:
+        return
+    if storage is not None:
+        raise BagError(
+            '--storage',
+            f'a ROS 1 input is rewritten as a ROS 1 .bag file (its messages copied as they are), '
+            f'not as {storage}',
+        )
+    if path.suffix != ROS1_SUFFIX:
+        raise BagError(
+            str(path), 'a ROS 1 input is rewritten as a ROS 1 bag file: give --out-bag a .bag name'
+        )
+
+
 def series_topic(
     key: SeriesKey, element: Optional[tuple[int, ...]] = None, topic: Optional[str] = None
 ) -> str:
@@ -67,75 +108,146 @@ def series_topic(
     return element_topic(topic, (), child)
 
 
-class BagOutput:
-    """The output bag, staged in a temporary folder until commit()."""
+class _Sqlite3Copier(Sqlite3Writer):
+    """rosbags' sqlite3 storage, where a type without a definition gets no message_definitions row."""
 
-    def __init__(self, path: Path, storage: str, reader: AnyReader, options: Options) -> None:
-        self.folder = AtomicDirectory(path)
-        self.storage = storage
+    def add_msgtype(self, connection: Connection) -> None:
+        if connection.msgdef.format != MessageDefinitionFormat.NONE:
+            super().add_msgtype(connection)
+
+
+class _McapCopier(McapWriter):
+    """rosbags' mcap storage, where a type without a definition gets a schema with no encoding and no data."""
+
+    def add_msgtype(self, connection: Connection) -> None:
+        if connection.msgdef.format != MessageDefinitionFormat.NONE:
+            super().add_msgtype(connection)
+            return
+        schema = Schema(len(self.schemas) + 1, connection.msgtype, NO_SCHEMA_ENCODING, '')
+        self.schemas.append(schema)
+        write_schema(self.chunk.bio, schema)
+
+
+class _CopyingWriter(Writer):
+    """rosbags' rosbag2 Writer that can also add a connection exactly as an input has it.
+
+    ``add_connection`` needs a definition and a hash (or a typestore that
+    knows the type); ``add_copy`` takes them from the input connection, empty
+    or not, so a type that nobody here knows is copied as well.
+    """
+
+    STORAGE_PLUGINS = {StoragePlugin.SQLITE3: _Sqlite3Copier, StoragePlugin.MCAP: _McapCopier}
+
+    def add_copy(self, source: Connection) -> Connection:
+        """Add a connection with the topic, type, definition, hash, format and QoS of ``source``."""
+        if not self.storage:
+            raise WriterError('Bag was not opened.')
+        ext = source.ext
+        connection = Connection(
+            id=len(self.connections) + 1,
+            topic=source.topic,
+            msgtype=source.msgtype,
+            msgdef=source.msgdef,
+            digest=source.digest,
+            msgcount=0,
+            ext=ConnectionExtRosbag2(
+                serialization_format=ext.serialization_format,
+                offered_qos_profiles=list(ext.offered_qos_profiles),
+            ),
+            owner=self,
+        )
+        stream = StringIO()
+        yaml = YAML(typ='safe')
+        yaml.default_flow_style = False
+        yaml.dump(dump_qos_v9(list(ext.offered_qos_profiles)), stream)
+        if connection.msgtype not in self.added_types:
+            self.storage.add_msgtype(connection)
+            self.added_types.add(connection.msgtype)
+        self.storage.add_connection(connection, stream.getvalue().strip())
+        self.connections.append(connection)
+        self.counts[connection.id] = 0
+        return connection
+
+
+def _copy_key(connection: Connection) -> tuple:
+    """What makes two input connections one output connection (the same topic in the parts of a split bag)."""
+    ext = connection.ext
+    if isinstance(ext, ConnectionExtRosbag1):
+        extra: tuple = (ext.callerid, ext.latching)
+    else:
+        extra = (ext.serialization_format, tuple(ext.offered_qos_profiles))
+    return (connection.topic, connection.msgtype, connection.msgdef, connection.digest, extra)
+
+
+class BagOutput:
+    """The output bag (a ROS 2 folder, or a ROS 1 .bag file for a ROS 1 input), staged until publish."""
+
+    def __init__(
+        self, path: Path, storage: Optional[str], reader: AnyReader, options: Options
+    ) -> None:
+        self.ros1 = not reader.is2
+        self.target = AtomicDirectory(path)
+        self.storage = 'ros1' if self.ros1 else storage
         self.reader = reader
         self.options = options
-        self.typestore = output_typestore()
+        self.typestore = output_typestore(ros1=self.ros1)
         self.classes = self.typestore.types
-        self.writer: Optional[Writer] = None
+        self.serialize = self.typestore.serialize_ros1 if self.ros1 else self.typestore.serialize_cdr
+        self.writer: Optional[Union[Writer1, _CopyingWriter]] = None
         self._copies: dict[int, Connection] = {}
         self._converted: dict[tuple[SeriesKey, str], Connection] = {}
         self.messages_written = 0
 
     def open(self) -> None:
-        """Create the staged bag and register every input connection."""
-        inner = self.folder.open()
+        """Create the staged bag and register every input connection as it is."""
+        inner = self.target.open()
         try:
-            self.writer = Writer(
-                inner, version=BAG_VERSION, storage_plugin=StoragePlugin[self.storage.upper()]
-            )
-            self.writer.open()
-            for key, value in (
-                ('axes', self.options.axes),
-                ('degrees', str(self.options.degrees).lower()),
-                ('unwrap', str(self.options.unwrap).lower()),
-            ):
-                self.writer.set_custom_data(CUSTOM_DATA_PREFIX + key, value)
+            if self.ros1:
+                self.writer = Writer1(inner)
+                self.writer.open()
+            else:
+                self.writer = _CopyingWriter(
+                    inner, version=BAG_VERSION, storage_plugin=StoragePlugin[self.storage.upper()]
+                )
+                self.writer.open()
+                for key, value in (
+                    ('axes', self.options.axes),
+                    ('degrees', str(self.options.degrees).lower()),
+                    ('unwrap', str(self.options.unwrap).lower()),
+                ):
+                    self.writer.set_custom_data(CUSTOM_DATA_PREFIX + key, value)
             seen: dict[tuple, Connection] = {}
             for conn in self.reader.connections:
-                ident = (
-                    conn.topic,
-                    conn.msgtype,
-                    conn.ext.serialization_format,
-                    tuple(conn.ext.offered_qos_profiles),
-                )
-                if ident not in seen:
-                    seen[ident] = self._add_copy(conn)
-                self._copies[id(conn)] = seen[ident]
+                key = _copy_key(conn)
+                if key not in seen:
+                    seen[key] = self._add_copy(conn)
+                self._copies[id(conn)] = seen[key]
         except BagError:
             raise
         except Exception as exc:
-            raise BagError(str(self.folder.final), f'cannot write bag ({exc})') from None
+            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
 
     def _add_copy(self, conn: Connection) -> Connection:
-        ext = conn.ext
-        if conn.msgdef.format != MessageDefinitionFormat.NONE and conn.msgdef.data and conn.digest:
+        if self.ros1:
+            ext = conn.ext
             return self.writer.add_connection(
                 conn.topic,
                 conn.msgtype,
                 msgdef=conn.msgdef.data,
-                rihs01=conn.digest,
-                serialization_format=ext.serialization_format,
-                offered_qos_profiles=ext.offered_qos_profiles,
+                md5sum=conn.digest,
+                callerid=ext.callerid,
+                latching=ext.latching,
             )
-        return self.writer.add_connection(
-            conn.topic,
-            conn.msgtype,
-            typestore=self.reader.typestore,
-            serialization_format=ext.serialization_format,
-            offered_qos_profiles=ext.offered_qos_profiles,
-        )
+        return self.writer.add_copy(conn)
 
     def write_raw(self, raw: list[tuple[Connection, int, bytes]]) -> None:
         """Copy input messages as they are."""
         write, copies = self.writer.write, self._copies
-        for conn, timestamp, data in raw:
-            write(copies[id(conn)], timestamp, data)
+        try:
+            for conn, timestamp, data in raw:
+                write(copies[id(conn)], timestamp, data)
+        except Exception as exc:  # the storage fails (e.g. the disk is full)
+            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
         self.messages_written += len(raw)
 
     def _connection(self, rows: Rows, suffix: str, type_name: str) -> Connection:
@@ -145,12 +257,19 @@ class BagOutput:
             topic = f'{series_topic(key, rows.element, rows.source.topic)}/{suffix}'
             if any(c.topic == topic for c in self.writer.connections):
                 raise BagError(
-                    str(self.folder.final),
+                    str(self.target.final),
                     f'topic {topic!r} is in the input already; not writing a second one',
                 )
             conn = self.writer.add_connection(topic, type_name, typestore=self.typestore)
             self._converted[(key, suffix)] = conn
         return conn
+
+    def _header(self, sec: int, nanosec: int, frame: str) -> Any:
+        classes = self.classes
+        stamp = classes['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
+        if self.ros1:
+            return classes['std_msgs/msg/Header'](seq=0, stamp=stamp, frame_id=frame)
+        return classes['std_msgs/msg/Header'](stamp=stamp, frame_id=frame)
 
     def write_converted(self, converted: Converted) -> None:
         """Write the chunk's ``/euler``, ``/axis_angle`` (and ``/euler_covariance``) messages."""
@@ -169,11 +288,7 @@ class BagOutput:
             else [None] * len(rows.receive_ns)
         )
         axes_name = core.euler_convention(self.options.axes).name
-        serialize, classes, write = self.typestore.serialize_cdr, self.classes, self.writer.write
-        header_class, time_class = (
-            classes['std_msgs/msg/Header'],
-            classes['builtin_interfaces/msg/Time'],
-        )
+        serialize, classes, write = self.serialize, self.classes, self.writer.write
         sec, nanosec = np.divmod(rows.stamp_ns, NANOSECONDS_PER_SECOND)
         frames = rows.frame_ids.tolist() if rows.stamped else [''] * len(sec)
         for receive, s, ns, frame, euler, axis, angle, covariance in zip(
@@ -186,7 +301,7 @@ class BagOutput:
             converted.angle.tolist(),
             covariances,
         ):
-            header = header_class(stamp=time_class(sec=s, nanosec=ns), frame_id=frame)
+            header = self._header(s, ns, frame)
             write(
                 euler_conn,
                 receive,
@@ -212,14 +327,13 @@ class BagOutput:
                 write(covariance_conn, receive, serialize(msg, EULER_WITH_COVARIANCE_STAMPED_TYPE))
         self.messages_written += (3 if covariance_conn is not None else 2) * len(sec)
 
-    def commit(self) -> None:
-        """Finish the bag (metadata) and move it into place."""
+    def finish(self) -> None:
+        """Close the bag (index, metadata) in its staging place."""
         try:
             self.writer.close()
         except Exception as exc:
-            raise BagError(str(self.folder.final), f'cannot write bag ({exc})') from None
+            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
         self.writer = None
-        self.folder.commit()
 
     def discard(self) -> None:
         """Abandon the staged bag."""
@@ -227,6 +341,6 @@ class BagOutput:
             try:
                 self.writer.abort()
             except Exception:
-                pass  # the folder goes anyway
+                pass  # the staging folder goes anyway
             self.writer = None
-        self.folder.discard()
+        self.target.discard()

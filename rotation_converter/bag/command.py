@@ -1,6 +1,7 @@
 """``rotation_converter bag INPUT [INPUT ...]``: orientations in recorded bags to CSV, bag topics and a plot.
 
-Errors: one line on stderr naming the file and the problem, exit status 2.
+Errors: one line on stderr naming the file and the problem, exit status 2,
+before anything is written when an output is (or lies inside) an input bag.
 Ctrl-C or SIGTERM: temporary outputs are removed, exit status 130 / 143.
 """
 
@@ -105,11 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         '--out-bag',
         metavar='DIR',
-        help="write a new bag: the input's messages plus <series>/euler and <series>/axis_angle "
-        '(and <series>/euler_covariance with --covariance)',
+        help="write a new bag: every message of the input, byte for byte, plus <series>/euler and "
+        '<series>/axis_angle (and <series>/euler_covariance with --covariance); a ROS 1 input gives '
+        'a ROS 1 .bag file',
     )
     parser.add_argument(
-        '--storage', choices=STORAGES, help="storage of --out-bag (default: the input's)"
+        '--storage',
+        choices=STORAGES,
+        help="storage of --out-bag from a ROS 2 input (default: the input's)",
     )
     parser.add_argument('--plot', metavar='FILE.png', help='plot the Euler angles of every series')
     parser.add_argument('--quiet', action='store_true', help='no summary')

@@ -99,7 +99,7 @@ class CsvOutput:
         workers: int = DEFAULT_WORKERS,
         std_columns: Sequence[str] = (),
     ) -> None:
-        self.file = AtomicFile(path)
+        self.target = AtomicFile(path)
         self.std_columns = tuple(std_columns)
         self.value_columns = tuple(value_columns) + self.std_columns
         self.gimbal_lock = gimbal_lock
@@ -110,7 +110,7 @@ class CsvOutput:
 
     def open(self) -> None:
         """Create the temporary file and write the header row."""
-        self.file.open().write(header_line(self.value_columns, self.gimbal_lock))
+        self.target.open().write(header_line(self.value_columns, self.gimbal_lock))
 
     def write(self, converted: Sequence[Converted]) -> None:
         """Queue the rows of one chunk (all its series, merged in receive-time order)."""
@@ -148,15 +148,15 @@ class CsvOutput:
 
     def _write(self, text: bytes) -> None:
         try:
-            self.file.stream.write(text)
+            self.target.stream.write(text)
         except OSError as exc:
-            raise BagError(str(self.file.final), f'cannot write ({exc.strerror or exc})') from None
+            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
 
-    def commit(self) -> None:
-        """Write what is queued, then rename the file into place."""
+    def finish(self) -> None:
+        """Write what is queued and close the temporary file (publish_all moves it into place)."""
         self._drain(0)
         self._shutdown()
-        self.file.commit()
+        self.target.finish()
 
     def discard(self) -> None:
         """Stop the workers and remove the temporary file."""
@@ -164,7 +164,7 @@ class CsvOutput:
             future.cancel()
         self._pending.clear()
         self._shutdown()
-        self.file.discard()
+        self.target.discard()
 
     def _shutdown(self) -> None:
         if self._pool is not None:

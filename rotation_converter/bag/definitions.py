@@ -32,9 +32,12 @@ def reference_typestore() -> Typestore:
     return get_typestore(Stores.ROS2_JAZZY)
 
 
-def output_typestore() -> Typestore:
-    """Jazzy's types plus AxisAngleStamped and EulerWithCovarianceStamped: everything the output bag's new topics use."""
-    store = get_typestore(Stores.ROS2_JAZZY)
+def output_typestore(ros1: bool = False) -> Typestore:
+    """Jazzy's (or with ``ros1`` Noetic's) types plus AxisAngleStamped and EulerWithCovarianceStamped.
+
+    Everything the output bag's new topics use; in ROS 1 the header has a ``seq``.
+    """
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE))
     store.register(
         get_types_from_msg(EULER_WITH_COVARIANCE_STAMPED_MSG, EULER_WITH_COVARIANCE_STAMPED_TYPE)

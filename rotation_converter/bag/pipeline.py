@@ -7,6 +7,7 @@ converted series as numpy arrays for post-processing in Python.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
@@ -16,7 +17,8 @@ from typing import Any, Mapping, Optional, Union
 import numpy as np
 
 from .. import core
-from .bag_output import STORAGES, BagOutput, input_storage
+from .atomic import publish_all
+from .bag_output import STORAGES, BagOutput, check_out_bag, input_storage
 from .conversion import (
     TARGETS,
     VECTOR_INPUTS,
@@ -28,16 +30,21 @@ from .conversion import (
 )
 from .csv_output import DEFAULT_WORKERS, CsvOutput
 from .errors import BagError
+from .paths import NamedPath, check_paths
 from .plot import PlotOutput
 from .reading import (
     CHUNK_MESSAGES,
     NANOSECONDS_PER_SECOND,
     SeriesKey,
+    Skipped,
     iter_chunks,
     open_inputs,
     parse_fields,
     select_topics,
+    unread_topics,
 )
+
+__all__ = ['Series', 'Summary', 'check_options', 'convert_bag', 'read_orientations']
 
 PathArg = Union[str, PathLike]
 ProgressCallback = Callable[[int, int], None]
@@ -106,12 +113,19 @@ class Series:
 
 @dataclass
 class Summary:
-    """What a run did: series, counts, time taken and files written."""
+    """What a run did: series, counts, time taken, files written, and what was not converted and why.
+
+    ``not_converted``: topics left out of the default selection and topics
+    whose messages could not (all) be read, each with its reason;
+    ``notes``: what the command prints on stderr (a topic not read whole,
+    a choice to make, what the plot leaves out).
+    """
 
     inputs: list[str]
     series: list[SeriesKey] = field(default_factory=list)
     topics: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    not_converted: list[Skipped] = field(default_factory=list)
     covariances: int = 0
     messages_read: int = 0
     samples: int = 0
@@ -132,7 +146,11 @@ class Summary:
         )
         text = (
             f'Read {self.messages_read} messages from {", ".join(self.inputs)} in {self.seconds:.2f} s: '
-            f'{len(names)} topic{"s" if len(names) != 1 else ""} ({", ".join(names)})'
+            + (
+                f'{len(names)} topic{"s" if len(names) != 1 else ""} ({", ".join(names)})'
+                if names
+                else 'no topic converted'
+            )
             + (
                 f', {len(self.series)} series (one per child frame or element)'
                 if elements > 0
@@ -149,9 +167,20 @@ class Summary:
             )
             + '.'
         )
+        if self.not_converted:
+            text += f' Not converted: {not_converted_text(self.not_converted)}.'
         if self.outputs:
             text += f' Wrote {", ".join(self.outputs)}.'
         return text
+
+
+def not_converted_text(skipped: Sequence[Skipped]) -> str:
+    """'<reason>: /a, /b (type); <reason>: ...' in the order the reasons first appear."""
+    by_reason: dict[str, list[str]] = {}
+    for item in skipped:
+        name = item.topic + (f' ({item.detail})' if item.detail else '')
+        by_reason.setdefault(item.reason, []).append(name)
+    return '; '.join(f'{reason}: {", ".join(names)}' for reason, names in by_reason.items())
 
 
 def check_options(options: Options) -> None:
@@ -200,7 +229,10 @@ def convert_bag(
 
     ``fields``: field paths of the rotation per topic ('TOPIC:PATH' strings
     or {topic: path}); other topics are introspected.  Raises BagError for bad
-    input or output; outputs appear only when the run completes.
+    input or output, before anything is written for an output that is (or
+    lies inside) an input, for two outputs that are one file and for an input
+    given twice.  The outputs appear together, only when every one of them is
+    complete.  With ``out_bag``, a bag without any orientation is copied.
     """
     started = time.perf_counter()
     check_options(options)
@@ -209,14 +241,30 @@ def convert_bag(
         raise BagError('INPUT', 'no input bag given')
     if storage is not None and storage not in STORAGES:
         raise BagError('--storage', f'expected one of {", ".join(STORAGES)}, got {storage!r}')
+    check_paths(
+        paths,
+        [
+            NamedPath(option, Path(path))
+            for option, path in (('--csv', csv), ('--out-bag', out_bag), ('--plot', plot))
+            if path is not None
+        ],
+    )
     summary = Summary([str(p) for p in paths])
     field_paths = parse_fields(fields)
     reader = open_inputs(paths)
     outputs: list[Any] = []
     try:
-        selection = select_topics(reader, paths, topics, options.vector_input, field_paths)
+        if out_bag is not None:
+            check_out_bag(Path(out_bag), reader.is2, storage)
+        selection = select_topics(
+            reader,
+            paths,
+            topics,
+            options.vector_input,
+            field_paths,
+            allow_none=out_bag is not None,
+        )
         sources = selection.sources
-        summary.notes = list(selection.notes)
         csv_out = bag_out = plot_out = None
         if csv is not None:
             csv_out = CsvOutput(
@@ -229,12 +277,9 @@ def convert_bag(
             outputs.append(csv_out)
             csv_out.open()
         if out_bag is not None:
-            if not reader.is2:
-                raise BagError(
-                    str(out_bag),
-                    '--out-bag needs ROS 2 input (ROS 1 bags can be read, not rewritten)',
-                )
-            bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
+            bag_out = BagOutput(
+                Path(out_bag), storage or input_storage(paths), reader, options
+            )
             outputs.append(bag_out)
             bag_out.open()
         if plot is not None:
@@ -253,6 +298,7 @@ def convert_bag(
         )
         converter = Converter(options)
         seen: dict[SeriesKey, str] = {}
+        read: Counter[str] = Counter()
         chunks = iter_chunks(
             reader,
             paths,
@@ -289,10 +335,30 @@ def convert_bag(
             if csv_out is not None:
                 csv_out.write(converted)
             summary.messages_read += chunk.messages_read
+            read.update(chunk.per_topic)
             if progress is not None:
                 progress(summary.messages_read, total)
         for output in outputs:
-            output.commit()
+            output.finish()
+        publish_all([output.target for output in outputs])
+        unread = unread_topics(
+            reader,
+            paths,
+            read,
+            [c.topic for c in reader.connections] if bag_out is not None else selected,
+        )
+        summary.not_converted = [*selection.skipped, *unread]
+        summary.notes = [
+            *selection.notes,
+            *(f'{item.topic}: {item.detail}' for item in unread),
+        ]
+        if not sources:
+            summary.notes.append(
+                'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
+                'Vector3(Stamped) with --vector-input): the output bag is a copy of the input'
+            )
+        if plot_out is not None:
+            summary.notes.extend(f'--plot {plot}: not drawn: {note}' for note in plot_out.notes)
         summary.series = list(seen)
         summary.topics = list(dict.fromkeys(seen.values()))
         if csv_out is not None:

@@ -1,40 +1,65 @@
-"""The --plot picture: one panel per series, its three Euler angles over time, gimbal-lock samples marked.
+"""The --plot picture: one row per topic, one panel per Euler angle, one line per series (TF child frame).
 
-With --covariance, each angle gets a +-1 sigma band (its standard deviation,
-capped at half a turn so that an unbounded one, inf at gimbal lock, shows as
-+-180 degrees instead of stretching the axis; no band where not available).
+Every row shares the time axis (receive time since the first sample) and
+each panel has its own angle scale, so that small roll and pitch are not
+flattened by a yaw that turns.  A topic with several series (a TFMessage
+topic's child frames, a ``[*]`` path's elements) draws one colored line per
+series, named in the row's legend.  A series with few samples, and any
+sample without a drawn neighbour (one message on /tf_static, a sample between
+rejected ones), is drawn with a marker, so nothing is invisible.
+Gimbal-lock samples are marked with a black x on the middle angle.  With
+--covariance, each angle gets a +-1 sigma band (capped at half a turn, so
+an unbounded one, inf at gimbal lock, shows as +-180 degrees; no band where
+not available).
 
-Memory stays bounded: each series keeps at most PLOT_MAX_POINTS evenly spaced
-samples (every 2nd, 4th, ... once it is long) and at most PLOT_MAX_LOCK_MARKS
-gimbal-lock samples.
+The picture stays readable and bounded: at most PLOT_MAX_TOPICS rows and
+PLOT_MAX_SERIES lines per row; what is left out is named under the picture
+and in ``notes``.  Memory stays bounded: each series keeps at most
+PLOT_MAX_POINTS evenly spaced samples (1 in 2, 4, ... once it is long,
+said in the row title) and at most PLOT_MAX_LOCK_MARKS gimbal-lock samples.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
 from .atomic import AtomicFile
 from .conversion import Converted
+from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, SeriesKey
+
+__all__ = ['PLOT_MAX_SERIES', 'PLOT_MAX_TOPICS', 'PlotOutput']
 
 PLOT_MAX_POINTS = 20000
 PLOT_MAX_LOCK_MARKS = 2000
-PANEL_WIDTH_INCHES = 10.0
-PANEL_HEIGHT_INCHES = 2.8
+PLOT_MAX_TOPICS = 8  # rows
+PLOT_MAX_SERIES = 10  # lines per row, one color each (matplotlib's tab10)
+FEW_SAMPLES = 50  # a series with at most this many samples draws a marker on each
+NAMES_IN_NOTE = 6  # left-out names listed before '...'
+ROW_HEIGHT_INCHES = 2.4
+FIGURE_WIDTH_INCHES = 15.0
+NOTE_HEIGHT_INCHES = 0.6
 DPI = 100
-ANGLE_COLORS = ('tab:red', 'tab:green', 'tab:blue')
-BAND_ALPHA = 0.3
+SERIES_COLORS = tuple(f'C{index}' for index in range(PLOT_MAX_SERIES))
+LINE_WIDTH = 0.9
+MARKER_SIZE = 4.0
+LOCK_MARKER_SIZE = 7.0
+BAND_ALPHA = 0.25
 HALF_TURN_DEGREES = 180.0
+EULER_ANGLES = 3
 
 
 @dataclass
 class _Trace:
     """The kept samples of one series: receive times (ns), Euler angles, and gimbal-lock samples."""
 
+    topic: str
+    type_name: str
+    label: Optional[str]
     stride: int = 1
     seen: int = 0
     times: list[np.ndarray] = field(default_factory=list)
@@ -79,6 +104,28 @@ class _Trace:
         self.kept = len(self.times[0])
 
 
+def _series_label(key: SeriesKey, child_frame: Optional[str], topic: str) -> Optional[str]:
+    """How a series is named in its row's legend: the child frame, the element ('[2]'), or None."""
+    if child_frame is not None:
+        return child_frame
+    if isinstance(key, str) and key != topic:
+        return key[len(topic) :] or key
+    return None
+
+
+def _names(names: Sequence[str]) -> str:
+    shown = ', '.join(names[:NAMES_IN_NOTE])
+    return shown + (f' and {len(names) - NAMES_IN_NOTE} more' if len(names) > NAMES_IN_NOTE else '')
+
+
+def _isolated(values: np.ndarray) -> np.ndarray:
+    """Finite samples whose neighbours are both missing (NaN or none): a line alone would not show them."""
+    finite = np.isfinite(values)
+    before = np.concatenate(([False], finite[:-1]))
+    after = np.concatenate((finite[1:], [False]))
+    return finite & ~before & ~after
+
+
 class PlotOutput:
     """Collects Euler angles per series while the bag is read, then draws the PNG."""
 
@@ -90,17 +137,18 @@ class PlotOutput:
         axes: str,
         covariance: bool = False,
     ) -> None:
-        self.file = AtomicFile(path)
+        self.target = AtomicFile(path)
         self.covariance = covariance
         self.angle_names = tuple(angle_names)
         self.degrees = degrees
         self.axes = axes
         self.traces: dict[SeriesKey, _Trace] = {}
         self.start_ns: int | None = None
+        self.notes: list[str] = []
 
     def open(self) -> None:
         """Check early that the file can be written."""
-        self.file.open()
+        self.target.open()
 
     def add(self, converted: Converted) -> None:
         """Keep (a bounded sample of) one chunk of one series."""
@@ -110,80 +158,148 @@ class PlotOutput:
         first = int(rows.receive_ns[0])
         self.start_ns = first if self.start_ns is None else min(self.start_ns, first)
         std = converted.std if self.covariance else None
-        self.traces.setdefault(rows.key, _Trace()).add(
-            rows.receive_ns, converted.euler, converted.gimbal_lock, std
-        )
+        trace = self.traces.get(rows.key)
+        if trace is None:
+            topic = rows.source.topic
+            trace = self.traces[rows.key] = _Trace(
+                topic, rows.source.type_name, _series_label(rows.key, rows.child_frame, topic)
+            )
+        trace.add(rows.receive_ns, converted.euler, converted.gimbal_lock, std)
 
-    def commit(self) -> None:
-        """Draw the panels, write the PNG and rename it into place."""
+    def _layout(self) -> tuple[list[tuple[str, list[_Trace]]], list[str]]:
+        """The rows to draw (topic, its series), and notes on what is left out."""
+        by_topic: dict[str, list[_Trace]] = {}
+        for trace in self.traces.values():
+            by_topic.setdefault(trace.topic, []).append(trace)
+        topics = sorted(by_topic)
+        notes = []
+        if len(topics) > PLOT_MAX_TOPICS:
+            notes.append(
+                f'{len(topics) - PLOT_MAX_TOPICS} of {len(topics)} topics not drawn '
+                f'(at most {PLOT_MAX_TOPICS}; choose with --topics): '
+                + _names(topics[PLOT_MAX_TOPICS:])
+            )
+        rows = []
+        for topic in topics[:PLOT_MAX_TOPICS]:
+            traces = by_topic[topic]
+            if len(traces) > PLOT_MAX_SERIES:
+                left = [trace.label or '' for trace in traces[PLOT_MAX_SERIES:]]
+                notes.append(
+                    f'{topic}: {len(left)} of {len(traces)} series not drawn '
+                    f'(at most {PLOT_MAX_SERIES} per topic): {_names(left)}'
+                )
+            rows.append((topic, traces[:PLOT_MAX_SERIES]))
+        return rows, notes
+
+    def figure(self) -> Any:
+        """Draw the picture and return the matplotlib Figure (also sets ``notes``)."""
         import matplotlib
 
         matplotlib.use('Agg')
-        from matplotlib import pyplot
+        from matplotlib.figure import Figure
         from matplotlib.patches import Patch
 
-        panels = max(1, len(self.traces))
-        figure, axes_list = pyplot.subplots(
-            panels,
-            1,
-            figsize=(PANEL_WIDTH_INCHES, PANEL_HEIGHT_INCHES * panels),
-            squeeze=False,
-            sharex=True,
-        )
+        rows, self.notes = self._layout()
+        height = ROW_HEIGHT_INCHES * max(1, len(rows)) + NOTE_HEIGHT_INCHES
+        figure = Figure(figsize=(FIGURE_WIDTH_INCHES, height), dpi=DPI, layout='constrained')
+        if not rows:
+            axes = figure.add_subplot()
+            axes.text(0.5, 0.5, 'no orientation to plot', ha='center', va='center')
+            axes.set_axis_off()
+            return figure
+        grid = figure.subplots(len(rows), EULER_ANGLES, squeeze=False, sharex=True)
         unit = 'deg' if self.degrees else 'rad'
         cap = HALF_TURN_DEGREES if self.degrees else np.pi
         start = self.start_ns or 0
-        for axes, (key, trace) in zip(axes_list[:, 0], self.traces.items()):
-            title = key if isinstance(key, str) else f'{key[0]} ({key[1]})'
-            times = (np.concatenate(trace.times) - start) / NANOSECONDS_PER_SECOND
-            angles = np.concatenate(trace.angles)
-            std = np.concatenate(trace.stds) if trace.stds else None
-            for column, (name, color) in enumerate(zip(self.angle_names, ANGLE_COLORS)):
-                axes.plot(times, angles[:, column], color=color, linewidth=0.8, label=name)
-                if std is not None:
-                    sigma = np.minimum(std[:, column], cap)
-                    shown = np.isfinite(sigma) & np.isfinite(angles[:, column])
-                    axes.fill_between(
-                        times,
-                        angles[:, column] - sigma,
-                        angles[:, column] + sigma,
-                        where=shown,
-                        color=color,
-                        alpha=BAND_ALPHA,
-                        linewidth=0,
-                    )
-            if trace.locks:
-                lock_times = (np.concatenate(trace.lock_times) - start) / NANOSECONDS_PER_SECOND
-                lock_angles = np.concatenate(trace.lock_angles)
-                axes.plot(lock_times, lock_angles[:, 1], 'kx', markersize=7, label='gimbal lock')
-            axes.set_title(
-                title + ('' if trace.stride == 1 else f'  (every {trace.stride}th sample)'),
-                fontsize=10,
-                loc='left',
-            )
-            axes.set_ylabel(f'{self.axes} [{unit}]')
-            axes.grid(True, alpha=0.3)
-            handles, labels = axes.get_legend_handles_labels()
-            if std is not None:
+        for row, (topic, traces) in zip(grid, rows):
+            stride = max(trace.stride for trace in traces)
+            details = [traces[0].type_name]
+            if len(traces) > 1:
+                details.append(f'{len(traces)} series')
+            if stride > 1:
+                details.append(f'1 in {stride} samples drawn')
+            # Over the middle panel: the left one's corner may hold its axis offset (1e-5).
+            row[1].set_title(f'{topic}  ({", ".join(details)})', fontsize=10, fontweight='bold')
+            for column, axes in enumerate(row):
+                axes.set_ylabel(f'{self.angle_names[column]} [{unit}]')
+                axes.grid(True, alpha=0.3)
+            for trace, color in zip(traces, SERIES_COLORS):
+                self._draw(row, trace, color, start, cap)
+            handles, labels = row[0].get_legend_handles_labels()
+            if self.covariance and any(trace.stds for trace in traces):
                 handles.append(Patch(color='0.5', alpha=2 * BAND_ALPHA))
                 labels.append(r'$\pm1\sigma$')
-            # Above the panel's right end, next to the title: never over the curves.
-            axes.legend(
-                handles,
-                labels,
-                loc='lower right',
-                bbox_to_anchor=(1.0, 1.0),
-                fontsize=8,
-                ncol=5,
-                frameon=False,
-                borderaxespad=0.1,
+            if any(trace.locks for trace in traces):
+                (mark,) = row[1].plot([], [], 'kx', markersize=LOCK_MARKER_SIZE)
+                handles.append(mark)
+                labels.append('gimbal lock')
+            if labels:
+                row[-1].legend(
+                    handles,
+                    labels,
+                    loc='upper left',
+                    bbox_to_anchor=(1.01, 1.0),
+                    fontsize=8,
+                    frameon=False,
+                    borderaxespad=0.0,
+                )
+        for axes in grid[-1]:
+            axes.set_xlabel('receive time since the first sample [s]')
+        figure.suptitle(
+            f'Euler angles ({self.axes}, {unit}) per topic', fontsize=11, x=0.01, ha='left'
+        )
+        if self.notes:
+            figure.supxlabel('Not drawn: ' + '; '.join(self.notes), fontsize=9, x=0.01, ha='left')
+        return figure
+
+    def _draw(self, row: Sequence[Any], trace: _Trace, color: str, start: int, cap: float) -> None:
+        """One series in a row: a line (with markers where needed) per angle, its band and lock marks."""
+        times = (np.concatenate(trace.times) - start) / NANOSECONDS_PER_SECOND
+        angles = np.concatenate(trace.angles)
+        std = np.concatenate(trace.stds) if trace.stds else None
+        few = len(times) <= FEW_SAMPLES
+        for column, axes in enumerate(row):
+            values = angles[:, column]
+            axes.plot(
+                times,
+                values,
+                color=color,
+                linewidth=LINE_WIDTH,
+                marker='o' if few else None,
+                markersize=MARKER_SIZE,
+                label=(trace.label if column == 0 else None),
             )
-        axes_list[-1, 0].set_xlabel('receive time since the first sample [s]')
-        figure.tight_layout()
-        figure.savefig(self.file.stream, format='png', dpi=DPI)
-        pyplot.close(figure)
-        self.file.commit()
+            alone = _isolated(values)
+            if not few and alone.any():
+                axes.plot(
+                    times[alone], values[alone], 'o', color=color, markersize=MARKER_SIZE
+                )
+            if std is not None:
+                sigma = np.minimum(std[:, column], cap)
+                shown = np.isfinite(sigma) & np.isfinite(values)
+                axes.fill_between(
+                    times,
+                    values - sigma,
+                    values + sigma,
+                    where=shown,
+                    color=color,
+                    alpha=BAND_ALPHA,
+                    linewidth=0,
+                )
+        if trace.locks:
+            lock_times = (np.concatenate(trace.lock_times) - start) / NANOSECONDS_PER_SECOND
+            lock_angles = np.concatenate(trace.lock_angles)
+            row[1].plot(lock_times, lock_angles[:, 1], 'kx', markersize=LOCK_MARKER_SIZE)
+
+    def finish(self) -> None:
+        """Draw the picture and write the PNG to its temporary file (publish_all moves it into place)."""
+        figure = self.figure()
+        try:
+            figure.savefig(self.target.stream, format='png', dpi=DPI)
+        except OSError as exc:
+            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+        self.target.finish()
 
     def discard(self) -> None:
         """Remove the temporary file."""
-        self.file.discard()
+        self.target.discard()

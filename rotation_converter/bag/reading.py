@@ -14,8 +14,9 @@ Nothing here converts rotations.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections import Counter
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional
 
@@ -52,6 +53,12 @@ FIELD_SEPARATOR = ':'
 SeriesKey = Any  # topic (str), '<topic>[<i>]' (str) per element without a child frame, or (topic, child_frame)
 QUATERNION_WIDTH = 4
 VECTOR_WIDTH = 3
+# Why a topic of the bag is not converted (Skipped.reason), as the summary says it.
+NO_DEFINITION = 'no message definition (neither in the bag nor in ROS 2 Jazzy)'
+NO_ORIENTATION = 'no orientation'
+VECTOR_ONLY = 'a vector: convert it with --vector-input rotation_vector|euler'
+SEVERAL_ORIENTATIONS = 'several orientations: choose one with --field'
+UNREAD = 'messages that could not be read'
 
 
 @dataclass(frozen=True)
@@ -110,19 +117,31 @@ class Rows:
 
 @dataclass
 class Chunk:
-    """What one read step gives: the series rows, the raw messages (when copying) and how many were read."""
+    """What one read step gives: the series rows, the raw messages (when copying), how many were read (per topic)."""
 
     rows: list[Rows]
     raw: Optional[list[tuple[Connection, int, bytes]]]
     messages_read: int
+    per_topic: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """A topic that is not converted: its name, its type in the bag, and why (one of the reasons above)."""
+
+    topic: str
+    type_name: str
+    reason: str
+    detail: str = ''
 
 
 @dataclass(frozen=True)
 class Selection:
-    """The topics to convert, and notes on topics left out of the default selection (with the reason)."""
+    """The topics to convert, topics left out of the default selection (with the reason), and notes for stderr."""
 
     sources: list[TopicSource]
     notes: list[str]
+    skipped: list[Skipped] = field(default_factory=list)
 
 
 def describe_inputs(paths: Sequence[Path]) -> str:
@@ -190,15 +209,23 @@ def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
     return parsed
 
 
+class MissingDefinition(FieldPathError):
+    """A type whose definition is neither in the bag nor in the default typestore."""
+
+    def __init__(self, type_name: str) -> None:
+        super().__init__(f'the bag has no definition of {type_name}')
+        self.type_name = type_name
+
+
 def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
-    """The typestore's field lister, with a missing definition as a FieldPathError."""
+    """The typestore's field lister, with a missing definition as MissingDefinition (a FieldPathError)."""
     inner = typestore_field_lister(reader.typestore)
 
     def list_fields(type_name: str) -> list[tuple[str, str, bool]]:
         try:
             return inner(type_name)
         except KeyError:
-            raise FieldPathError(f'the bag has no definition of {type_name}') from None
+            raise MissingDefinition(type_name) from None
 
     return list_fields
 
@@ -243,12 +270,15 @@ def select_topics(
     topics: Optional[Sequence[str]],
     vector_input: Optional[str],
     fields: Optional[Mapping[str, FieldPath]] = None,
+    allow_none: bool = False,
 ) -> Selection:
     """The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
 
     Asked-for topics that do not exist, carry no orientation or carry several
-    (without --field) are a BagError; in the default selection, topics with
-    several orientations are left out with a note naming the paths.
+    (without --field) are a BagError; in the default selection, the others are
+    left out and listed in ``skipped`` with the reason (several orientations
+    also with a note naming the paths).  No topic to convert is a BagError
+    unless ``allow_none`` (the output bag is then a copy).
     """
     types = topic_types(reader)
     where = describe_inputs(paths)
@@ -265,6 +295,7 @@ def select_topics(
             candidates.append(topic)
     sources: list[TopicSource] = []
     notes: list[str] = []
+    skipped: list[Skipped] = []
     for topic in candidates:
         type_name = messages.canonical_type_name(types[topic])
         asked = explicit or topic in fields
@@ -288,13 +319,16 @@ def select_topics(
                     where,
                     f'topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler',
                 )
+            else:
+                skipped.append(Skipped(topic, types[topic], VECTOR_ONLY))
             continue
         try:
             found = find_quaternion_paths(type_name, lister)
         except FieldPathError as exc:  # a definition missing from the bag
             found, missing = [], str(exc)
+            absent = exc.type_name if isinstance(exc, MissingDefinition) else type_name
         else:
-            missing = ''
+            missing = absent = ''
         if len(found) > 1:
             problem = (
                 f'topic {topic!r} is {type_name}, which has {len(found)} geometry_msgs/Quaternion fields; '
@@ -303,6 +337,7 @@ def select_topics(
             if asked:
                 raise BagError(where, problem)
             notes.append('left out ' + problem)
+            skipped.append(Skipped(topic, types[topic], SEVERAL_ORIENTATIONS, ', '.join(found)))
             continue
         if not found:
             if asked:
@@ -312,16 +347,21 @@ def select_topics(
                     f'topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: '
                     'any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)',
                 )
+            if missing:
+                detail = types[topic] + ('' if absent == type_name else f', which uses {absent}')
+                skipped.append(Skipped(topic, types[topic], NO_DEFINITION, detail))
+            else:
+                skipped.append(Skipped(topic, types[topic], NO_ORIENTATION))
             continue
         path = parse_field_path(found[0]) if found[0] else ()
         sources.append(_source(reader, topic, type_name, QUATERNION, path))
-    if not sources:
+    if not sources and not allow_none:
         raise BagError(
             where,
             'no topic carries an orientation (a geometry_msgs/Quaternion field, or Vector3(Stamped) '
             'with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
         )
-    return Selection(sources, notes)
+    return Selection(sources, notes, skipped)
 
 
 def parse_vector_path(type_name: str) -> FieldPath:
@@ -362,7 +402,10 @@ def iter_chunks(
             count += 1
             if count == chunk_messages:
                 yield Chunk(
-                    _decode_pending(reader, by_topic, pending, where, covariance), raw, count
+                    _decode_pending(reader, by_topic, pending, where, covariance),
+                    raw,
+                    count,
+                    _per_topic(pending, raw),
                 )
                 pending = {topic: ([], [], []) for topic in by_topic}
                 raw = [] if copy_all else None
@@ -376,7 +419,54 @@ def iter_chunks(
             where, f'corrupt or truncated bag ({str(exc).strip() or type(exc).__name__})'
         ) from None
     if count:
-        yield Chunk(_decode_pending(reader, by_topic, pending, where, covariance), raw, count)
+        yield Chunk(
+            _decode_pending(reader, by_topic, pending, where, covariance),
+            raw,
+            count,
+            _per_topic(pending, raw),
+        )
+
+
+def _per_topic(pending: dict, raw: Optional[list]) -> dict[str, int]:
+    """Messages read per topic in a chunk: every topic when copying, else the converted ones."""
+    if raw is not None:
+        return dict(Counter(connection.topic for connection, _time, _data in raw))
+    return {topic: len(bucket[0]) for topic, bucket in pending.items() if bucket[0]}
+
+
+def unread_topics(
+    reader: AnyReader, paths: Sequence[Path], read: Mapping[str, int], topics: Iterable[str]
+) -> list[Skipped]:
+    """Topics of which fewer messages came than the bag counts (e.g. its metadata.yaml names a wrong type).
+
+    rosbags yields no message of a topic whose type, serialization format or
+    QoS in a bag folder's metadata.yaml differ from its storage file's; such
+    a topic would silently be missing.
+    """
+    advice = (
+        ': the bag folder\'s metadata.yaml does not describe the topic as its storage file does '
+        '(type, format or QoS); give the storage file (.db3, .mcap) itself to read what it holds'
+        if any(path.is_dir() for path in paths)
+        else ''
+    )
+    expected: dict[str, int] = {}
+    types: dict[str, str] = {}
+    for connection in reader.connections:
+        expected[connection.topic] = expected.get(connection.topic, 0) + connection.msgcount
+        types.setdefault(connection.topic, connection.msgtype)
+    unread = []
+    for topic in topics:
+        got, want = read.get(topic, 0), expected.get(topic, 0)
+        if got < want:
+            unread.append(
+                Skipped(
+                    topic,
+                    types[topic],
+                    UNREAD,
+                    f'{want - got} of {want} {types[topic]} messages could not be read{advice}',
+                )
+            )
+    return unread
 
 
 def _decode_pending(
