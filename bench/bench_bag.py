@@ -6,6 +6,14 @@ in its own process; wall time and peak RSS (os.wait4: the largest of the
 process and the children it waited for) are measured.  Prints a markdown table.
 
     python bench/bench_bag.py --sizes 1000000 5000000 --storages sqlite3 mcap
+
+With ``--baseline SRC`` (a source tree of another version, e.g. made with
+``git archive COMMIT rotation_converter | tar -x -C SRC``), it instead times
+this version against that one on the same bags, for --csv and for --out-bag,
+in alternating rounds (the order swaps every round), and prints every round,
+the medians and their ratio:
+
+    python bench/bench_bag.py --baseline /tmp/base --sizes 1000000 --rounds 5
 """
 
 from __future__ import annotations
@@ -13,17 +21,22 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import statistics
 import struct
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 OUT = Path(__file__).resolve().parent / 'out'
+# The bag tool needs no DDS, but nothing started from here may reach the network.
+os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
+os.environ.setdefault('ROS_DOMAIN_ID', '100')
 DISTINCT_MESSAGES = 4096
 RATE_HZ = 200
 BASE_SEC = 1_700_000_000
@@ -79,15 +92,70 @@ def generate(path: Path, messages: int, storage: str) -> None:
             writer.write(conn, ns + 150_000, bytes(raw))
 
 
-def measure(args: list[str]) -> tuple[float, float]:
-    """(wall seconds, peak RSS MiB) of one child process."""
+def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
+    """(wall seconds, peak RSS MiB) of one child process (importing the package from ``source``)."""
+    env = dict(os.environ)
+    if source is not None:
+        env['PYTHONPATH'] = os.pathsep.join(filter(None, [str(source), env.get('PYTHONPATH')]))
     started = time.perf_counter()
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL)
+    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, env=env)
     _pid, status, usage = os.wait4(proc.pid, 0)
     seconds = time.perf_counter() - started
     if os.waitstatus_to_exitcode(status) != 0:
         raise SystemExit(f'failed: {" ".join(args)}')
     return seconds, usage.ru_maxrss / 1024
+
+
+def _tool(bag: Path, job: str, out: Path) -> list[str]:
+    """The command line of one job: 'csv' or 'out-bag'."""
+    return [sys.executable, '-m', 'rotation_converter', 'bag', str(bag), f'--{job}', str(out), '--quiet']
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+
+
+def compare(baseline: Path, sizes: list[int], storages: list[str], rounds: int, keep: bool) -> int:
+    """This version against ``baseline``, alternating, per job: every round, medians, ratio."""
+    print(f'Python {sys.version.split()[0]}, {os.cpu_count()} CPUs; baseline {baseline}\n')
+    print('| storage | messages | job | round | baseline | this | this / baseline |')
+    print('| --- | ---: | --- | ---: | ---: | ---: | ---: |')
+    summary = []
+    for storage in storages:
+        for size in sizes:
+            bag = OUT / f'imu_{storage}_{size}'
+            shutil.rmtree(bag, ignore_errors=True)
+            generate(bag, size, storage)
+            for job in ('csv', 'out-bag'):
+                out = OUT / f'imu_{storage}_{size}.{job}'
+                times: dict[str, list[float]] = {'baseline': [], 'this': []}
+                for number in range(rounds):
+                    order = ('baseline', 'this') if number % 2 == 0 else ('this', 'baseline')
+                    for which in order:
+                        _remove(out)
+                        seconds, _rss = measure(
+                            _tool(bag, job, out), baseline if which == 'baseline' else None
+                        )
+                        times[which].append(seconds)
+                    a, b = times['baseline'][-1], times['this'][-1]
+                    print(
+                        f'| {storage} | {size:,} | {job} | {number + 1} | {a:.2f} s | {b:.2f} s '
+                        f'| {b / a:.3f} |',
+                        flush=True,
+                    )
+                _remove(out)
+                a, b = statistics.median(times['baseline']), statistics.median(times['this'])
+                summary.append((storage, size, job, a, b))
+            if not keep:
+                shutil.rmtree(bag, ignore_errors=True)
+    print('\n| storage | messages | job | median baseline | median this | this / baseline |')
+    print('| --- | ---: | --- | ---: | ---: | ---: |')
+    for storage, size, job, a, b in summary:
+        print(f'| {storage} | {size:,} | {job} | {a:.2f} s | {b:.2f} s | {b / a:.3f} |')
+    return 0
 
 
 def main() -> int:
@@ -98,8 +166,17 @@ def main() -> int:
         '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
     )
     parser.add_argument('--keep', action='store_true', help='keep the generated bags in bench/out')
+    parser.add_argument(
+        '--baseline',
+        type=Path,
+        metavar='SRC',
+        help='compare with the rotation_converter package in this source tree instead',
+    )
+    parser.add_argument('--rounds', type=int, default=3, help='rounds of --baseline (default 3)')
     args = parser.parse_args()
     OUT.mkdir(exist_ok=True)
+    if args.baseline is not None:
+        return compare(args.baseline.resolve(), args.sizes, args.storages, args.rounds, args.keep)
     rows = []
     for storage in args.storages:
         for size in args.sizes:

@@ -1,8 +1,13 @@
-"""Shared by the bag tests: a typestore with the test's custom types, message builders, running the command."""
+"""Shared by the bag tests: custom types, message builders, running the command, hashes, the real bags."""
 
 import csv
+import hashlib
+import os
 import subprocess
 import sys
+from pathlib import Path
+
+import pytest
 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -73,3 +78,71 @@ def one_line_error(result, *needles):
     for needle in needles:
         assert needle in lines[0], lines[0]
     return lines[0]
+
+
+def tree_hashes(*paths):
+    """{path: sha256} of every file under the given files and folders (symbolic links not followed)."""
+    hashes = {}
+    for path in map(Path, paths):
+        files = [path] if not path.is_dir() else sorted(p for p in path.rglob('*') if p.is_file())
+        for file in files:
+            hashes[str(file)] = hashlib.sha256(file.read_bytes()).hexdigest()
+    return hashes
+
+
+def listing(folder):
+    """Every name under ``folder`` (hidden ones too), relative, sorted: what a run left behind."""
+    folder = Path(folder)
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob('*'))
+
+
+# ---- the real recorded bags (../shared/realbags beside the repository) ----------------------------
+
+REPO = Path(__file__).resolve().parents[1]
+REALBAGS = REPO.parent / 'shared' / 'realbags'
+
+
+def require_realbags():
+    """The folder of real bags; skips the calling test module when it is absent (a plain clone)."""
+    if not (REALBAGS / 'README.md').is_file():
+        pytest.skip(
+            f'no real bags at {REALBAGS} (shared/realbags beside the repository, as in CI); '
+            'these tests need them',
+            allow_module_level=True,
+        )
+    return REALBAGS
+
+
+def readme_hashes(folder):
+    """{relative path: sha256} as the real bags' README lists them."""
+    hashes = {}
+    for line in (Path(folder) / 'README.md').read_text().splitlines():
+        parts = line.split()
+        if len(parts) == 2 and len(parts[0]) == 64 and set(parts[0]) <= set('0123456789abcdef'):
+            hashes[parts[1]] = parts[0]
+    return hashes
+
+
+def set_file_size_limit(limit):
+    """A preexec_fn: files of the child process cannot grow past ``limit`` bytes (writes fail with EFBIG)."""
+
+    def apply():
+        import resource
+        import signal
+
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a failing write, not a killed process
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    return apply
+
+
+def run_bag_limited(*args, file_size_limit, timeout=120):
+    """run_bag with a file size limit on the process (RLIMIT_FSIZE)."""
+    return subprocess.run(
+        [sys.executable, '-m', 'rotation_converter', 'bag', *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        preexec_fn=set_file_size_limit(file_size_limit),
+        env=dict(os.environ),
+    )

@@ -33,7 +33,7 @@ from rosbags.rosbag2 import Writer
 from rosbags.typesys import Stores, get_typestore
 
 from rotation_converter import core
-from rotation_converter.bag import BagError, read_orientations
+from rotation_converter.bag import BagError, convert_bag, read_orientations
 from rotation_converter.bag import cdr
 from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE
 
@@ -427,15 +427,59 @@ def test_out_bag_storage_option_and_definition_text(sqlite_bag, tmp_path):
 # ---- plot -----------------------------------------------------------------------------------------
 
 
+def png_size(path):
+    data = Path(path).read_bytes()
+    assert data[:8] == b'\x89PNG\r\n\x1a\n'
+    return int.from_bytes(data[16:20], 'big'), int.from_bytes(data[20:24], 'big')
+
+
 def test_plot_is_a_png_of_sensible_size(sqlite_bag, tmp_path):
     out = tmp_path / 'plot.png'
     result = run_bag(sqlite_bag, '--plot', out, '--degrees')
     assert result.returncode == 0, result.stderr
-    data = out.read_bytes()
-    assert data[:8] == b'\x89PNG\r\n\x1a\n'
-    width, height = int.from_bytes(data[16:20], 'big'), int.from_bytes(data[20:24], 'big')
-    assert width >= 600 and height >= 5 * 200  # five panels
-    assert 10_000 < len(data) < 5_000_000
+    width, height = png_size(out)
+    assert width >= 600 and height >= 3 * 200  # a row per topic: /imu, /odom, /pose, /tf
+    assert 10_000 < out.stat().st_size < 5_000_000
+
+
+def test_plot_of_many_topics_and_frames_is_bounded_and_says_what_it_leaves_out(tmp_path):
+    """12 pose topics and a TF topic with 14 child frames: 8 rows, 10 lines a row, a note on the rest."""
+    from rotation_converter.bag.plot import PLOT_MAX_SERIES, PLOT_MAX_TOPICS, PlotOutput
+
+    written = []
+    for i in range(40):
+        q = tuple(core.euler_to_quat([0.01 * i, 0.0, 0.05 * i]).tolist())
+        receive = BASE_SEC * 10**9 + i * 10**8
+        for n in range(12):
+            written.append(
+                (
+                    f'/pose_{n:02d}',
+                    'geometry_msgs/msg/PoseStamped',
+                    receive + n,
+                    T['geometry_msgs/msg/PoseStamped'](header=header(BASE_SEC, i, 'map'), pose=pose(q)),
+                )
+            )
+        frames = [_transform(header(BASE_SEC, i, 'odom'), f'frame_{k:02d}', q) for k in range(14)]
+        written.append(
+            ('/a_tf', 'tf2_msgs/msg/TFMessage', receive + 20, T['tf2_msgs/msg/TFMessage'](transforms=frames))
+        )
+    path = write_bag(tmp_path / 'many', 'sqlite3', written)
+    out = tmp_path / 'many.png'
+    result = run_bag(path, '--plot', out)
+    assert result.returncode == 0, result.stderr
+    notes = [line for line in result.stderr.splitlines() if 'not drawn' in line]
+    assert len(notes) == 2, result.stderr
+    assert 'not drawn: 5 of 13 topics' in notes[0] and '/pose_11' in notes[0]
+    assert 'not drawn: /a_tf: 4 of 14 series' in notes[1] and 'frame_13' in notes[1]
+    width, height = png_size(out)
+    assert width == 1500 and height <= 2100
+    plot = PlotOutput(tmp_path / 'unused.png', ('roll', 'pitch', 'yaw'), False, 'sxyz')
+    convert_bag([path], sink=plot.add)
+    figure = plot.figure()
+    assert len(figure.axes) == PLOT_MAX_TOPICS * 3
+    tf_lines = [line for line in figure.axes[0].get_lines() if len(line.get_xdata())]
+    assert len(tf_lines) == PLOT_MAX_SERIES  # /a_tf sorts first
+    assert 'Not drawn' in figure.get_supxlabel()
 
 
 # ---- CDR decoding against rosbags' deserializer ---------------------------------------------------
@@ -618,11 +662,14 @@ def _start_and_kill(args, temporary_glob, folder, sig):
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
 def test_interrupted_run_leaves_no_final_file(large_bag, tmp_path, sig):
-    csv_path, bag_path = tmp_path / 'out.csv', tmp_path / 'out_bag'
+    csv_path, bag_path, png_path = tmp_path / 'out.csv', tmp_path / 'out_bag', tmp_path / 'out.png'
     code, err = _start_and_kill(
-        [large_bag, '--csv', csv_path, '--out-bag', bag_path], '.out*.tmp', tmp_path, sig
+        [large_bag, '--csv', csv_path, '--out-bag', bag_path, '--plot', png_path],
+        '.out*.tmp',
+        tmp_path,
+        sig,
     )
-    assert not csv_path.exists() and not bag_path.exists()
+    assert not csv_path.exists() and not bag_path.exists() and not png_path.exists()
     if sig == signal.SIGKILL:
         assert code == -signal.SIGKILL
     else:

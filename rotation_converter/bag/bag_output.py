@@ -2,10 +2,11 @@
 
 Every connection of the input is copied whatever its type: its topic, type
 name, serialization format, QoS profiles (ROS 2) or caller id and latching
-(ROS 1), its message definition and hash exactly as the input has them (none
-when the input stores none, as bags recorded by ROS 2 Humble), and every
-message's bytes and receive time.  Only the new topics need definitions, and
-they are written.  A ROS 2 input gives a ROS 2 bag folder (sqlite3 or mcap);
+(ROS 1), its message definition and hash as the input has them, and every
+message's bytes and receive time.  Where the input stores no definition (a
+bag recorded by ROS 2 Humble), the copy gets the one it was read with
+(ROS 2 Jazzy's), or none for a type that nobody here knows.  The new topics'
+definitions are written too.  A ROS 2 input gives a ROS 2 bag folder (sqlite3 or mcap);
 a ROS 1 input gives a ROS 1 .bag file (its messages are ROS 1 bytes, which
 no ROS 2 storage holds as they are).
 
@@ -22,6 +23,8 @@ always radians, as its definition says.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from io import StringIO
 from pathlib import Path
 from typing import Any, Optional, Union
@@ -32,6 +35,7 @@ from rosbags.interfaces import (
     Connection,
     ConnectionExtRosbag1,
     ConnectionExtRosbag2,
+    MessageDefinition,
     MessageDefinitionFormat,
 )
 from rosbags.rosbag1 import Writer as Writer1
@@ -40,6 +44,7 @@ from rosbags.rosbag2.errors import WriterError
 from rosbags.rosbag2.metadata import dump_qos_v9
 from rosbags.rosbag2.storage_mcap import McapWriter, Schema, write_schema
 from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
+from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
 from .. import core, messages
@@ -128,27 +133,47 @@ class _McapCopier(McapWriter):
         write_schema(self.chunk.bio, schema)
 
 
+def _definition(source: Connection, typestore: Typestore) -> tuple[MessageDefinition, str]:
+    """The definition and hash of a copied connection: its own, else those it was read with, else none.
+
+    A bag that stores no definitions (ROS 2 Humble) is read with ROS 2
+    Jazzy's; once the new topics bring definitions into the output bag,
+    readers use only the bag's own (rosbags' AnyReader does), so the copies
+    get the ones they were read with.  A type that nobody knows keeps none.
+    """
+    if source.msgdef.format != MessageDefinitionFormat.NONE:
+        return source.msgdef, source.digest
+    try:
+        text, _digest = typestore.generate_msgdef(source.msgtype, ros_version=2)
+        digest = typestore.hash_rihs01(source.msgtype)
+    except Exception:  # not in the typestore (or not complete there): copied without one
+        return source.msgdef, source.digest
+    return MessageDefinition(MessageDefinitionFormat.MSG, text), digest
+
+
 class _CopyingWriter(Writer):
-    """rosbags' rosbag2 Writer that can also add a connection exactly as an input has it.
+    """rosbags' rosbag2 Writer that can also add a connection as an input has it.
 
     ``add_connection`` needs a definition and a hash (or a typestore that
-    knows the type); ``add_copy`` takes them from the input connection, empty
-    or not, so a type that nobody here knows is copied as well.
+    knows the type); ``add_copy`` takes them from the input connection (see
+    ``_definition``), empty or not, so a type that nobody here knows is
+    copied as well.
     """
 
     STORAGE_PLUGINS = {StoragePlugin.SQLITE3: _Sqlite3Copier, StoragePlugin.MCAP: _McapCopier}
 
-    def add_copy(self, source: Connection) -> Connection:
+    def add_copy(self, source: Connection, typestore: Typestore) -> Connection:
         """Add a connection with the topic, type, definition, hash, format and QoS of ``source``."""
         if not self.storage:
             raise WriterError('Bag was not opened.')
         ext = source.ext
+        msgdef, digest = _definition(source, typestore)
         connection = Connection(
             id=len(self.connections) + 1,
             topic=source.topic,
             msgtype=source.msgtype,
-            msgdef=source.msgdef,
-            digest=source.digest,
+            msgdef=msgdef,
+            digest=digest,
             msgcount=0,
             ext=ConnectionExtRosbag2(
                 serialization_format=ext.serialization_format,
@@ -198,10 +223,20 @@ class BagOutput:
         self._converted: dict[tuple[SeriesKey, str], Connection] = {}
         self.messages_written = 0
 
+    @contextmanager
+    def _writing(self) -> Iterator[None]:
+        """Any failure of the bag writer (a full disk, a file too large) as BagError naming the bag."""
+        try:
+            yield
+        except BagError:
+            raise
+        except Exception as exc:
+            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
+
     def open(self) -> None:
         """Create the staged bag and register every input connection as it is."""
         inner = self.target.open()
-        try:
+        with self._writing():
             if self.ros1:
                 self.writer = Writer1(inner)
                 self.writer.open()
@@ -222,10 +257,6 @@ class BagOutput:
                 if key not in seen:
                     seen[key] = self._add_copy(conn)
                 self._copies[id(conn)] = seen[key]
-        except BagError:
-            raise
-        except Exception as exc:
-            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
 
     def _add_copy(self, conn: Connection) -> Connection:
         if self.ros1:
@@ -238,16 +269,14 @@ class BagOutput:
                 callerid=ext.callerid,
                 latching=ext.latching,
             )
-        return self.writer.add_copy(conn)
+        return self.writer.add_copy(conn, self.reader.typestore)
 
     def write_raw(self, raw: list[tuple[Connection, int, bytes]]) -> None:
         """Copy input messages as they are."""
         write, copies = self.writer.write, self._copies
-        try:
+        with self._writing():
             for conn, timestamp, data in raw:
                 write(copies[id(conn)], timestamp, data)
-        except Exception as exc:  # the storage fails (e.g. the disk is full)
-            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
         self.messages_written += len(raw)
 
     def _connection(self, rows: Rows, suffix: str, type_name: str) -> Connection:
@@ -273,6 +302,10 @@ class BagOutput:
 
     def write_converted(self, converted: Converted) -> None:
         """Write the chunk's ``/euler``, ``/axis_angle`` (and ``/euler_covariance``) messages."""
+        with self._writing():
+            self._write_converted(converted)
+
+    def _write_converted(self, converted: Converted) -> None:
         rows = converted.rows
         euler_conn = self._connection(rows, EULER_SUFFIX, VECTOR3_STAMPED_TYPE)
         axis_conn = self._connection(rows, AXIS_ANGLE_SUFFIX, AXIS_ANGLE_STAMPED_TYPE)
@@ -329,10 +362,8 @@ class BagOutput:
 
     def finish(self) -> None:
         """Close the bag (index, metadata) in its staging place."""
-        try:
+        with self._writing():
             self.writer.close()
-        except Exception as exc:
-            raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
         self.writer = None
 
     def discard(self) -> None:

@@ -176,7 +176,7 @@ def _check_outputs(outputs: Sequence[NamedPath]) -> None:
             if _same_file(first.path, second.path):
                 raise BagError(
                     str(first),
-                    f'and {second} are the same file{_resolution(first.path, second.path)}; '
+                    f'is the same file as {second}{_resolution(first.path, second.path)}; '
                     'give each output its own path',
                 )
             for outer, inner in ((first, second), (second, first)):

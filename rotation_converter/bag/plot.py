@@ -50,6 +50,7 @@ MARKER_SIZE = 4.0
 LOCK_MARKER_SIZE = 7.0
 BAND_ALPHA = 0.25
 HALF_TURN_DEGREES = 180.0
+MIN_SPAN_RADIANS = 1e-9  # the least height of a panel's angle axis
 EULER_ANGLES = 3
 
 
@@ -118,6 +119,14 @@ def _names(names: Sequence[str]) -> str:
     return shown + (f' and {len(names) - NAMES_IN_NOTE} more' if len(names) > NAMES_IN_NOTE else '')
 
 
+def _widen(axes: Any, span: float) -> None:
+    """Give a panel at least ``span`` of height: rounding noise (1e-15) is not drawn as a signal."""
+    low, high = axes.get_ylim()
+    if high - low < span:
+        middle = (low + high) / 2
+        axes.set_ylim(middle - span / 2, middle + span / 2)
+
+
 def _isolated(values: np.ndarray) -> np.ndarray:
     """Finite samples whose neighbours are both missing (NaN or none): a line alone would not show them."""
     finite = np.isfinite(values)
@@ -175,8 +184,8 @@ class PlotOutput:
         notes = []
         if len(topics) > PLOT_MAX_TOPICS:
             notes.append(
-                f'{len(topics) - PLOT_MAX_TOPICS} of {len(topics)} topics not drawn '
-                f'(at most {PLOT_MAX_TOPICS}; choose with --topics): '
+                f'{len(topics) - PLOT_MAX_TOPICS} of {len(topics)} topics '
+                f'(at most {PLOT_MAX_TOPICS} are drawn; choose with --topics): '
                 + _names(topics[PLOT_MAX_TOPICS:])
             )
         rows = []
@@ -185,8 +194,8 @@ class PlotOutput:
             if len(traces) > PLOT_MAX_SERIES:
                 left = [trace.label or '' for trace in traces[PLOT_MAX_SERIES:]]
                 notes.append(
-                    f'{topic}: {len(left)} of {len(traces)} series not drawn '
-                    f'(at most {PLOT_MAX_SERIES} per topic): {_names(left)}'
+                    f'{topic}: {len(left)} of {len(traces)} series '
+                    f'(at most {PLOT_MAX_SERIES} a topic are drawn): {_names(left)}'
                 )
             rows.append((topic, traces[:PLOT_MAX_SERIES]))
         return rows, notes
@@ -225,6 +234,8 @@ class PlotOutput:
                 axes.grid(True, alpha=0.3)
             for trace, color in zip(traces, SERIES_COLORS):
                 self._draw(row, trace, color, start, cap)
+            for axes in row:
+                _widen(axes, MIN_SPAN_RADIANS * (cap / np.pi))
             handles, labels = row[0].get_legend_handles_labels()
             if self.covariance and any(trace.stds for trace in traces):
                 handles.append(Patch(color='0.5', alpha=2 * BAND_ALPHA))
