@@ -108,7 +108,16 @@ def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, floa
 
 def _tool(bag: Path, job: str, out: Path) -> list[str]:
     """The command line of one job: 'csv' or 'out-bag'."""
-    return [sys.executable, '-m', 'rotation_converter', 'bag', str(bag), f'--{job}', str(out), '--quiet']
+    return [
+        sys.executable,
+        '-m',
+        'rotation_converter',
+        'bag',
+        str(bag),
+        f'--{job}',
+        str(out),
+        '--quiet',
+    ]
 
 
 def _remove(path: Path) -> None:

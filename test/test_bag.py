@@ -456,12 +456,19 @@ def test_plot_of_many_topics_and_frames_is_bounded_and_says_what_it_leaves_out(t
                     f'/pose_{n:02d}',
                     'geometry_msgs/msg/PoseStamped',
                     receive + n,
-                    T['geometry_msgs/msg/PoseStamped'](header=header(BASE_SEC, i, 'map'), pose=pose(q)),
+                    T['geometry_msgs/msg/PoseStamped'](
+                        header=header(BASE_SEC, i, 'map'), pose=pose(q)
+                    ),
                 )
             )
         frames = [_transform(header(BASE_SEC, i, 'odom'), f'frame_{k:02d}', q) for k in range(14)]
         written.append(
-            ('/a_tf', 'tf2_msgs/msg/TFMessage', receive + 20, T['tf2_msgs/msg/TFMessage'](transforms=frames))
+            (
+                '/a_tf',
+                'tf2_msgs/msg/TFMessage',
+                receive + 20,
+                T['tf2_msgs/msg/TFMessage'](transforms=frames),
+            )
         )
     path = write_bag(tmp_path / 'many', 'sqlite3', written)
     out = tmp_path / 'many.png'

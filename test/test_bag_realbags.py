@@ -10,9 +10,9 @@ before and after every run.  Skipped when the folder is absent (a plain
 clone).
 """
 
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
+import shutil
 
 import numpy as np
 import pytest
@@ -100,13 +100,15 @@ def assert_untouched():
 
 @dataclass
 class Reference:
-    """What rosbags reads from a bag: connections, raw messages per topic, and orientation series."""
+    """What rosbags reads from a bag: connections, raw messages per topic, orientation series."""
 
     connections: dict  # topic -> [(msgtype, msgdef, digest, ext)]
     raw: dict  # topic -> [(receive ns, bytes)]
-    series: dict  # (topic, child frame or None) -> [(receive ns, sec, nanosec, frame_id, (x, y, z, w))]
+    series: dict  # (topic, child or None) -> [(receive ns, sec, nanosec, frame_id, (x, y, z, w))]
     is2: bool
-    unreadable: set  # topics of which rosbags cannot deserialize a message (no or a wrong definition)
+    unreadable: (
+        set  # topics of which rosbags cannot deserialize a message (no or a wrong definition)
+    )
 
 
 def reference(path):
@@ -142,7 +144,7 @@ def reference(path):
 
 
 def euler_degrees(quats):
-    """Roll, pitch, yaw (sxyz: about fixed x, y, z) in degrees, by scipy; NaN for rejected quaternions."""
+    """Return roll, pitch, yaw (sxyz) in degrees, by scipy; NaN for rejected quaternions."""
     quats = np.asarray(quats, dtype=np.float64)
     good = np.abs(np.linalg.norm(quats, axis=1) - 1) <= core.QUAT_NORM_TOLERANCE
     out = np.full((len(quats), 3), np.nan)
@@ -174,7 +176,7 @@ class Run:
 
 @pytest.fixture(scope='module', params=list(BAGS))
 def run(request, tmp_path_factory):
-    """The command on one real bag, every output at once (degrees), and rosbags' reading of it."""
+    """Run the command on one real bag, every output at once (degrees); read it with rosbags."""
     path = REALBAGS / BAGS[request.param]
     out = tmp_path_factory.mktemp(request.param)
     ref = reference(path)
@@ -238,7 +240,9 @@ def _series_topic(key):
 def test_out_bag_is_the_input_whole_plus_the_converted_topics(run):
     copy = reference(run.out)
     converted = {
-        f'{_series_topic(key)}/{suffix}' for key in run.ref.series for suffix in ('euler', 'axis_angle')
+        f'{_series_topic(key)}/{suffix}'
+        for key in run.ref.series
+        for suffix in ('euler', 'axis_angle')
     }
     assert set(copy.connections) == set(run.ref.connections) | converted
     assert copy.unreadable == run.ref.unreadable
@@ -250,7 +254,7 @@ def test_out_bag_is_the_input_whole_plus_the_converted_topics(run):
         by_topic = {}
         for conn, timestamp, data in reader.messages():
             if conn.topic in run.ref.unreadable:
-                continue  # not in the input either (gazebo_msgs, talker's definitions): bytes above
+                continue  # not in the input either (gazebo_msgs, talker): bytes compared above
             message = reader.deserialize(data, conn.msgtype)  # every other message reads back
             if conn.topic in converted:
                 by_topic.setdefault(conn.topic, []).append((timestamp, message))
@@ -259,9 +263,9 @@ def test_out_bag_is_the_input_whole_plus_the_converted_topics(run):
         euler = by_topic[f'{prefix}/euler']
         axis_angle = by_topic[f'{prefix}/axis_angle']
         assert [t for t, _m in euler] == [s[0] for s in samples]
-        assert [(m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) for _t, m in euler] == [
-            (s[1], s[2], s[3]) for s in samples
-        ]
+        assert [
+            (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) for _t, m in euler
+        ] == [(s[1], s[2], s[3]) for s in samples]
         assert_angles_equal(
             [(m.vector.x, m.vector.y, m.vector.z) for _t, m in euler],
             euler_degrees([s[4] for s in samples]),
@@ -277,7 +281,7 @@ def test_out_bag_is_the_input_whole_plus_the_converted_topics(run):
 
 
 def _as_copied(msgtype, msgdef, digest, ext):
-    """What the output bag holds for an input connection: the same, Jazzy's definition where none."""
+    """Return what the output holds for an input connection: the same, or Jazzy's definition."""
     store = _store()
     if msgdef.format != MessageDefinitionFormat.NONE or msgtype not in store.fielddefs:
         return (msgtype, msgdef, digest, ext)
@@ -331,7 +335,7 @@ def _count(path, topic):
 
 
 def test_talker_folders_report_the_messages_rosbags_cannot_read():
-    """rosbags yields no message of the talker folders (their metadata's QoS differ): it is said."""
+    """Check that rosbags yields no message of the talker folders (metadata QoS differ)."""
     for name in ('talker_mcap', 'talker_sqlite3'):
         path = REALBAGS / BAGS[name]
         assert _count(path, '/topic') == 10 and not reference(path).raw
@@ -339,7 +343,7 @@ def test_talker_folders_report_the_messages_rosbags_cannot_read():
         one_line_error(result, '/topic', 'carries no orientation')
 
 
-# ---- misuse on the real bags: refused before anything is written -----------------------------------
+# ---- misuse on the real bags: refused before anything is written ---------------------------
 
 
 def test_writing_over_or_into_a_real_bag_is_refused(tmp_path):
@@ -360,7 +364,7 @@ def test_writing_over_or_into_a_real_bag_is_refused(tmp_path):
     assert_untouched()
 
 
-# ---- a metadata.yaml that lies about a topic's type -------------------------------------------------
+# ---- a metadata.yaml that lies about a topic's type ---------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -378,12 +382,18 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wr
     metadata.write_text(text.replace(imu, f'        name: /imu\n        type: {wrong_type}\n'))
     result = run_bag(bag, '--csv', tmp_path / 'x.csv', '--out-bag', tmp_path / 'copy')
     assert result.returncode == 0, result.stderr
-    notes = [line for line in result.stderr.splitlines() if line.startswith('rotation_converter bag: note: /imu:')]
+    notes = [
+        line
+        for line in result.stderr.splitlines()
+        if line.startswith('rotation_converter bag: note: /imu:')
+    ]
     assert len(notes) == 1 and '4016 of 4016' in notes[0] and 'could not be read' in notes[0]
     assert 'give the storage file' in notes[0]
     assert 'messages that could not be read: /imu (4016 of 4016' in result.stdout
     rows = read_csv(tmp_path / 'x.csv')
-    assert not [r for r in rows if r['topic'] == '/imu'] and [r for r in rows if r['topic'] == '/odom']
+    assert not [r for r in rows if r['topic'] == '/imu'] and [
+        r for r in rows if r['topic'] == '/odom'
+    ]
     # Given as its storage file, the bag is read as the storage file has it: /imu whole.
     db3 = next(p for p in bag.iterdir() if p.suffix == '.db3')
     whole = run_bag(db3, '--topics', '/imu', '--csv', tmp_path / 'imu.csv')
@@ -391,7 +401,7 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wr
     assert len(read_csv(tmp_path / 'imu.csv')) == 4016
 
 
-# ---- the plot's layout, looked at from the figure --------------------------------------------------
+# ---- the plot's layout, looked at from the figure -----------------------------------------
 
 
 def test_plot_rows_per_topic_lines_per_frame_and_markers_for_lone_samples(tmp_path):

@@ -10,13 +10,11 @@ behind (no output, no temporary).
 import os
 import shutil
 import signal
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from bag_helpers import (
-    STORE,
     T,
     header,
     listing,
@@ -39,7 +37,7 @@ MESSAGES = 60
 
 
 def _messages():
-    """PoseStamped messages turning about z, and a String topic: enough for a CSV, a plot and a bag."""
+    """Return PoseStamped messages turning about z, and a String topic: a CSV, a plot, a bag."""
     out = []
     for i in range(MESSAGES):
         yaw = 0.05 * i
@@ -55,7 +53,12 @@ def _messages():
             )
         )
         out.append(
-            ('/chatter', 'std_msgs/msg/String', BASE_NS + i * 10**7 + 1, T['std_msgs/msg/String'](data='x'))
+            (
+                '/chatter',
+                'std_msgs/msg/String',
+                BASE_NS + i * 10**7 + 1,
+                T['std_msgs/msg/String'](data='x'),
+            )
         )
     return out
 
@@ -98,7 +101,7 @@ def originals(tmp_path_factory):
 
 @pytest.fixture
 def work(originals, tmp_path):
-    """A fresh copy of every bag in tmp_path/work: {kind: path}."""
+    """Copy every bag into tmp_path/work: {kind: path}."""
     folder = tmp_path / 'work'
     folder.mkdir()
     copies = {}
@@ -117,7 +120,7 @@ def storage_file(bag):
 
 
 def refused(work, args, *needles):
-    """Run, expect a one-line refusal naming ``needles``, every input byte unchanged, nothing new."""
+    """Run, expect a one-line refusal naming ``needles``, input bytes unchanged, nothing new."""
     folder = next(iter(work.values())).parent.parent
     before_hashes, before_names = tree_hashes(*work.values()), listing(folder)
     line = one_line_error(run_bag(*args), *map(str, needles))
@@ -126,7 +129,7 @@ def refused(work, args, *needles):
     return line
 
 
-# ---- an output that is, or lies in, an input ------------------------------------------------------
+# ---- an output that is, or lies in, an input -----------------------------------------------
 
 
 @pytest.mark.parametrize('option', ['--csv', '--plot'])
@@ -217,12 +220,14 @@ def _case_insensitive(folder):
 
 
 def test_case_of_names(work, tmp_path):
-    """On a case-insensitive file system, DRIVE/x is inside drive/; on others it is another place."""
+    """On a case-insensitive file system, DRIVE/x is inside drive/; elsewhere it is not."""
     bag = work['sqlite3']
     upper = bag.with_name(bag.name.upper())
     if _case_insensitive(tmp_path):
         refused(work, [bag, '--csv', upper / 'x.csv'], upper / 'x.csv', 'input bag folder')
-        refused(work, [bag, '--csv', tmp_path / 'Out.csv', '--plot', tmp_path / 'out.CSV'], 'same file')
+        refused(
+            work, [bag, '--csv', tmp_path / 'Out.csv', '--plot', tmp_path / 'out.CSV'], 'same file'
+        )
     else:
         one_line_error(run_bag(bag, '--csv', upper / 'x.csv'), 'cannot write')
         result = run_bag(bag, '--csv', tmp_path / 'Out.csv', '--plot', tmp_path / 'out.CSV')
@@ -240,7 +245,7 @@ def test_an_output_beside_the_input_is_written(work, tmp_path):
     assert len(read_csv(tmp_path / 'rpy.csv')) == MESSAGES
 
 
-# ---- outputs that collide, inputs given twice -----------------------------------------------------
+# ---- outputs that collide, inputs given twice ----------------------------------------------
 
 
 def test_two_outputs_that_are_one_file(work, tmp_path):
@@ -269,17 +274,20 @@ def test_an_input_given_twice_is_refused(work, tmp_path):
     refused(work, [work['ros1'], work['ros1'], '--csv', csv], work['ros1'], 'again')
 
 
-# ---- outputs appear together, or not at all --------------------------------------------------------
+# ---- outputs appear together, or not at all ------------------------------------------------
 
 
 def test_a_failing_output_leaves_none_behind(work, tmp_path):
-    """The CSV is complete when the PNG fails (file size limit): neither appears, an old CSV stays."""
+    """The CSV is complete when the PNG fails (file size limit): neither appears, old CSV stays."""
     bag = work['sqlite3']
     csv, png = tmp_path / 'x.csv', tmp_path / 'x.png'
     csv.write_text('old\n')
     full = run_bag(bag, '--csv', tmp_path / 'size.csv', '--plot', tmp_path / 'size.png')
     assert full.returncode == 0, full.stderr
-    csv_size, png_size = (tmp_path / 'size.csv').stat().st_size, (tmp_path / 'size.png').stat().st_size
+    csv_size, png_size = (
+        (tmp_path / 'size.csv').stat().st_size,
+        (tmp_path / 'size.png').stat().st_size,
+    )
     assert csv_size * 2 < png_size  # a limit between the two lets the CSV through
     (tmp_path / 'size.csv').unlink()
     (tmp_path / 'size.png').unlink()
@@ -313,12 +321,12 @@ def test_a_failing_out_bag_leaves_none_behind(work, tmp_path):
 
 
 def test_publish_all_undoes_what_it_moved(tmp_path):
-    """In process, with real files: the second output's place became a folder after the run began."""
+    """In process, with real files: the second output's place became a folder meanwhile."""
     first, second = tmp_path / 'a.csv', tmp_path / 'b.png'
     first.write_text('old a\n')
     outputs = [AtomicFile(first), AtomicFile(second)]
     for output, text in zip(outputs, (b'new a\n', b'new b\n')):
-        output.open().write(text)
+        output.create().write(text)
         output.finish()
     second.mkdir()
     with pytest.raises(BagError, match='is a directory'):
@@ -334,7 +342,7 @@ def test_publish_all_moves_every_output(tmp_path):
     first.write_text('old a\n')
     outputs = [AtomicFile(first), AtomicFile(second)]
     for output, text in zip(outputs, (b'new a\n', b'new b\n')):
-        output.open().write(text)
+        output.create().write(text)
         output.finish()
     assert first.read_text() == 'old a\n' and not second.exists()
     publish_all(outputs)

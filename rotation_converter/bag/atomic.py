@@ -12,14 +12,14 @@ killed one (SIGKILL) at most hidden temporaries.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 import os
+from pathlib import Path
 import secrets
 import shutil
 import signal
 import threading
-from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
-from pathlib import Path
 from typing import BinaryIO, Optional, Protocol, TypeVar
 
 from .errors import BagError
@@ -35,7 +35,7 @@ Made = TypeVar('Made')
 
 
 def hidden_name(final: Path, suffix: str) -> Path:
-    """A new hidden name next to ``final``: ``.NAME.PID.RANDOM<suffix>``."""
+    """Return a new hidden name next to ``final``: ``.NAME.PID.RANDOM<suffix>``."""
     return final.with_name(
         f'.{final.name}.{os.getpid()}.{secrets.token_hex(RANDOM_BYTES)}{suffix}'
     )
@@ -46,7 +46,7 @@ def _problem(exc: OSError) -> str:
 
 
 def _create(final: Path, make: Callable[[Path], Made]) -> tuple[Path, Made]:
-    """Create a fresh hidden temporary next to ``final`` with ``make`` (which must fail if it exists)."""
+    """Create a fresh hidden temporary next to ``final`` with ``make`` (failing if it exists)."""
     for _attempt in range(NAME_ATTEMPTS):
         candidate = hidden_name(final, TEMPORARY_SUFFIX)
         try:
@@ -78,7 +78,7 @@ class Staged(Protocol):
 
 
 class AtomicFile:
-    """A file written as a hidden temporary; publish() renames it to its final name (replacing a file there)."""
+    """A file written as a hidden temporary; publish() renames it to its final name."""
 
     def __init__(self, final: Path) -> None:
         self.final = final
@@ -86,7 +86,7 @@ class AtomicFile:
         self.stream: Optional[BinaryIO] = None
         self._backup: Optional[Path] = None
 
-    def open(self) -> BinaryIO:
+    def create(self) -> BinaryIO:
         """Create the temporary file (BagError when the place is not writable)."""
         if self.final.is_dir():
             raise BagError(str(self.final), 'is a directory')
@@ -103,7 +103,7 @@ class AtomicFile:
                 raise BagError(str(self.final), _problem(exc)) from None
 
     def publish(self) -> None:
-        """Rename the temporary to the final name; a file already there is kept aside until settle()."""
+        """Rename the temporary to the final name; a file there is kept aside until settle()."""
         if self.final.is_dir():
             raise BagError(str(self.final), 'is a directory')
         try:
@@ -171,11 +171,11 @@ class AtomicDirectory:
     @property
     def inner(self) -> Path:
         """Where the output is built."""
-        assert self.staging is not None, 'open() first'
+        assert self.staging is not None, 'create() first'
         return self.staging / self.final.name
 
-    def open(self) -> Path:
-        """Create the staging folder and return where to build NAME; an existing NAME is an error."""
+    def create(self) -> Path:
+        """Create the staging folder, return where to build NAME; an existing NAME is an error."""
         if os.path.lexists(self.final):
             raise BagError(str(self.final), 'exists already; not overwriting it')
         self.staging, _ = _create(self.final, Path.mkdir)
@@ -216,7 +216,9 @@ class AtomicDirectory:
 
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Hold off Ctrl-C and SIGTERM while outputs are renamed (main thread only): the renames finish together.
+    """Hold off Ctrl-C and SIGTERM while outputs are renamed (main thread only).
+
+    The renames finish together.
 
     A signal that arrives meanwhile is dropped: by then every output is
     complete, and the run ends a moment later as if it had come after.
@@ -233,7 +235,7 @@ def _signals_deferred() -> Iterator[None]:
 
 
 def publish_all(outputs: Sequence[Staged]) -> None:
-    """Move every finished output into place, or none: a failure undoes the renames already made."""
+    """Move every finished output into place, or none: a failure undoes the renames made."""
     done: list[Staged] = []
     with _signals_deferred():
         try:

@@ -1,4 +1,6 @@
-"""The --out-bag bag: every message of the input as it is, plus ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
+"""The --out-bag bag: every message of the input as it is, plus the converted topics.
+
+The converted topics are ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
 
 Every connection of the input is copied whatever its type: its topic, type
 name, serialization format, QoS profiles (ROS 2) or caller id and latching
@@ -47,20 +49,27 @@ from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
-from .. import core, messages
-from ..fieldpaths import element_topic
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
     AXIS_ANGLE_STAMPED_TYPE,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
-    VECTOR3_STAMPED_TYPE,
     output_typestore,
+    VECTOR3_STAMPED_TYPE,
 )
 from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
+from .. import core, messages
+from ..fieldpaths import element_topic
 
-__all__ = ['BAG_VERSION', 'STORAGES', 'BagOutput', 'check_out_bag', 'input_storage', 'series_topic']
+__all__ = [
+    'BAG_VERSION',
+    'STORAGES',
+    'BagOutput',
+    'check_out_bag',
+    'input_storage',
+    'series_topic',
+]
 
 STORAGES = ('sqlite3', 'mcap')
 BAG_VERSION = 9
@@ -74,7 +83,7 @@ NO_SCHEMA_ENCODING = ''  # an MCAP schema with no definition (rosbags reads it b
 
 
 def input_storage(paths: list[Path]) -> str:
-    """'sqlite3' or 'mcap': the storage of the first input (a bag folder's metadata or a file's suffix)."""
+    """Return 'sqlite3' or 'mcap': the storage of the first input (its files or its suffix)."""
     first = paths[0]
     candidates = [first] if first.is_file() else sorted(first.iterdir())
     for candidate in candidates:
@@ -104,7 +113,7 @@ def check_out_bag(path: Path, ros2: bool, storage: Optional[str]) -> None:
 def series_topic(
     key: SeriesKey, element: Optional[tuple[int, ...]] = None, topic: Optional[str] = None
 ) -> str:
-    """The topic prefix of a series: the topic, topic/child_frame (made a valid ROS name), or topic/element_<i>."""
+    """Return the topic prefix of a series: topic, topic/child_frame, or topic/element_<i>."""
     if element is not None:
         return element_topic(topic, element)
     if isinstance(key, str):
@@ -114,7 +123,7 @@ def series_topic(
 
 
 class _Sqlite3Copier(Sqlite3Writer):
-    """rosbags' sqlite3 storage, where a type without a definition gets no message_definitions row."""
+    """rosbags' sqlite3 storage: a type without definition gets no message_definitions row."""
 
     def add_msgtype(self, connection: Connection) -> None:
         if connection.msgdef.format != MessageDefinitionFormat.NONE:
@@ -122,7 +131,7 @@ class _Sqlite3Copier(Sqlite3Writer):
 
 
 class _McapCopier(McapWriter):
-    """rosbags' mcap storage, where a type without a definition gets a schema with no encoding and no data."""
+    """rosbags' mcap storage: a type without definition gets a schema with no encoding, no data."""
 
     def add_msgtype(self, connection: Connection) -> None:
         if connection.msgdef.format != MessageDefinitionFormat.NONE:
@@ -134,7 +143,7 @@ class _McapCopier(McapWriter):
 
 
 def _definition(source: Connection, typestore: Typestore) -> tuple[MessageDefinition, str]:
-    """The definition and hash of a copied connection: its own, else those it was read with, else none.
+    """Return the definition and hash of a copy: its own, else those it was read with, else none.
 
     A bag that stores no definitions (ROS 2 Humble) is read with ROS 2
     Jazzy's; once the new topics bring definitions into the output bag,
@@ -163,7 +172,7 @@ class _CopyingWriter(Writer):
     STORAGE_PLUGINS = {StoragePlugin.SQLITE3: _Sqlite3Copier, StoragePlugin.MCAP: _McapCopier}
 
     def add_copy(self, source: Connection, typestore: Typestore) -> Connection:
-        """Add a connection with the topic, type, definition, hash, format and QoS of ``source``."""
+        """Add a connection with the topic, type, definition, hash, format, QoS of ``source``."""
         if not self.storage:
             raise WriterError('Bag was not opened.')
         ext = source.ext
@@ -195,7 +204,7 @@ class _CopyingWriter(Writer):
 
 
 def _copy_key(connection: Connection) -> tuple:
-    """What makes two input connections one output connection (the same topic in the parts of a split bag)."""
+    """Return what makes input connections one output connection (the parts of a split bag)."""
     ext = connection.ext
     if isinstance(ext, ConnectionExtRosbag1):
         extra: tuple = (ext.callerid, ext.latching)
@@ -205,7 +214,7 @@ def _copy_key(connection: Connection) -> tuple:
 
 
 class BagOutput:
-    """The output bag (a ROS 2 folder, or a ROS 1 .bag file for a ROS 1 input), staged until publish."""
+    """The output bag (a ROS 2 folder, or a ROS 1 .bag file), staged until publish."""
 
     def __init__(
         self, path: Path, storage: Optional[str], reader: AnyReader, options: Options
@@ -217,7 +226,9 @@ class BagOutput:
         self.options = options
         self.typestore = output_typestore(ros1=self.ros1)
         self.classes = self.typestore.types
-        self.serialize = self.typestore.serialize_ros1 if self.ros1 else self.typestore.serialize_cdr
+        self.serialize = (
+            self.typestore.serialize_ros1 if self.ros1 else self.typestore.serialize_cdr
+        )
         self.writer: Optional[Union[Writer1, _CopyingWriter]] = None
         self._copies: dict[int, Connection] = {}
         self._converted: dict[tuple[SeriesKey, str], Connection] = {}
@@ -225,7 +236,7 @@ class BagOutput:
 
     @contextmanager
     def _writing(self) -> Iterator[None]:
-        """Any failure of the bag writer (a full disk, a file too large) as BagError naming the bag."""
+        """Turn any failure of the bag writer (a full disk, ...) into BagError naming the bag."""
         try:
             yield
         except BagError:
@@ -233,9 +244,9 @@ class BagOutput:
         except Exception as exc:
             raise BagError(str(self.target.final), f'cannot write bag ({exc})') from None
 
-    def open(self) -> None:
+    def create(self) -> None:
         """Create the staged bag and register every input connection as it is."""
-        inner = self.target.open()
+        inner = self.target.create()
         with self._writing():
             if self.ros1:
                 self.writer = Writer1(inner)

@@ -106,9 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         '--out-bag',
         metavar='DIR',
-        help="write a new bag: every message of the input, byte for byte, plus <series>/euler and "
-        '<series>/axis_angle (and <series>/euler_covariance with --covariance); a ROS 1 input gives '
-        'a ROS 1 .bag file',
+        help='write a new bag: every message of the input, byte for byte, plus <series>/euler '
+        'and <series>/axis_angle (and <series>/euler_covariance with --covariance); a ROS 1 '
+        'input gives a ROS 1 .bag file',
     )
     parser.add_argument(
         '--storage',

@@ -108,9 +108,9 @@ class CsvOutput:
         self._pool: Optional[ProcessPoolExecutor] = None
         self._pending: deque[Future] = deque()
 
-    def open(self) -> None:
+    def create(self) -> None:
         """Create the temporary file and write the header row."""
-        self.target.open().write(header_line(self.value_columns, self.gimbal_lock))
+        self.target.create().write(header_line(self.value_columns, self.gimbal_lock))
 
     def write(self, converted: Sequence[Converted]) -> None:
         """Queue the rows of one chunk (all its series, merged in receive-time order)."""
@@ -150,7 +150,9 @@ class CsvOutput:
         try:
             self.target.stream.write(text)
         except OSError as exc:
-            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+            raise BagError(
+                str(self.target.final), f'cannot write ({exc.strerror or exc})'
+            ) from None
 
     def finish(self) -> None:
         """Write what is queued and close the temporary file (publish_all moves it into place)."""

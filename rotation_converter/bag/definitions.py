@@ -33,7 +33,7 @@ def reference_typestore() -> Typestore:
 
 
 def output_typestore(ros1: bool = False) -> Typestore:
-    """Jazzy's (or with ``ros1`` Noetic's) types plus AxisAngleStamped and EulerWithCovarianceStamped.
+    """Return Jazzy's (``ros1``: Noetic's) types, AxisAngleStamped and EulerWithCovarianceStamped.
 
     Everything the output bag's new topics use; in ROS 1 the header has a ``seq``.
     """

@@ -16,11 +16,11 @@ Missing inputs are left to the reader, which names them.
 
 from __future__ import annotations
 
-import os
-import secrets
 from collections.abc import Sequence
 from dataclasses import dataclass
+import os
 from pathlib import Path
+import secrets
 from typing import Optional
 
 from .errors import BagError
@@ -34,7 +34,7 @@ CASE_PROBE_BYTES = 4
 
 @dataclass(frozen=True)
 class NamedPath:
-    """A path as the user gave it, with the option that names it (``--csv``; ``INPUT`` for an input)."""
+    """A path as the user gave it, with the option that names it (``--csv``, or ``INPUT``)."""
 
     option: str
     path: Path
@@ -53,7 +53,7 @@ def _identity(path: Path) -> Optional[tuple[int, int]]:
 
 
 def _resolved(path: Path) -> Path:
-    """The absolute path with every symbolic link and ``..`` resolved (lexically past what does not exist)."""
+    """Return the absolute path, symbolic links and ``..`` resolved (lexically where it ends)."""
     return Path(os.path.realpath(path))
 
 
@@ -68,7 +68,7 @@ def _ancestors(path: Path) -> list[tuple[int, int]]:
 
 
 def _case_insensitive(folder: Path) -> bool:
-    """Whether names in ``folder`` ignore case: a hidden probe file is created and looked up in upper case."""
+    """Tell whether names in ``folder`` ignore case: a hidden probe is looked up in upper case."""
     probe = folder / f'.rotation_converter.{os.getpid()}.{secrets.token_hex(CASE_PROBE_BYTES)}'
     try:
         probe.touch(exist_ok=False)
@@ -85,12 +85,14 @@ def _case_insensitive(folder: Path) -> bool:
 
 @dataclass(frozen=True)
 class _Input:
-    """An existing input: what it is, the files that belong to it, and the bag folder it makes (if any)."""
+    """An existing input: what it is, the files that belong to it, the bag folder it makes."""
 
     named: NamedPath
     identity: tuple[int, int]
     members: tuple[tuple[tuple[int, int], Path], ...]  # files beside it that are part of it
-    folder: Optional[tuple[tuple[int, int], Path]]  # a bag folder: nothing may be written inside it
+    folder: Optional[
+        tuple[tuple[int, int], Path]
+    ]  # a bag folder: nothing may be written inside it
 
 
 def _describe(named: NamedPath) -> Optional[_Input]:
@@ -172,7 +174,7 @@ def _check_output(output: NamedPath, inputs: Sequence[_Input]) -> None:
 
 def _check_outputs(outputs: Sequence[NamedPath]) -> None:
     for index, first in enumerate(outputs):
-        for second in outputs[index + 1 :]:
+        for second in outputs[index + 1:]:
             if _same_file(first.path, second.path):
                 raise BagError(
                     str(first),
@@ -186,7 +188,7 @@ def _check_outputs(outputs: Sequence[NamedPath]) -> None:
 
 def _check_inputs(inputs: Sequence[_Input]) -> None:
     for index, first in enumerate(inputs):
-        for second in inputs[index + 1 :]:
+        for second in inputs[index + 1:]:
             if first.identity == second.identity:
                 raise BagError(
                     str(second.named),
@@ -203,7 +205,7 @@ def _check_inputs(inputs: Sequence[_Input]) -> None:
 
 
 def check_paths(inputs: Sequence[Path], outputs: Sequence[NamedPath]) -> None:
-    """Raise BagError if an input is given twice, an output is or lies in an input, or two outputs collide."""
+    """Raise BagError for an input given twice, an output in an input, or colliding outputs."""
     described = [
         item
         for item in (_describe(NamedPath('INPUT', Path(path))) for path in inputs)

@@ -113,7 +113,7 @@ class Series:
 
 @dataclass
 class Summary:
-    """What a run did: series, counts, time taken, files written, and what was not converted and why.
+    """What a run did: series, counts, time taken, files written, what was not converted and why.
 
     ``not_converted``: topics left out of the default selection and topics
     whose messages could not (all) be read, each with its reason;
@@ -275,13 +275,11 @@ def convert_bag(
                 std_columns(options),
             )
             outputs.append(csv_out)
-            csv_out.open()
+            csv_out.create()
         if out_bag is not None:
-            bag_out = BagOutput(
-                Path(out_bag), storage or input_storage(paths), reader, options
-            )
+            bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
             outputs.append(bag_out)
-            bag_out.open()
+            bag_out.create()
         if plot is not None:
             plot_out = PlotOutput(
                 Path(plot),
@@ -291,7 +289,7 @@ def convert_bag(
                 options.covariance,
             )
             outputs.append(plot_out)
-            plot_out.open()
+            plot_out.create()
         selected = {source.topic for source in sources}
         total = sum(
             c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected

@@ -1,4 +1,4 @@
-"""The --plot picture: one row per topic, one panel per Euler angle, one line per series (TF child frame).
+"""The --plot picture: a row per topic, a panel per Euler angle, a line per series (TF frame).
 
 Every row shares the time axis (receive time since the first sample) and
 each panel has its own angle scale, so that small roll and pitch are not
@@ -56,7 +56,7 @@ EULER_ANGLES = 3
 
 @dataclass
 class _Trace:
-    """The kept samples of one series: receive times (ns), Euler angles, and gimbal-lock samples."""
+    """The kept samples of one series: receive times (ns), Euler angles, gimbal-lock samples."""
 
     topic: str
     type_name: str
@@ -110,17 +110,19 @@ def _series_label(key: SeriesKey, child_frame: Optional[str], topic: str) -> Opt
     if child_frame is not None:
         return child_frame
     if isinstance(key, str) and key != topic:
-        return key[len(topic) :] or key
+        return key.removeprefix(topic) or key
     return None
 
 
 def _names(names: Sequence[str]) -> str:
     shown = ', '.join(names[:NAMES_IN_NOTE])
-    return shown + (f' and {len(names) - NAMES_IN_NOTE} more' if len(names) > NAMES_IN_NOTE else '')
+    return shown + (
+        f' and {len(names) - NAMES_IN_NOTE} more' if len(names) > NAMES_IN_NOTE else ''
+    )
 
 
 def _widen(axes: Any, span: float) -> None:
-    """Give a panel at least ``span`` of height: rounding noise (1e-15) is not drawn as a signal."""
+    """Give a panel at least ``span`` of height: rounding noise is not drawn as a signal."""
     low, high = axes.get_ylim()
     if high - low < span:
         middle = (low + high) / 2
@@ -128,7 +130,7 @@ def _widen(axes: Any, span: float) -> None:
 
 
 def _isolated(values: np.ndarray) -> np.ndarray:
-    """Finite samples whose neighbours are both missing (NaN or none): a line alone would not show them."""
+    """Find finite samples whose neighbours are both missing: a line alone would not show them."""
     finite = np.isfinite(values)
     before = np.concatenate(([False], finite[:-1]))
     after = np.concatenate((finite[1:], [False]))
@@ -155,9 +157,9 @@ class PlotOutput:
         self.start_ns: int | None = None
         self.notes: list[str] = []
 
-    def open(self) -> None:
+    def create(self) -> None:
         """Check early that the file can be written."""
-        self.target.open()
+        self.target.create()
 
     def add(self, converted: Converted) -> None:
         """Keep (a bounded sample of) one chunk of one series."""
@@ -176,7 +178,7 @@ class PlotOutput:
         trace.add(rows.receive_ns, converted.euler, converted.gimbal_lock, std)
 
     def _layout(self) -> tuple[list[tuple[str, list[_Trace]]], list[str]]:
-        """The rows to draw (topic, its series), and notes on what is left out."""
+        """Choose the rows to draw (topic, its series), with notes on what is left out."""
         by_topic: dict[str, list[_Trace]] = {}
         for trace in self.traces.values():
             by_topic.setdefault(trace.topic, []).append(trace)
@@ -264,7 +266,7 @@ class PlotOutput:
         return figure
 
     def _draw(self, row: Sequence[Any], trace: _Trace, color: str, start: int, cap: float) -> None:
-        """One series in a row: a line (with markers where needed) per angle, its band and lock marks."""
+        """Draw one series in a row: a line (markers where needed) per angle, band, lock marks."""
         times = (np.concatenate(trace.times) - start) / NANOSECONDS_PER_SECOND
         angles = np.concatenate(trace.angles)
         std = np.concatenate(trace.stds) if trace.stds else None
@@ -282,9 +284,7 @@ class PlotOutput:
             )
             alone = _isolated(values)
             if not few and alone.any():
-                axes.plot(
-                    times[alone], values[alone], 'o', color=color, markersize=MARKER_SIZE
-                )
+                axes.plot(times[alone], values[alone], 'o', color=color, markersize=MARKER_SIZE)
             if std is not None:
                 sigma = np.minimum(std[:, column], cap)
                 shown = np.isfinite(sigma) & np.isfinite(values)
@@ -303,12 +303,14 @@ class PlotOutput:
             row[1].plot(lock_times, lock_angles[:, 1], 'kx', markersize=LOCK_MARKER_SIZE)
 
     def finish(self) -> None:
-        """Draw the picture and write the PNG to its temporary file (publish_all moves it into place)."""
+        """Draw the picture and write the PNG to its temporary file (publish_all moves it)."""
         figure = self.figure()
         try:
             figure.savefig(self.target.stream, format='png', dpi=DPI)
         except OSError as exc:
-            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+            raise BagError(
+                str(self.target.final), f'cannot write ({exc.strerror or exc})'
+            ) from None
         self.target.finish()
 
     def discard(self) -> None:

@@ -117,7 +117,7 @@ class Rows:
 
 @dataclass
 class Chunk:
-    """What one read step gives: the series rows, the raw messages (when copying), how many were read (per topic)."""
+    """What one read step gives: series rows, raw messages if copying, messages read per topic."""
 
     rows: list[Rows]
     raw: Optional[list[tuple[Connection, int, bytes]]]
@@ -127,7 +127,7 @@ class Chunk:
 
 @dataclass(frozen=True)
 class Skipped:
-    """A topic that is not converted: its name, its type in the bag, and why (one of the reasons above)."""
+    """A topic that is not converted: its name, its type in the bag, and why (a reason above)."""
 
     topic: str
     type_name: str
@@ -137,7 +137,7 @@ class Skipped:
 
 @dataclass(frozen=True)
 class Selection:
-    """The topics to convert, topics left out of the default selection (with the reason), and notes for stderr."""
+    """The topics to convert, those left out of the default selection (and why), notes."""
 
     sources: list[TopicSource]
     notes: list[str]
@@ -218,7 +218,7 @@ class MissingDefinition(FieldPathError):
 
 
 def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
-    """The typestore's field lister, with a missing definition as MissingDefinition (a FieldPathError)."""
+    """Return the typestore's field lister; a missing definition raises MissingDefinition."""
     inner = typestore_field_lister(reader.typestore)
 
     def list_fields(type_name: str) -> list[tuple[str, str, bool]]:
@@ -437,14 +437,14 @@ def _per_topic(pending: dict, raw: Optional[list]) -> dict[str, int]:
 def unread_topics(
     reader: AnyReader, paths: Sequence[Path], read: Mapping[str, int], topics: Iterable[str]
 ) -> list[Skipped]:
-    """Topics of which fewer messages came than the bag counts (e.g. its metadata.yaml names a wrong type).
+    """Find topics of which fewer messages came than the bag counts (a metadata.yaml that lies).
 
     rosbags yields no message of a topic whose type, serialization format or
     QoS in a bag folder's metadata.yaml differ from its storage file's; such
     a topic would silently be missing.
     """
     advice = (
-        ': the bag folder\'s metadata.yaml does not describe the topic as its storage file does '
+        ": the bag folder's metadata.yaml does not describe the topic as its storage file does "
         '(type, format or QoS); give the storage file (.db3, .mcap) itself to read what it holds'
         if any(path.is_dir() for path in paths)
         else ''
