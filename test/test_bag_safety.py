@@ -320,14 +320,20 @@ def test_a_failing_out_bag_leaves_none_behind(work, tmp_path):
     assert listing(tmp_path) == before
 
 
-def test_publish_all_undoes_what_it_moved(tmp_path):
-    """In process, with real files: the second output's place became a folder meanwhile."""
-    first, second = tmp_path / 'a.csv', tmp_path / 'b.png'
+def _two_finished_files(folder):
+    """Return two finished outputs, a.csv (over an old one) and b.png, not yet published."""
+    first, second = folder / 'a.csv', folder / 'b.png'
     first.write_text('old a\n')
     outputs = [AtomicFile(first), AtomicFile(second)]
     for output, text in zip(outputs, (b'new a\n', b'new b\n')):
         output.create().write(text)
         output.finish()
+    return first, second, outputs
+
+
+def test_publish_all_undoes_what_it_moved(tmp_path):
+    """In process, with real files: the second output's place became a folder meanwhile."""
+    first, second, outputs = _two_finished_files(tmp_path)
     second.mkdir()
     with pytest.raises(BagError, match='is a directory'):
         publish_all(outputs)
@@ -338,12 +344,7 @@ def test_publish_all_undoes_what_it_moved(tmp_path):
 
 
 def test_publish_all_moves_every_output(tmp_path):
-    first, second = tmp_path / 'a.csv', tmp_path / 'b.png'
-    first.write_text('old a\n')
-    outputs = [AtomicFile(first), AtomicFile(second)]
-    for output, text in zip(outputs, (b'new a\n', b'new b\n')):
-        output.create().write(text)
-        output.finish()
+    first, second, outputs = _two_finished_files(tmp_path)
     assert first.read_text() == 'old a\n' and not second.exists()
     publish_all(outputs)
     assert first.read_bytes() == b'new a\n' and second.read_bytes() == b'new b\n'

@@ -8,11 +8,13 @@ from .command import main
 from .conversion import TARGETS, Options
 from .errors import BagError
 from .pipeline import Series, Summary, convert_bag, read_orientations
+from .reading import Skipped
 
 __all__ = [
     'BagError',
     'Options',
     'Series',
+    'Skipped',
     'Summary',
     'TARGETS',
     'convert_bag',
