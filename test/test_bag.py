@@ -362,6 +362,15 @@ def test_ros1_bag_is_read(tmp_path):
         equal_nan=True,
     )
     assert series.stamp_ns[3] == BASE_SEC * 10**9 + 3
+    # --out-bag: a ROS 1 bag file, named .bag, in no other storage
+    one_line_error(run_bag(path, '--out-bag', tmp_path / 'copy'), 'copy', '.bag name')
+    one_line_error(
+        run_bag(path, '--out-bag', tmp_path / 'copy.bag', '--storage', 'mcap'), '--storage'
+    )
+    assert run_bag(path, '--out-bag', tmp_path / 'copy.bag').returncode == 0
+    with AnyReader([tmp_path / 'copy.bag']) as reader:
+        got = {c.topic: c.msgcount for c in reader.connections}
+    assert got == {'/imu': len(QUATS), '/imu/euler': len(QUATS), '/imu/axis_angle': len(QUATS)}
 
 
 # ---- output bag -----------------------------------------------------------------------------------
@@ -608,6 +617,8 @@ def test_bad_inputs(sqlite_bag, tmp_path):
     existing.mkdir()
     one_line_error(run_bag(sqlite_bag, '--out-bag', existing), str(existing), 'exists already')
     one_line_error(run_bag(sqlite_bag, '--axes', 'abc'), '--axes')
+    one_line_error(run_bag(sqlite_bag, '--out-bag', tmp_path / 'x.bag'), 'x.bag', 'ROS 1 bag file')
+    assert not (tmp_path / 'x.bag').exists()
     assert not (tmp_path / 'x.csv').exists()
 
 

@@ -29,7 +29,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from io import StringIO
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Optional, Union
 
 import numpy as np
 from rosbags.highlevel import AnyReader
@@ -97,6 +97,12 @@ def input_storage(paths: list[Path]) -> str:
 def check_out_bag(path: Path, ros2: bool, storage: Optional[str]) -> None:
     """Raise BagError when --out-bag / --storage cannot hold a copy of this input byte for byte."""
     if ros2:
+        if path.suffix == ROS1_SUFFIX:
+            raise BagError(
+                str(path),
+                'a ROS 2 input is rewritten as a ROS 2 bag folder, and a name ending in .bag '
+                'is read as a ROS 1 bag file: choose another name',
+            )
         return
     if storage is not None:
         raise BagError(
@@ -304,13 +310,6 @@ class BagOutput:
             self._converted[(key, suffix)] = conn
         return conn
 
-    def _header(self, sec: int, nanosec: int, frame: str) -> Any:
-        classes = self.classes
-        stamp = classes['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
-        if self.ros1:
-            return classes['std_msgs/msg/Header'](seq=0, stamp=stamp, frame_id=frame)
-        return classes['std_msgs/msg/Header'](stamp=stamp, frame_id=frame)
-
     def write_converted(self, converted: Converted) -> None:
         """Write the chunk's ``/euler``, ``/axis_angle`` (and ``/euler_covariance``) messages."""
         with self._writing():
@@ -333,6 +332,11 @@ class BagOutput:
         )
         axes_name = core.euler_convention(self.options.axes).name
         serialize, classes, write = self.serialize, self.classes, self.writer.write
+        ros1 = self.ros1
+        header_class, time_class = (
+            classes['std_msgs/msg/Header'],
+            classes['builtin_interfaces/msg/Time'],
+        )
         sec, nanosec = np.divmod(rows.stamp_ns, NANOSECONDS_PER_SECOND)
         frames = rows.frame_ids.tolist() if rows.stamped else [''] * len(sec)
         for receive, s, ns, frame, euler, axis, angle, covariance in zip(
@@ -345,7 +349,12 @@ class BagOutput:
             converted.angle.tolist(),
             covariances,
         ):
-            header = self._header(s, ns, frame)
+            stamp = time_class(sec=s, nanosec=ns)
+            header = (
+                header_class(seq=0, stamp=stamp, frame_id=frame)
+                if ros1
+                else header_class(stamp=stamp, frame_id=frame)
+            )
             write(
                 euler_conn,
                 receive,
