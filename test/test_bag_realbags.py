@@ -32,7 +32,7 @@ from rosbags.interfaces import MessageDefinition, MessageDefinitionFormat
 from rosbags.typesys import Stores, get_typestore
 
 from rotation_converter import core
-from rotation_converter.bag import convert_bag
+from rotation_converter.bag import convert_bag, read_orientations, UnreadMessagesWarning
 from rotation_converter.bag.plot import PLOT_MAX_SERIES, PlotOutput
 
 REALBAGS = require_realbags()
@@ -390,10 +390,15 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wr
     assert len(notes) == 1 and '4016 of 4016' in notes[0] and 'could not be read' in notes[0]
     assert 'give the storage file' in notes[0]
     assert 'messages that could not be read: /imu (4016 of 4016' in result.stdout
-    rows = read_csv(tmp_path / 'x.csv')
-    assert not [r for r in rows if r['topic'] == '/imu'] and [
-        r for r in rows if r['topic'] == '/odom'
-    ]
+    topics = {r['topic'] for r in read_csv(tmp_path / 'x.csv')}
+    assert '/imu' not in topics and '/odom' in topics
+    if wrong_type in _store().fielddefs:  # a known type: selected, read, and none of it came
+        with pytest.warns(UnreadMessagesWarning, match='/imu: 4016 of 4016'):
+            series = read_orientations(bag)
+    else:  # no definition: not selected, and said so
+        assert f'/imu ({wrong_type})' in result.stdout.split('no message definition')[1]
+        series = read_orientations(bag)
+    assert '/imu' not in series and '/odom' in series
     # Given as its storage file, the bag is read as the storage file has it: /imu whole.
     db3 = next(p for p in bag.iterdir() if p.suffix == '.db3')
     whole = run_bag(db3, '--topics', '/imu', '--csv', tmp_path / 'imu.csv')

@@ -7,7 +7,7 @@ Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series}.
 from .command import main
 from .conversion import TARGETS, Options
 from .errors import BagError
-from .pipeline import Series, Summary, convert_bag, read_orientations
+from .pipeline import Series, Summary, UnreadMessagesWarning, convert_bag, read_orientations
 from .reading import Skipped
 
 __all__ = [
@@ -17,6 +17,7 @@ __all__ = [
     'Skipped',
     'Summary',
     'TARGETS',
+    'UnreadMessagesWarning',
     'convert_bag',
     'main',
     'read_orientations',

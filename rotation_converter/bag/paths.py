@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import combinations
 import os
 from pathlib import Path
 import secrets
@@ -147,6 +148,12 @@ def _resolution(a: Path, b: Path) -> str:
     return '' if os.path.abspath(a) == os.path.abspath(b) else f' (both are {real})'
 
 
+def _real(path: Path) -> str:
+    """Return ' (it is REAL)' when links or ``..`` make ``path`` another place than it reads."""
+    real = _resolved(path)
+    return '' if str(real) == os.path.abspath(path) else f' (it is {real})'
+
+
 def _check_output(output: NamedPath, inputs: Sequence[_Input]) -> None:
     identity = _identity(output.path)
     ancestors = _ancestors(output.path)
@@ -168,40 +175,39 @@ def _check_output(output: NamedPath, inputs: Sequence[_Input]) -> None:
             if folder_identity in ancestors:
                 raise BagError(
                     str(output),
-                    f'lies inside the input bag folder {folder}; refusing to write into it',
+                    f'lies inside the input bag folder {folder}{_real(output.path)}; '
+                    'refusing to write into it',
                 )
 
 
 def _check_outputs(outputs: Sequence[NamedPath]) -> None:
-    for index, first in enumerate(outputs):
-        for second in outputs[index + 1:]:
-            if _same_file(first.path, second.path):
-                raise BagError(
-                    str(first),
-                    f'is the same file as {second}{_resolution(first.path, second.path)}; '
-                    'give each output its own path',
-                )
-            for outer, inner in ((first, second), (second, first)):
-                if outer.option == '--out-bag' and _inside(inner.path, outer.path):
-                    raise BagError(str(inner), f'lies inside {outer}; give it a path of its own')
+    for first, second in combinations(outputs, 2):
+        if _same_file(first.path, second.path):
+            raise BagError(
+                str(first),
+                f'is the same file as {second}{_resolution(first.path, second.path)}; '
+                'give each output its own path',
+            )
+        for outer, inner in ((first, second), (second, first)):
+            if outer.option == '--out-bag' and _inside(inner.path, outer.path):
+                raise BagError(str(inner), f'lies inside {outer}; give it a path of its own')
 
 
 def _check_inputs(inputs: Sequence[_Input]) -> None:
-    for index, first in enumerate(inputs):
-        for second in inputs[index + 1:]:
-            if first.identity == second.identity:
+    for first, second in combinations(inputs, 2):
+        if first.identity == second.identity:
+            raise BagError(
+                str(second.named),
+                f'is {first.named} again{_resolution(first.named.path, second.named.path)}; '
+                'give each bag once (its messages would be read twice)',
+            )
+        for outer, inner in ((first, second), (second, first)):
+            if outer.named.path.is_dir() and outer.identity in _ancestors(inner.named.path):
                 raise BagError(
-                    str(second.named),
-                    f'is {first.named} again{_resolution(first.named.path, second.named.path)}; '
-                    'give each bag once (its messages would be read twice)',
+                    str(inner.named),
+                    f'is part of {outer.named}; give each bag once '
+                    '(its messages would be read twice)',
                 )
-            for outer, inner in ((first, second), (second, first)):
-                if outer.named.path.is_dir() and outer.identity in _ancestors(inner.named.path):
-                    raise BagError(
-                        str(inner.named),
-                        f'is part of {outer.named}; give each bag once '
-                        '(its messages would be read twice)',
-                    )
 
 
 def check_paths(inputs: Sequence[Path], outputs: Sequence[NamedPath]) -> None:

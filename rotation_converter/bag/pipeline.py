@@ -7,6 +7,7 @@ converted series as numpy arrays for post-processing in Python.
 from __future__ import annotations
 
 import time
+import warnings
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +36,7 @@ from .plot import PlotOutput
 from .reading import (
     CHUNK_MESSAGES,
     NANOSECONDS_PER_SECOND,
+    UNREAD,
     SeriesKey,
     Skipped,
     iter_chunks,
@@ -44,7 +46,19 @@ from .reading import (
     unread_topics,
 )
 
-__all__ = ['Series', 'Summary', 'check_options', 'convert_bag', 'read_orientations']
+__all__ = [
+    'Series',
+    'Summary',
+    'UnreadMessagesWarning',
+    'check_options',
+    'convert_bag',
+    'read_orientations',
+]
+
+
+class UnreadMessagesWarning(UserWarning):
+    """Fewer messages of a topic came from the bag than it counts: the series are not whole."""
+
 
 PathArg = Union[str, PathLike]
 ProgressCallback = Callable[[int, int], None]
@@ -398,7 +412,8 @@ def read_orientations(
     command: ``to`` one of euler, axis_angle, rotation_vector, quaternion,
     matrix; Euler angles in the order of ``axes``; radians unless ``degrees``;
     ``covariance`` adds the Euler angles' std and covariance (see Series).
-    Raises BagError for a bad bag, topic or field.
+    Raises BagError for a bad bag, topic or field; warns (UnreadMessagesWarning)
+    for a topic of which rosbags yields fewer messages than the bag counts.
     """
     paths = [inputs] if isinstance(inputs, (str, PathLike)) else list(inputs)
     options = Options(
@@ -412,13 +427,16 @@ def read_orientations(
         covariance_interpretation=covariance_interpretation,
     )
     parts: dict[SeriesKey, list[Converted]] = {}
-    convert_bag(
+    summary = convert_bag(
         paths,
         options,
         topics=topics,
         fields=fields,
         sink=lambda item: parts.setdefault(item.rows.key, []).append(item),
     )
+    for item in summary.not_converted:
+        if item.reason == UNREAD:
+            warnings.warn(f'{item.topic}: {item.detail}', UnreadMessagesWarning, stacklevel=2)
     columns = value_columns(options)
     result: dict[SeriesKey, Series] = {}
     for key, items in parts.items():
