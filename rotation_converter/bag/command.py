@@ -10,21 +10,19 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
-import time
-from typing import NoReturn, Optional, Sequence, TextIO
+from typing import NoReturn, Optional, Sequence
 
 from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
 from .bag_output import STORAGES
 from .conversion import TARGETS, VECTOR_INPUTS, Options
 from .errors import BagError
 from .pipeline import convert_bag
+from ..progress import MessageProgress
 
 PROG = 'rotation_converter bag'
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
-PROGRESS_INTERVAL_SECONDS = 0.25
-PROGRESS_BAR_WIDTH = 30
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -104,6 +102,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument('--csv', metavar='FILE', help='write one CSV row per sample')
     parser.add_argument(
+        '--parquet',
+        metavar='FILE',
+        help='write the CSV\'s rows as a Parquet file (exact nanosecond stamps, typed columns)',
+    )
+    parser.add_argument(
         '--out-bag',
         metavar='DIR',
         help="write a new bag: every message of the input, byte for byte, plus <series>/euler and "
@@ -128,36 +131,6 @@ def _on_sigterm(signum: int, frame: object) -> None:
     raise _Terminated()
 
 
-class ProgressBar:
-    """A one-line progress bar on a terminal; draws at most every PROGRESS_INTERVAL_SECONDS."""
-
-    def __init__(self, stream: TextIO) -> None:
-        self.stream = stream
-        self.started = time.perf_counter()
-        self.last = 0.0
-        self.drawn = False
-
-    def __call__(self, done: int, total: int) -> None:
-        now = time.perf_counter()
-        if now - self.last < PROGRESS_INTERVAL_SECONDS and done < total:
-            return
-        self.last = now
-        fraction = min(1.0, done / total) if total else 1.0
-        filled = int(PROGRESS_BAR_WIDTH * fraction)
-        bar = '#' * filled + '-' * (PROGRESS_BAR_WIDTH - filled)
-        self.stream.write(
-            f'\r[{bar}] {fraction:4.0%} {done}/{total} messages {now - self.started:.1f} s'
-        )
-        self.stream.flush()
-        self.drawn = True
-
-    def finish(self) -> None:
-        """End the bar's line."""
-        if self.drawn:
-            self.stream.write('\n')
-            self.stream.flush()
-
-
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``rotation_converter bag`` and ``rotation_converter_bag``."""
     args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
@@ -171,7 +144,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         covariance=args.covariance,
         covariance_interpretation=args.covariance_interpretation,
     )
-    progress = ProgressBar(sys.stderr) if sys.stderr.isatty() else None
+    progress = MessageProgress(sys.stderr)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         summary = convert_bag(
@@ -180,14 +153,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             topics=args.topics,
             fields=args.field,
             csv=args.csv,
+            parquet=args.parquet,
             out_bag=args.out_bag,
             storage=args.storage,
             plot=args.plot,
             progress=progress,
         )
     except BagError as exc:
-        if progress is not None:
-            progress.finish()
+        progress.finish()
         print(f'{PROG}: error: {exc}', file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
@@ -198,8 +171,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return EXIT_TERMINATED
     finally:
         signal.signal(signal.SIGTERM, previous)
-    if progress is not None:
-        progress.finish()
+    progress.finish()
     for note in summary.notes:
         print(f'{PROG}: note: {note}', file=sys.stderr)
     if not args.quiet:

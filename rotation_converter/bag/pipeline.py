@@ -28,7 +28,6 @@ from .conversion import (
     std_columns,
     value_columns,
 )
-from .csv_output import DEFAULT_WORKERS, CsvOutput
 from .errors import BagError
 from .paths import NamedPath, check_paths
 from .plot import PlotOutput
@@ -43,6 +42,7 @@ from .reading import (
     select_topics,
     unread_topics,
 )
+from .table_output import CsvOutput, ParquetOutput, table_layout
 
 __all__ = ['Series', 'Summary', 'check_options', 'convert_bag', 'read_orientations']
 
@@ -217,13 +217,13 @@ def convert_bag(
     topics: Optional[Sequence[str]] = None,
     fields: FieldsArg = None,
     csv: Optional[PathArg] = None,
+    parquet: Optional[PathArg] = None,
     out_bag: Optional[PathArg] = None,
     storage: Optional[str] = None,
     plot: Optional[PathArg] = None,
     sink: Optional[Callable[[Converted], None]] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_messages: int = CHUNK_MESSAGES,
-    csv_workers: int = DEFAULT_WORKERS,
 ) -> Summary:
     """Convert every selected series of the inputs (one recording) and write the outputs asked for.
 
@@ -245,7 +245,12 @@ def convert_bag(
         paths,
         [
             NamedPath(option, Path(path))
-            for option, path in (('--csv', csv), ('--out-bag', out_bag), ('--plot', plot))
+            for option, path in (
+                ('--csv', csv),
+                ('--parquet', parquet),
+                ('--out-bag', out_bag),
+                ('--plot', plot),
+            )
             if path is not None
         ],
     )
@@ -265,17 +270,15 @@ def convert_bag(
             allow_none=out_bag is not None,
         )
         sources = selection.sources
-        csv_out = bag_out = plot_out = None
+        csv_out = parquet_out = bag_out = plot_out = None
         if csv is not None:
-            csv_out = CsvOutput(
-                Path(csv),
-                value_columns(options),
-                options.to == 'euler',
-                csv_workers,
-                std_columns(options),
-            )
+            csv_out = CsvOutput(Path(csv), table_layout(options))
             outputs.append(csv_out)
             csv_out.open()
+        if parquet is not None:
+            parquet_out = ParquetOutput(Path(parquet), table_layout(options))
+            outputs.append(parquet_out)
+            parquet_out.open()
         if out_bag is not None:
             bag_out = BagOutput(
                 Path(out_bag), storage or input_storage(paths), reader, options
@@ -332,8 +335,9 @@ def convert_bag(
                     plot_out.add(item)
                 if sink is not None:
                     sink(item)
-            if csv_out is not None:
-                csv_out.write(converted)
+            for table_out in (csv_out, parquet_out):
+                if table_out is not None:
+                    table_out.write(converted)
             summary.messages_read += chunk.messages_read
             read.update(chunk.per_topic)
             if progress is not None:
@@ -363,6 +367,8 @@ def convert_bag(
         summary.topics = list(dict.fromkeys(seen.values()))
         if csv_out is not None:
             summary.outputs.append(f'{csv} ({csv_out.rows} rows)')
+        if parquet_out is not None:
+            summary.outputs.append(f'{parquet} ({parquet_out.rows} rows)')
         if bag_out is not None:
             summary.outputs.append(
                 f'{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})'

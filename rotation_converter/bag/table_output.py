@@ -1,0 +1,173 @@
+"""The --csv and --parquet outputs: chunks of converted series to Arrow tables (rotation_converter.tables).
+
+One row per sample, the rows of a chunk merged in receive-time order;
+columns and their text or types as rotation_converter.tables says.  Each
+file is written under a hidden temporary name (AtomicFile) that
+``publish_all`` moves into place with the other outputs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from .. import core
+from ..tables import Block, Layout, csv_header, open_parquet, parquet_table, write_csv_rows
+from .atomic import AtomicFile
+from .conversion import Converted, Options, std_columns, value_columns
+from .errors import BagError
+
+__all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
+
+ANGLE_COLUMNS = {'angle', 'rotvec_x', 'rotvec_y', 'rotvec_z'}  # angles outside Euler output
+
+
+def table_layout(options: Options, with_topic: bool = True) -> Layout:
+    """The columns and the description (representation, axes, units) of a table of ``options``."""
+    values = value_columns(options)
+    stds = std_columns(options)
+    unit = 'deg' if options.degrees else 'rad'
+    units = tuple(
+        unit if options.to == 'euler' or name in ANGLE_COLUMNS else '' for name in values
+    ) + (unit,) * len(stds)
+    description: dict[str, Any] = {
+        'representation': options.to,
+        'units': 'degrees' if options.degrees else 'radians',
+        'quaternion_order': 'x, y, z, w',
+        'unwrap': options.unwrap,
+        'normalize': options.normalize,
+    }
+    if options.to == 'euler' or options.covariance:
+        convention = core.euler_convention(options.axes)
+        description['axes'] = convention.name
+        description['angles'] = list(core.euler_angle_names(options.axes))
+    if options.vector_input is not None:
+        description['vector_input'] = options.vector_input
+    if options.covariance:
+        description['covariance_interpretation'] = options.covariance_interpretation
+    return Layout(values + stds, options.to == 'euler', description, units, with_topic)
+
+
+def block_of(converted: Sequence[Converted], layout: Layout) -> Optional[Block]:
+    """The rows of one chunk (all its series, merged in receive-time order), or None when it has none."""
+    parts = [c for c in converted if len(c.values)]
+    if not parts:
+        return None
+    with_std = parts[0].std is not None
+    if len(parts) == 1:
+        part = parts[0]
+        return Block(
+            part.rows.label,
+            part.rows.stamped,
+            part.rows.stamp_ns,
+            part.rows.receive_ns,
+            _frames(part),
+            _values(part, with_std),
+            part.gimbal_lock if layout.gimbal_lock else None,
+        )
+    receive = np.concatenate([c.rows.receive_ns for c in parts])
+    order = np.argsort(receive, kind='stable')
+    return Block(
+        np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[
+            order
+        ],
+        np.concatenate([np.full(len(c.values), c.rows.stamped) for c in parts])[order],
+        np.concatenate([c.rows.stamp_ns for c in parts])[order],
+        receive[order],
+        np.concatenate([_frames(c) for c in parts])[order],
+        np.concatenate([_values(c, with_std) for c in parts])[order],
+        np.concatenate([c.gimbal_lock for c in parts])[order] if layout.gimbal_lock else None,
+    )
+
+
+def _values(converted: Converted, with_std: bool) -> np.ndarray:
+    """The value columns, then the standard deviations when they are written."""
+    return np.hstack((converted.values, converted.std)) if with_std else converted.values
+
+
+def _frames(converted: Converted) -> np.ndarray:
+    """frame_id column: the child frame for series keyed by it (TF), else the header's frame_id."""
+    rows = converted.rows
+    if rows.child_frame is not None:
+        return np.full(len(converted.values), rows.child_frame, dtype=object)
+    return rows.frame_ids
+
+
+class _TableOutput:
+    """A file of rows of ``layout``: open(), write(chunk) ..., finish() or discard()."""
+
+    def __init__(self, path: Path, layout: Layout) -> None:
+        self.target = AtomicFile(path)
+        self.layout = layout
+        self.rows = 0
+
+    def open(self) -> None:
+        """Create the temporary file."""
+        self.target.open()
+
+    def write(self, converted: Sequence[Converted]) -> None:
+        """Append the rows of one chunk (all its series, merged in receive-time order)."""
+        block = block_of(converted, self.layout)
+        if block is None:
+            return
+        self.rows += len(block)
+        try:
+            self._write(block)
+        except OSError as exc:
+            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+
+    def _write(self, block: Block) -> None:
+        raise NotImplementedError
+
+    def _close(self) -> None:
+        """Write what the format needs at the end."""
+
+    def finish(self) -> None:
+        """Complete and close the temporary file (publish_all moves it into place)."""
+        try:
+            self._close()
+        except OSError as exc:
+            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+        self.target.finish()
+
+    def discard(self) -> None:
+        """Remove the temporary file."""
+        self.target.discard()
+
+
+class CsvOutput(_TableOutput):
+    """The --csv file: a header row, then one row per sample."""
+
+    def open(self) -> None:
+        """Create the temporary file and write the header row."""
+        self.target.open().write(csv_header(self.layout))
+
+    def _write(self, block: Block) -> None:
+        write_csv_rows(self.target.stream, block, self.layout)
+
+
+class ParquetOutput(_TableOutput):
+    """The --parquet file: one row group per chunk, the description in the file metadata."""
+
+    def open(self) -> None:
+        """Create the temporary file and start the Parquet file in it."""
+        self._writer = open_parquet(self.target.open(), self.layout)
+
+    def _write(self, block: Block) -> None:
+        self._writer.write_table(parquet_table(block, self.layout))
+
+    def _close(self) -> None:
+        self._writer.close()
+
+    def discard(self) -> None:
+        """Remove the temporary file."""
+        writer = getattr(self, '_writer', None)
+        if writer is not None:
+            try:
+                writer.close()
+            except OSError:
+                pass  # the file goes anyway
+        super().discard()

@@ -1,0 +1,82 @@
+"""Progress bars of the bag and fleet commands (tqdm), drawn only when stderr is a terminal.
+
+``MessageProgress``: messages read of one recording (done/total, rate, time
+left).  ``FleetProgress``: bags done of a fleet, with the messages read and
+their rate.  Both do nothing when the stream is not a terminal, so logs and
+pipes get no control characters.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any, Optional, TextIO
+
+__all__ = ['FleetProgress', 'MessageProgress', 'is_terminal']
+
+REDRAW_SECONDS = 0.25
+
+
+def is_terminal(stream: Optional[TextIO]) -> bool:
+    """Whether ``stream`` is an interactive terminal."""
+    try:
+        return stream is not None and stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _bar(stream: TextIO, **options: Any) -> Any:
+    from tqdm import tqdm  # imported only where a bar is drawn
+
+    return tqdm(file=stream, mininterval=REDRAW_SECONDS, dynamic_ncols=True, **options)
+
+
+class MessageProgress:
+    """``progress(done, total)`` callback of convert_bag: messages read of one recording."""
+
+    def __init__(self, stream: Optional[TextIO] = None) -> None:
+        stream = sys.stderr if stream is None else stream
+        self._stream = stream if is_terminal(stream) else None
+        self._bar: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        """Show ``done`` of ``total`` messages."""
+        if self._stream is None:
+            return
+        if self._bar is None:
+            self._bar = _bar(self._stream, total=total, unit='msg', unit_scale=True)
+        self._bar.total = total
+        self._bar.update(done - self._bar.n)
+
+    def finish(self) -> None:
+        """End the bar's line."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+
+class FleetProgress:
+    """Bags done of a fleet (time left from their rate), with messages read and messages per second."""
+
+    def __init__(self, bags: int, stream: Optional[TextIO] = None) -> None:
+        stream = sys.stderr if stream is None else stream
+        self._bar: Any = None
+        self._messages = 0
+        self._started = time.perf_counter()
+        if is_terminal(stream):
+            self._bar = _bar(stream, total=bags, unit='bag')
+
+    def bag_done(self, messages: int, failed: bool = False) -> None:
+        """Count one bag (converted, skipped as complete, or failed) and its messages."""
+        self._messages += messages
+        if self._bar is None:
+            return
+        rate = self._messages / max(time.perf_counter() - self._started, 1e-9)
+        self._bar.set_postfix_str(f'{self._messages} messages, {rate:.0f} msg/s', refresh=False)
+        self._bar.update(1)
+
+    def finish(self) -> None:
+        """End the bar's line."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None

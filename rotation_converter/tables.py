@@ -1,0 +1,246 @@
+"""Arrow tables of converted orientations: the columns of the bag and fleet tools, as CSV and Parquet.
+
+ROS-free (numpy and pyarrow only).  One row per sample; columns, in order:
+
+- ``topic``: the series name (a topic, or ``<topic>[<i>]`` for one element
+  of a ``[*]`` field path);
+- ``header_stamp``: the message's header stamp, missing for types without a
+  header; ``receive_time``: when the bag recorded the message;
+- ``frame_id``: the header's frame_id, or the child frame of a TF series;
+- the value columns of the representation (Euler angles named after their
+  axes, radians unless degrees), then the standard deviations
+  (``<angle>_std``) with covariance;
+- ``gimbal_lock`` for Euler angles.
+
+CSV: stamps as exact decimal seconds ``sec.nnnnnnnnn`` (never a float),
+floats in the shortest text that reads back to the same double (``nan``,
+``inf``), gimbal_lock as 0/1, text fields unquoted unless they hold a comma,
+a quote or a line break (then that row's text fields are quoted, RFC 4180).
+Parquet: stamps as ``timestamp[ns, UTC]`` (exact int64 nanoseconds),
+``topic`` and ``frame_id`` dictionary-encoded, gimbal_lock boolean; what the
+values are (representation, axes, units, package version) is in the file's
+metadata under ``rotation_converter`` (JSON) and in each value column's
+``unit`` field metadata.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, BinaryIO, Optional
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.csv as pa_csv
+import pyarrow.parquet as pq
+
+from . import __version__
+
+__all__ = [
+    'METADATA_KEY',
+    'Block',
+    'Layout',
+    'csv_header',
+    'exact_seconds',
+    'open_parquet',
+    'parquet_table',
+    'read_metadata',
+    'write_csv_rows',
+]
+
+METADATA_KEY = 'rotation_converter'
+NANOSECONDS_PER_SECOND = 1_000_000_000
+FRACTION_DIGITS = 9
+CSV_SPECIAL = '[,"\r\n]'  # characters that make a CSV field need quotes (RFC 4180)
+STAMP_TYPE = pa.timestamp('ns', tz='UTC')
+TEXT_TYPE = pa.dictionary(pa.int32(), pa.string())
+PARQUET_COMPRESSION = 'zstd'
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The columns of one output: value columns (then std columns), gimbal_lock or not, metadata.
+
+    ``with_topic``: whether the ``topic`` column is written (a fleet
+    dataset's partition files leave it to the folder name).
+    ``description``: what the values are, written as the file metadata.
+    ``units``: the unit of each value column ('rad', 'deg' or '' for unitless).
+    """
+
+    value_columns: tuple[str, ...]
+    gimbal_lock: bool
+    description: Mapping[str, Any]
+    units: tuple[str, ...] = ()
+    with_topic: bool = True
+
+    def column_names(self) -> list[str]:
+        """Every column, in order."""
+        names = ['topic'] if self.with_topic else []
+        names += ['header_stamp', 'receive_time', 'frame_id', *self.value_columns]
+        if self.gimbal_lock:
+            names.append('gimbal_lock')
+        return names
+
+    def parquet_schema(self) -> pa.Schema:
+        """The Arrow schema of the Parquet files, with the description as metadata."""
+        fields = [pa.field('topic', TEXT_TYPE, nullable=False)] if self.with_topic else []
+        fields += [
+            pa.field('header_stamp', STAMP_TYPE),
+            pa.field('receive_time', STAMP_TYPE, nullable=False),
+            pa.field('frame_id', TEXT_TYPE, nullable=False),
+        ]
+        units = self.units or ('',) * len(self.value_columns)
+        for name, unit in zip(self.value_columns, units):
+            fields.append(pa.field(name, pa.float64(), metadata={'unit': unit} if unit else None))
+        if self.gimbal_lock:
+            fields.append(pa.field('gimbal_lock', pa.bool_(), nullable=False))
+        metadata = dict(self.description)
+        metadata.setdefault('version', __version__)
+        return pa.schema(fields, metadata={METADATA_KEY: json.dumps(metadata, sort_keys=True)})
+
+
+@dataclass(frozen=True)
+class Block:
+    """Rows of one or more series, as numpy arrays of one length N.
+
+    ``topics``: series names (object array of str, or one str for every row);
+    ``stamped``: whether each row has a header stamp (bool (N,), or one
+    bool); ``header_ns``, ``receive_ns``: int64 nanoseconds since the epoch;
+    ``frame_ids``: object array of str; ``values``: float64 (N, columns);
+    ``gimbal_lock``: bool (N,) or None.
+    """
+
+    topics: Any
+    stamped: Any
+    header_ns: np.ndarray
+    receive_ns: np.ndarray
+    frame_ids: np.ndarray
+    values: np.ndarray
+    gimbal_lock: Optional[np.ndarray] = None
+
+    def __len__(self) -> int:
+        return len(self.receive_ns)
+
+    def _texts(self, column: Any) -> pa.Array:
+        if isinstance(column, str):
+            return pa.DictionaryArray.from_arrays(
+                pa.array(np.zeros(len(self), dtype=np.int32)), pa.array([column])
+            )
+        return pa.array(column, type=pa.string()).dictionary_encode()
+
+    def _stamped_mask(self) -> Optional[np.ndarray]:
+        """The rows without a header stamp (None when every row has one)."""
+        stamped = np.broadcast_to(np.asarray(self.stamped, dtype=bool), (len(self),))
+        return None if stamped.all() else ~stamped
+
+    def text_columns(self) -> tuple[pa.DictionaryArray, pa.DictionaryArray]:
+        """(topic, frame_id) as dictionary arrays."""
+        return self._texts(self.topics), self._texts(self.frame_ids)
+
+
+def _stamps(ns: np.ndarray, missing: Optional[np.ndarray]) -> pa.Array:
+    return pa.array(np.asarray(ns, dtype=np.int64), type=pa.int64(), mask=missing).cast(
+        STAMP_TYPE
+    )
+
+
+def parquet_table(block: Block, layout: Layout) -> pa.Table:
+    """The block as a table of ``layout.parquet_schema()``."""
+    schema = layout.parquet_schema()
+    topics, frames = block.text_columns()
+    columns: list[pa.Array] = [topics] if layout.with_topic else []
+    columns += [
+        _stamps(block.header_ns, block._stamped_mask()),
+        _stamps(block.receive_ns, None),
+        frames,
+    ]
+    values = np.asarray(block.values, dtype=np.float64)
+    columns += [pa.array(values[:, index]) for index in range(values.shape[1])]
+    if layout.gimbal_lock:
+        columns.append(pa.array(np.asarray(block.gimbal_lock, dtype=bool)))
+    return pa.Table.from_arrays(columns, schema=schema)
+
+
+def open_parquet(sink: BinaryIO, layout: Layout) -> pq.ParquetWriter:
+    """A Parquet writer of ``layout``'s schema on an open binary file (closing it leaves the file open)."""
+    return pq.ParquetWriter(sink, layout.parquet_schema(), compression=PARQUET_COMPRESSION)
+
+
+def read_metadata(schema: pa.Schema) -> dict[str, Any]:
+    """The description written by ``Layout.parquet_schema`` ({} when there is none)."""
+    raw = (schema.metadata or {}).get(METADATA_KEY.encode())
+    return json.loads(raw) if raw else {}
+
+
+def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Array:
+    """Integer nanoseconds as exact decimal seconds text, e.g. 1700000000.000000005, -0.500000000 (no float)."""
+    ns = np.asarray(ns, dtype=np.int64)
+    magnitude = np.abs(ns).astype(np.uint64)  # uint64 holds |INT64_MIN|
+    whole, fraction = np.divmod(magnitude, np.uint64(NANOSECONDS_PER_SECOND))
+    text = pc.binary_join_element_wise(
+        pa.array(whole).cast(pa.string()),
+        pc.utf8_lpad(pa.array(fraction).cast(pa.string()), FRACTION_DIGITS, '0'),
+        '.',
+    )
+    negative = ns < 0
+    if negative.any():
+        text = pc.if_else(pa.array(negative), pc.binary_join_element_wise('-', text, ''), text)
+    if missing is not None and missing.any():
+        text = pc.if_else(pa.array(missing), pa.scalar(None, pa.string()), text)
+    return text
+
+
+def csv_header(layout: Layout) -> bytes:
+    """The CSV header row (column names are plain words: never quoted)."""
+    return (','.join(layout.column_names()) + '\n').encode()
+
+
+def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndarray]]:
+    """The block as CSV-ready columns, and which rows need quoted text fields (None: no row)."""
+    topics, frames = block.text_columns()
+    quoted = None
+    for column in (topics, frames):
+        special = pc.match_substring_regex(column.dictionary, CSV_SPECIAL)
+        if pc.any(special).as_py():
+            rows = np.asarray(special)[np.asarray(column.indices)]
+            quoted = rows if quoted is None else quoted | rows
+    columns: dict[str, pa.Array] = {}
+    if layout.with_topic:
+        columns['topic'] = topics.cast(pa.string())
+    columns['header_stamp'] = exact_seconds(block.header_ns, block._stamped_mask())
+    columns['receive_time'] = exact_seconds(block.receive_ns)
+    columns['frame_id'] = frames.cast(pa.string())
+    values = np.asarray(block.values, dtype=np.float64)
+    for index, name in enumerate(layout.value_columns):
+        columns[name] = pa.array(values[:, index])
+    if layout.gimbal_lock:
+        columns['gimbal_lock'] = pa.array(np.asarray(block.gimbal_lock, dtype=np.int8))
+    return pa.table(columns), quoted
+
+
+def _runs(flags: np.ndarray) -> Sequence[tuple[int, int, bool]]:
+    """(start, stop, flag) of the runs of equal flags."""
+    edges = np.flatnonzero(np.diff(flags.astype(np.int8))) + 1
+    starts = np.concatenate(([0], edges))
+    stops = np.concatenate((edges, [len(flags)]))
+    return [(int(a), int(b), bool(flags[a])) for a, b in zip(starts, stops)]
+
+
+_PLAIN = pa_csv.WriteOptions(include_header=False, quoting_style='none')
+_QUOTED = pa_csv.WriteOptions(include_header=False, quoting_style='needed')
+
+
+def write_csv_rows(sink: BinaryIO, block: Block, layout: Layout) -> None:
+    """Write the block's rows (no header) as CSV text to an open binary file."""
+    if len(block) == 0:
+        return
+    table, quoted = _csv_table(block, layout)
+    if quoted is None:
+        pa_csv.write_csv(table, sink, _PLAIN)
+        return
+    for start, stop, needs_quotes in _runs(quoted):
+        pa_csv.write_csv(
+            table.slice(start, stop - start), sink, _QUOTED if needs_quotes else _PLAIN
+        )
