@@ -1,7 +1,7 @@
-"""Command line: ``rotation_converter {convert,node,bag,demo} ...``.
+"""Command line: ``rotation_converter {convert,node,bag,fleet,demo} ...``.
 
 ``convert`` needs no ROS: it converts one rotation to every representation.
-``node``, ``bag`` and ``demo`` hand their arguments to those front ends, which
+``node``, ``bag``, ``fleet`` and ``demo`` hand their arguments to those front ends, which
 import ROS or rosbags only when called.  Errors: one line on stderr, status 2.
 """
 

@@ -1,6 +1,6 @@
 """Start the front ends that need ROS or rosbags, or say in one line what is missing.
 
-``rotation_converter {node,bag,demo}``, ``rotation_converter_node`` and
+``rotation_converter {node,bag,fleet,demo}``, ``rotation_converter_node`` and
 ``rotation_converter_bag`` all come through here, so that a missing rclpy,
 message package or rosbags gives one line on stderr naming the fix and exit
 status 2 instead of a traceback.
@@ -20,6 +20,7 @@ EXIT_USAGE = 2
 FRONT_ENDS = {
     'node': 'rotation_converter.node',
     'bag': 'rotation_converter.bag',
+    'fleet': 'rotation_converter.fleet',
     'demo': 'rotation_converter.demo',
 }
 _ROS_FIX = (
@@ -29,6 +30,10 @@ _ROS_FIX = (
 # Top-level module that may be missing -> how to get it.
 _FIXES = {
     'rosbags': "pip install 'rosbags==0.11.*' (it has no rosdep key)",
+    'pyarrow': "pip install 'pyarrow==25.0.*'",
+    'tqdm': "pip install 'tqdm==4.70.*'",
+    'dask': "pip install 'dask[distributed]==2026.8.*'",
+    'distributed': "pip install 'dask[distributed]==2026.8.*'",
     'rotation_converter_interfaces': (
         'build rotation_converter_interfaces in your workspace (colcon build) and source '
         'install/setup.bash'

@@ -15,6 +15,7 @@ from typing import Any, Optional, TextIO
 __all__ = ['FleetProgress', 'MessageProgress', 'is_terminal']
 
 REDRAW_SECONDS = 0.25
+MIN_SECONDS = 1e-9  # no division by zero in the first instant
 
 
 def is_terminal(stream: Optional[TextIO]) -> bool:
@@ -56,22 +57,31 @@ class MessageProgress:
 
 
 class FleetProgress:
-    """Bags done of a fleet (time left from their rate), with messages read and messages per second."""
+    """Bags done of a fleet (time left from their rate), with messages read and messages per second.
 
-    def __init__(self, bags: int, stream: Optional[TextIO] = None) -> None:
+    ``start(bags)`` once the number of bags is known, ``bag_done`` per bag,
+    ``finish()`` at the end.
+    """
+
+    def __init__(self, stream: Optional[TextIO] = None) -> None:
         stream = sys.stderr if stream is None else stream
+        self._stream = stream if is_terminal(stream) else None
         self._bar: Any = None
         self._messages = 0
         self._started = time.perf_counter()
-        if is_terminal(stream):
-            self._bar = _bar(stream, total=bags, unit='bag')
+
+    def start(self, bags: int) -> None:
+        """Draw the bar for ``bags`` bags."""
+        self._started = time.perf_counter()
+        if self._stream is not None:
+            self._bar = _bar(self._stream, total=bags, unit='bag')
 
     def bag_done(self, messages: int, failed: bool = False) -> None:
-        """Count one bag (converted, skipped as complete, or failed) and its messages."""
+        """Count one bag (converted, complete already, or failed) and the messages it read."""
         self._messages += messages
         if self._bar is None:
             return
-        rate = self._messages / max(time.perf_counter() - self._started, 1e-9)
+        rate = self._messages / max(time.perf_counter() - self._started, MIN_SECONDS)
         self._bar.set_postfix_str(f'{self._messages} messages, {rate:.0f} msg/s', refresh=False)
         self._bar.update(1)
 

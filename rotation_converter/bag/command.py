@@ -44,6 +44,13 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         'inputs', nargs='+', metavar='INPUT', help='bag folder, .db3, .mcap or ROS 1 .bag file'
     )
+    add_conversion_arguments(parser)
+    add_output_arguments(parser)
+    return parser
+
+
+def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the options that say what to convert and how (shared with the fleet command)."""
     parser.add_argument(
         '--topics',
         nargs='+',
@@ -100,6 +107,10 @@ def build_parser() -> argparse.ArgumentParser:
         'the ROS definition), about the body axes, or roll/pitch/yaw (robot_localization); '
         'see docs/conventions.md',
     )
+
+
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the bag command's outputs."""
     parser.add_argument('--csv', metavar='FILE', help='write one CSV row per sample')
     parser.add_argument(
         '--parquet',
@@ -120,7 +131,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument('--plot', metavar='FILE.png', help='plot the Euler angles of every series')
     parser.add_argument('--quiet', action='store_true', help='no summary')
-    return parser
 
 
 class _Terminated(BaseException):
@@ -131,10 +141,9 @@ def _on_sigterm(signum: int, frame: object) -> None:
     raise _Terminated()
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Entry point of ``rotation_converter bag`` and ``rotation_converter_bag``."""
-    args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
-    options = Options(
+def conversion_options(args: argparse.Namespace) -> Options:
+    """The Options of parsed add_conversion_arguments options."""
+    return Options(
         to=args.to,
         axes=args.axes,
         degrees=args.degrees,
@@ -144,6 +153,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         covariance=args.covariance,
         covariance_interpretation=args.covariance_interpretation,
     )
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``rotation_converter bag`` and ``rotation_converter_bag``."""
+    args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+    options = conversion_options(args)
     progress = MessageProgress(sys.stderr)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:

@@ -224,6 +224,7 @@ def convert_bag(
     sink: Optional[Callable[[Converted], None]] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_messages: int = CHUNK_MESSAGES,
+    allow_empty: bool = False,
 ) -> Summary:
     """Convert every selected series of the inputs (one recording) and write the outputs asked for.
 
@@ -232,7 +233,8 @@ def convert_bag(
     input or output, before anything is written for an output that is (or
     lies inside) an input, for two outputs that are one file and for an input
     given twice.  The outputs appear together, only when every one of them is
-    complete.  With ``out_bag``, a bag without any orientation is copied.
+    complete.  With ``out_bag``, a bag without any orientation is copied; with
+    ``allow_empty``, such a bag converts to no series instead of a BagError.
     """
     started = time.perf_counter()
     check_options(options)
@@ -267,7 +269,7 @@ def convert_bag(
             topics,
             options.vector_input,
             field_paths,
-            allow_none=out_bag is not None,
+            allow_none=out_bag is not None or allow_empty,
         )
         sources = selection.sources
         csv_out = parquet_out = bag_out = plot_out = None
@@ -356,7 +358,7 @@ def convert_bag(
             *selection.notes,
             *(f'{item.topic}: {item.detail}' for item in unread),
         ]
-        if not sources:
+        if not sources and bag_out is not None:
             summary.notes.append(
                 'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
                 'Vector3(Stamped) with --vector-input): the output bag is a copy of the input'

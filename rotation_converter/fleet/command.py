@@ -1,0 +1,114 @@
+"""``rotation_converter fleet SOURCE... --out DIR``: a fleet's bags to one Hive-partitioned dataset.
+
+Exit status: 0 when every bag converted (or was complete already), 1 when
+any bag failed (each is listed in the summary with its reason), 2 for a
+usage error (one line on stderr, nothing written), 130 / 143 on Ctrl-C /
+SIGTERM (what finished stays; a rerun goes on from there).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Optional, Sequence
+
+from ..bag.command import (
+    _on_sigterm,
+    _OneLineParser,
+    _Terminated,
+    add_conversion_arguments,
+    conversion_options,
+)
+from ..bag.errors import BagError
+from ..progress import FleetProgress
+from .engine import convert_fleet
+from .task import FORMATS, FleetOptions
+
+__all__ = ['build_parser', 'main']
+
+PROG = 'rotation_converter fleet'
+EXIT_FAILED_BAGS = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
+
+
+def build_parser() -> _OneLineParser:
+    """Build the command's options: the dataset, the engine, and the bag command's conversion options."""
+    parser = _OneLineParser(
+        prog=PROG,
+        description='Convert the orientations of many recordings (ROS 2 sqlite3/mcap, ROS 1 bags) '
+        'into one Hive-partitioned Parquet or CSV dataset, DIR/topic=<topic>/bag=<bag>/part-0.*, '
+        'one task per bag on every core here or on a Dask cluster. Reruns skip finished bags.',
+        epilog='Each SOURCE is a bag (a folder with metadata.yaml, a .db3, .mcap or ROS 1 .bag '
+        'file) or a folder searched for bags. See docs/fleet.md.',
+    )
+    parser.add_argument('sources', nargs='+', metavar='SOURCE', help='bag, or folder of bags')
+    parser.add_argument('--out', required=True, metavar='DIR', help='dataset folder')
+    parser.add_argument(
+        '--format', default='parquet', choices=FORMATS, help='partition files (default: parquet)'
+    )
+    parser.add_argument(
+        '--jobs',
+        type=int,
+        metavar='N',
+        help=f'worker processes of the local cluster (default: the cores, {os.cpu_count()})',
+    )
+    parser.add_argument(
+        '--cluster',
+        metavar='ADDRESS',
+        help='send the tasks to this Dask scheduler (e.g. tcp://10.0.0.5:8786) instead; its '
+        'workers must see the bags and DIR at the same paths',
+    )
+    parser.add_argument(
+        '--force', action='store_true', help='convert every bag again, also finished ones'
+    )
+    parser.add_argument('--quiet', action='store_true', help='no summary (failures still listed)')
+    add_conversion_arguments(parser)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of ``rotation_converter fleet``."""
+    args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+    if args.jobs is not None and args.cluster is not None:
+        print(f'{PROG}: error: give --jobs or --cluster, not both', file=sys.stderr)
+        return EXIT_BAD_INPUT
+    options = FleetOptions(
+        conversion=conversion_options(args),
+        topics=tuple(args.topics) if args.topics else None,
+        fields=tuple(args.field) if args.field else None,
+        format=args.format,
+    )
+    progress = FleetProgress(sys.stderr)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        summary = convert_fleet(
+            args.sources,
+            args.out,
+            options,
+            jobs=args.jobs,
+            cluster=args.cluster,
+            force=args.force,
+            progress=progress,
+        )
+    except BagError as exc:
+        progress.finish()
+        print(f'{PROG}: error: {exc}', file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f'\n{PROG}: interrupted; finished bags are kept, a rerun goes on', file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        print(f'{PROG}: terminated; finished bags are kept, a rerun goes on', file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    progress.finish()
+    if args.quiet:
+        for bag in summary.failed:
+            print(f'{PROG}: failed: {bag.name} ({bag.path}): {bag.reason}', file=sys.stderr)
+    else:
+        print(summary.paragraph())
+    return EXIT_FAILED_BAGS if summary.failed else 0

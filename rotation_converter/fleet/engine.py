@@ -1,0 +1,280 @@
+"""``convert_fleet``: every bag of a fleet as one Dask task, on a local cluster or an existing one.
+
+Embedded (default): a LocalCluster of ``jobs`` worker processes (one thread
+each) on 127.0.0.1, no dashboard, started for the run and stopped after it.
+``cluster='tcp://host:8786'``: the same tasks go to that scheduler, whose
+workers must see the bags and the output folder at the same paths.  Dask
+retries the task of a worker that died on another worker; a bag's partitions
+appear only once complete, and its manifest record after them.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import secrets
+import time
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional, Union
+
+from ..bag.conversion import Options
+from ..bag.errors import BagError
+from ..bag.pipeline import check_options
+from ..bag.reading import parse_fields
+from .dataset import (
+    MANIFEST_DIR,
+    check_out,
+    input_files,
+    load_record,
+    sweep_temporaries,
+)
+from .discovery import METADATA_FILE, BagSource, find_bags
+from .task import (
+    COMPLETE,
+    CONVERTED,
+    FAILED,
+    FORMATS,
+    BagJob,
+    BagResult,
+    FleetOptions,
+    bag_record,
+    convert_one,
+)
+
+__all__ = ['FleetSummary', 'convert_fleet']
+
+PathArg = Union[str, 'os.PathLike[str]']
+CONNECT_SECONDS = 10  # to reach a --cluster scheduler
+IDENTITY_KEYS = ('bag', 'input', 'files', 'options', 'format', 'version')
+MEBIBYTE = 1024 * 1024
+
+
+@dataclass
+class FleetSummary:
+    """What a fleet run did: one BagResult per bag (in name order), the time taken, the dataset folder."""
+
+    out: str
+    bags: list[BagResult] = field(default_factory=list)
+    seconds: float = 0.0
+    workers: int = 0
+
+    def _with(self, status: str) -> list[BagResult]:
+        return [bag for bag in self.bags if bag.status == status]
+
+    @property
+    def converted(self) -> list[BagResult]:
+        """Bags converted by this run."""
+        return self._with(CONVERTED)
+
+    @property
+    def complete(self) -> list[BagResult]:
+        """Bags skipped: an earlier run converted them with the same input and options."""
+        return self._with(COMPLETE)
+
+    @property
+    def failed(self) -> list[BagResult]:
+        """Bags that could not be converted, each with its reason."""
+        return self._with(FAILED)
+
+    @property
+    def messages(self) -> int:
+        """Messages read by this run."""
+        return sum(bag.messages for bag in self.converted)
+
+    @property
+    def peak_worker_rss(self) -> int:
+        """The largest peak resident memory (bytes) reported by a worker process."""
+        return max((bag.peak_rss for bag in self.bags), default=0)
+
+    def paragraph(self) -> str:
+        """The summary the command prints: counts, rate, then one line per failed bag."""
+        rows = sum(bag.rows for bag in self.converted)
+        rate = self.messages / self.seconds if self.seconds > 0 else 0.0
+        text = (
+            f'{len(self.bags)} bag{"s" if len(self.bags) != 1 else ""} in {self.seconds:.1f} s '
+            f'({self.workers} worker{"s" if self.workers != 1 else ""}): '
+            f'{len(self.converted)} converted ({self.messages} messages, {rows} rows, '
+            f'{rate:.0f} messages/s), {len(self.complete)} already complete, '
+            f'{len(self.failed)} failed. Dataset: {self.out}'
+        )
+        if self.peak_worker_rss:
+            text += f' (peak memory of a worker {self.peak_worker_rss / MEBIBYTE:.0f} MiB)'
+        lines = [text + '.']
+        lines.extend(f'failed: {bag.name} ({bag.path}): {bag.reason}' for bag in self.failed)
+        return '\n'.join(lines)
+
+
+def _fleet_options(options: Union[FleetOptions, Options, None]) -> FleetOptions:
+    if options is None:
+        return FleetOptions()
+    if isinstance(options, Options):
+        return FleetOptions(conversion=options)
+    return options
+
+
+def _check(options: FleetOptions, jobs: Optional[int]) -> None:
+    check_options(options.conversion)
+    parse_fields(options.fields)
+    if options.format not in FORMATS:
+        raise BagError('--format', f'expected one of {", ".join(FORMATS)}, got {options.format!r}')
+    if jobs is not None and jobs < 1:
+        raise BagError('--jobs', f'needs at least one worker, got {jobs}')
+
+
+def _check_out_outside_bags(out: Path, bags: Sequence[BagSource]) -> None:
+    """Refuse an output folder that is a bag or lies inside a bag folder."""
+    real = Path(os.path.realpath(out))
+    for bag in bags:
+        if Path(os.path.realpath(bag.path)) == real:
+            raise BagError(f'--out {out}', f'is the input bag {bag.path}; refusing to write over it')
+    for folder in real.parents:
+        if (folder / METADATA_FILE).is_file():
+            raise BagError(
+                f'--out {out}', f'lies inside the bag folder {folder}; refusing to write into it'
+            )
+
+
+def _is_complete(out: Path, job: BagJob) -> Optional[BagResult]:
+    """The result of a bag that an earlier run finished with this input and these options, else None."""
+    record = load_record(out, job.source.name)
+    if record is None:
+        return None
+    try:
+        files = input_files(job.source)
+    except OSError:
+        return None
+    wanted = bag_record(job, files)
+    if any(record.get(key) != wanted[key] for key in IDENTITY_KEYS):
+        return None
+    return BagResult(
+        job.source.name,
+        str(job.source.path),
+        COMPLETE,
+        messages=record.get('messages', 0),
+        rows=sum(p['rows'] for p in record.get('partitions', ())),
+        partitions=len(record.get('partitions', ())),
+        notes=tuple(record.get('notes', ())),
+    )
+
+
+@contextmanager
+def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
+    """A Dask client: of the scheduler at ``cluster``, or of a LocalCluster of ``jobs`` processes."""
+    from distributed import Client, LocalCluster
+
+    logging.getLogger('distributed').setLevel(logging.ERROR)
+    if cluster is not None:
+        try:
+            client = Client(cluster, timeout=CONNECT_SECONDS)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise BagError(f'--cluster {cluster}', f'cannot reach the scheduler ({exc})') from None
+        with client:
+            yield client
+        return
+    with (
+        LocalCluster(
+            n_workers=jobs,
+            threads_per_worker=1,
+            processes=True,
+            host='127.0.0.1',
+            scheduler_port=0,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as local,
+        Client(local) as client,
+    ):
+        yield client
+
+
+def _workers(client: Any) -> int:
+    return len(client.scheduler_info().get('workers', {}))
+
+
+def convert_fleet(
+    sources: Sequence[PathArg],
+    out: PathArg,
+    options: Union[FleetOptions, Options, None] = None,
+    jobs: Optional[int] = None,
+    cluster: Optional[str] = None,
+    *,
+    force: bool = False,
+    progress: Any = None,
+) -> FleetSummary:
+    """Convert every bag of ``sources`` into the Hive-partitioned dataset ``out``; return what became of each.
+
+    ``sources``: bags or folders searched for bags (see discovery).
+    ``options``: FleetOptions (or the bag tool's Options); ``jobs``: worker
+    processes of the local cluster (default: the machine's cores);
+    ``cluster``: address of a running Dask scheduler instead.  Bags an
+    earlier run finished with the same input and options are skipped unless
+    ``force``.  ``progress``: a progress.FleetProgress (start, bag_done).
+    Raises BagError for usage errors (nothing is written then); a bag that
+    cannot be converted is a failed BagResult, never an exception.
+    """
+    started = time.perf_counter()
+    fleet_options = _fleet_options(options)
+    _check(fleet_options, jobs)
+    out_path = Path(os.path.abspath(out))
+    check_out(out_path)
+    bags = find_bags([Path(source) for source in sources], out_path)
+    _check_out_outside_bags(out_path, bags)
+    try:
+        (out_path / MANIFEST_DIR).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BagError(f'--out {out}', f'cannot write ({exc.strerror or exc})') from None
+    sweep_temporaries(out_path)
+    summary = FleetSummary(str(out))
+    if progress is not None:
+        progress.start(len(bags))
+    results: dict[str, BagResult] = {}
+    todo: list[BagJob] = []
+    for bag in bags:
+        job = BagJob(bag, str(out_path), fleet_options)
+        done = None if force else _is_complete(out_path, job)
+        if done is None:
+            todo.append(job)
+        else:
+            results[bag.name] = done
+            if progress is not None:
+                progress.bag_done(0)
+    if todo:
+        workers = min(jobs or os.cpu_count() or 1, len(todo))
+        with _client(workers, cluster) as client:
+            summary.workers = _workers(client)
+            results.update(_run(client, todo, progress))
+    sweep_temporaries(out_path)
+    summary.bags = [results[bag.name] for bag in bags]
+    summary.seconds = time.perf_counter() - started
+    return summary
+
+
+def _run(client: Any, todo: Sequence[BagJob], progress: Any) -> dict[str, BagResult]:
+    """Submit one task per bag and collect the results as they finish."""
+    from distributed import as_completed
+
+    token = secrets.token_hex(4)
+    futures = {
+        client.submit(
+            convert_one, job, key=f'rotation_converter-{token}-{index}', pure=False
+        ): job
+        for index, job in enumerate(todo)
+    }
+    results: dict[str, BagResult] = {}
+    for future in as_completed(futures):
+        job = futures[future]
+        try:
+            result = future.result()
+        except Exception as exc:  # noqa: B902 - e.g. KilledWorker: the bag failed, the others go on
+            result = BagResult(
+                job.source.name,
+                str(job.source.path),
+                FAILED,
+                reason=f'its task failed ({type(exc).__name__}: {exc})'.replace('\n', ' '),
+            )
+        results[job.source.name] = result
+        if progress is not None:
+            progress.bag_done(result.messages, result.status == FAILED)
+    return results

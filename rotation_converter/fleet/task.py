@@ -1,0 +1,255 @@
+"""One bag of a fleet, converted where a Dask worker runs it: the task, its options and its result.
+
+``convert_one`` converts one recording with the bag tool's pipeline
+(convert_bag: the same series, values and columns as the ``bag`` command)
+into one partition file per series, then records the bag in the manifest.
+Every failure of the bag (corrupt, unreadable, a missing topic) is its
+result, never an exception: the other bags go on.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+from .. import __version__
+from ..bag.atomic import AtomicFile, publish_all
+from ..bag.conversion import Converted, Options
+from ..bag.errors import BagError
+from ..bag.pipeline import convert_bag, not_converted_text
+from ..bag.table_output import block_of, table_layout
+from ..tables import Layout, csv_header, open_parquet, parquet_table, write_csv_rows
+from .dataset import input_files, partition_path, remove_bag, write_record
+from .discovery import BagSource
+
+__all__ = ['FORMATS', 'BagJob', 'BagResult', 'FleetOptions', 'convert_one']
+
+FORMATS = ('parquet', 'csv')
+CONVERTED, COMPLETE, FAILED = 'converted', 'complete', 'failed'
+ROW_GROUP_ROWS = 65536  # rows a Parquet partition collects before writing a row group
+KIB = 1024  # ru_maxrss is in KiB on Linux
+
+
+@dataclass(frozen=True)
+class FleetOptions:
+    """What to convert and how: the bag command's conversion options, topics, field paths, format.
+
+    ``topics``: the topics to convert (default: every topic with an
+    orientation); ``fields``: 'TOPIC:PATH' field paths; ``format``: parquet
+    or csv.
+    """
+
+    conversion: Options = Options()
+    topics: Optional[tuple[str, ...]] = None
+    fields: Optional[tuple[str, ...]] = None
+    format: str = 'parquet'
+
+    def record(self) -> dict[str, Any]:
+        """The options as the manifest stores them (JSON)."""
+        record = asdict(self)
+        for key in ('topics', 'fields'):
+            if record[key] is not None:
+                record[key] = list(record[key])
+        return record
+
+
+@dataclass(frozen=True)
+class BagJob:
+    """One task: a bag, the dataset folder (absolute), the options."""
+
+    source: BagSource
+    out: str
+    options: FleetOptions
+
+
+@dataclass(frozen=True)
+class BagResult:
+    """What became of one bag: converted, complete (skipped: done by an earlier run), or failed (why).
+
+    ``peak_rss``: peak resident memory (bytes) of the worker process that
+    converted it, so far.
+    """
+
+    name: str
+    path: str
+    status: str
+    reason: str = ''
+    messages: int = 0
+    rows: int = 0
+    partitions: int = 0
+    notes: tuple[str, ...] = ()
+    peak_rss: int = 0
+    seconds: float = 0.0
+
+
+@dataclass
+class _Partition:
+    target: AtomicFile
+    path: str
+    topic: str
+    writer: Any = None
+    pending: list = field(default_factory=list)
+    pending_rows: int = 0
+    rows: int = 0
+
+
+class PartitionSet:
+    """The partition files of one bag, one per series, built as hidden temporaries in their folders."""
+
+    def __init__(self, out: Path, bag: str, layout: Layout, fmt: str) -> None:
+        self.out = out
+        self.bag = bag
+        self.layout = layout
+        self.format = fmt
+        self.partitions: dict[str, _Partition] = {}
+
+    def add(self, item: Converted) -> None:
+        """Append one chunk of one series (the pipeline's sink)."""
+        block = block_of([item], self.layout)
+        if block is None:
+            return
+        label = item.rows.label
+        part = self.partitions.get(label)
+        if part is None:
+            relative = partition_path(label, self.bag, self.format)
+            final = self.out / relative
+            final.parent.mkdir(parents=True, exist_ok=True)
+            part = _Partition(AtomicFile(final), relative, label)
+            self.partitions[label] = part
+            stream = part.target.open()
+            if self.format == 'csv':
+                stream.write(csv_header(self.layout))
+            else:
+                part.writer = open_parquet(stream, self.layout)
+        part.rows += len(block)
+        if self.format == 'csv':
+            write_csv_rows(part.target.stream, block, self.layout)
+            return
+        part.pending.append(parquet_table(block, self.layout))
+        part.pending_rows += len(block)
+        if part.pending_rows >= ROW_GROUP_ROWS:
+            self._flush(part)
+
+    @staticmethod
+    def _flush(part: _Partition) -> None:
+        if part.pending:
+            import pyarrow as pa
+
+            part.writer.write_table(pa.concat_tables(part.pending), row_group_size=None)
+            part.pending, part.pending_rows = [], 0
+
+    def finish(self) -> None:
+        """Complete and close every temporary file."""
+        for part in self.partitions.values():
+            if part.writer is not None:
+                self._flush(part)
+                part.writer.close()
+            part.target.finish()
+
+    def publish(self) -> None:
+        """Rename every temporary into place (all or none)."""
+        publish_all([part.target for part in self._ordered()])
+
+    def discard(self) -> None:
+        """Remove every temporary file."""
+        for part in self.partitions.values():
+            part.target.discard()
+
+    def _ordered(self) -> Sequence[_Partition]:
+        return [self.partitions[label] for label in sorted(self.partitions)]
+
+    def manifest(self) -> list[dict[str, Any]]:
+        """The partitions as the manifest lists them."""
+        return [
+            {'path': part.path, 'topic': part.topic, 'rows': part.rows} for part in self._ordered()
+        ]
+
+
+def _peak_rss() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * KIB
+
+
+def bag_record(job: BagJob, files: list[dict[str, Any]]) -> dict[str, Any]:
+    """What identifies a finished bag: its input files, the options, the format, the version."""
+    return {
+        'bag': job.source.name,
+        'input': str(job.source.path),
+        'files': files,
+        'options': job.options.record(),
+        'format': job.options.format,
+        'version': __version__,
+    }
+
+
+def convert_one(job: BagJob) -> BagResult:
+    """Convert one bag into its partitions and record it in the manifest (runs on a worker)."""
+    started = time.perf_counter()
+    out = Path(job.out)
+    name, options = job.source.name, job.options
+    try:
+        files = input_files(job.source)
+        remove_bag(out, name)
+        parts = PartitionSet(
+            out, name, table_layout(options.conversion, with_topic=False), options.format
+        )
+        try:
+            summary = convert_bag(
+                [job.source.path],
+                options.conversion,
+                topics=options.topics,
+                fields=options.fields,
+                sink=parts.add,
+                allow_empty=True,
+            )
+            parts.finish()
+            parts.publish()
+        except BaseException:
+            parts.discard()
+            remove_bag(out, name)
+            raise
+        notes = list(summary.notes)
+        if summary.not_converted:
+            notes.append(f'not converted: {not_converted_text(summary.not_converted)}')
+        partitions = parts.manifest()
+        record = bag_record(job, files)
+        record.update(
+            partitions=partitions,
+            messages=summary.messages_read,
+            samples=summary.samples,
+            rejected=summary.rejected,
+            gimbal_locks=summary.gimbal_locks,
+            notes=notes,
+        )
+        write_record(out, record)
+    except BagError as exc:
+        return _failed(job, str(exc), started)
+    except OSError as exc:
+        return _failed(job, f'{exc.filename or out}: {exc.strerror or exc}', started)
+    except Exception as exc:  # noqa: B902 - a bug must not stop the other bags; it is reported
+        return _failed(job, f'{type(exc).__name__}: {exc}', started)
+    return BagResult(
+        name,
+        str(job.source.path),
+        CONVERTED,
+        messages=summary.messages_read,
+        rows=sum(p['rows'] for p in partitions),
+        partitions=len(partitions),
+        notes=tuple(notes),
+        peak_rss=_peak_rss(),
+        seconds=time.perf_counter() - started,
+    )
+
+
+def _failed(job: BagJob, reason: str, started: float) -> BagResult:
+    return BagResult(
+        job.source.name,
+        str(job.source.path),
+        FAILED,
+        reason=reason,
+        peak_rss=_peak_rss(),
+        seconds=time.perf_counter() - started,
+    )
