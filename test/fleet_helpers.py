@@ -1,0 +1,215 @@
+"""Shared by the fleet tests: a small fleet of generated bags in mixed storages, running the commands.
+
+A fleet folder ``fleet/`` holds, per robot, bags in sqlite3, mcap and ROS 1
+storage (names that need escaping among them) and one corrupt bag; each bag
+has Imu, PoseStamped and TF topics with stamps that a float would lose.
+"""
+
+import hashlib
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+from bag_helpers import STORE, T, header, pose, quat, vec, write_bag
+from conftest import installed_command
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.typesys import Stores, get_typestore
+
+BASE_SEC = 1_700_000_000
+ROS1_STORE = get_typestore(Stores.ROS1_NOETIC)
+# bag name (relative to the fleet folder's parent) -> storage
+FLEET_BAGS = {
+    'fleet/robot1/drive_sqlite': 'sqlite3',
+    'fleet/robot1/drive.bag': 'ros1',
+    'fleet/robot2/drive=2 50%': 'mcap',
+    'fleet/robot2/drive_mcap': 'mcap',
+}
+CORRUPT_BAG = 'fleet/robot2/broken'
+
+
+def quaternions(count, seed):
+    """Unit quaternions (x, y, z, w), with a NaN and a zero one among them (bad samples)."""
+    q = np.random.default_rng(seed).normal(size=(count, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    if count > 3:
+        q[1] = np.nan
+        q[2] = 0.0
+    return q
+
+
+def _imu(msg_header, q, store_types):
+    zero9 = np.zeros(9)
+    v0 = store_types['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=9.8)
+    return store_types['sensor_msgs/msg/Imu'](
+        header=msg_header,
+        orientation=store_types['geometry_msgs/msg/Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
+        orientation_covariance=zero9,
+        angular_velocity=v0,
+        angular_velocity_covariance=zero9,
+        linear_acceleration=v0,
+        linear_acceleration_covariance=zero9,
+    )
+
+
+def ros2_messages(count, seed):
+    """(topic, type, receive ns, message) of one generated ROS 2 bag."""
+    out = []
+    qs = quaternions(count, seed)
+    for i, q in enumerate(qs):
+        receive = (BASE_SEC + i) * 10**9 + 123_456_789
+        stamp = header(BASE_SEC + i, 5 + i % 7, 'imu_link')
+        out.append(('/imu', 'sensor_msgs/msg/Imu', receive, _imu(stamp, q, T)))
+        frame = 'map,odom' if i % 3 == 0 else 'map'  # a comma: a quoted CSV field
+        out.append(
+            (
+                '/pose',
+                'geometry_msgs/msg/PoseStamped',
+                receive + 1,
+                T['geometry_msgs/msg/PoseStamped'](
+                    header=header(BASE_SEC + i, 7, frame), pose=pose(q)
+                ),
+            )
+        )
+        if i % 2 == 0:
+            transform = T['geometry_msgs/msg/TransformStamped'](
+                header=header(BASE_SEC + i, 9, 'odom'),
+                child_frame_id='base_link',
+                transform=T['geometry_msgs/msg/Transform'](
+                    translation=vec((1.0, 2.0, 3.0)), rotation=quat(qs[(i + 1) % len(qs)])
+                ),
+            )
+            out.append(
+                (
+                    '/tf',
+                    'tf2_msgs/msg/TFMessage',
+                    receive + 2,
+                    T['tf2_msgs/msg/TFMessage'](transforms=[transform]),
+                )
+            )
+    return out
+
+
+def write_ros1_bag(path, count, seed):
+    """A ROS 1 bag with one Imu topic."""
+    types = ROS1_STORE.types
+    with Writer1(path) as writer:
+        conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=ROS1_STORE)
+        for i, q in enumerate(quaternions(count, seed)):
+            stamp = types['std_msgs/msg/Header'](
+                seq=i,
+                stamp=types['builtin_interfaces/msg/Time'](sec=BASE_SEC + i, nanosec=3),
+                frame_id='imu',
+            )
+            raw = ROS1_STORE.serialize_ros1(_imu(stamp, q, types), 'sensor_msgs/msg/Imu')
+            writer.write(conn, (BASE_SEC + i) * 10**9 + 1, bytes(raw))
+    return path
+
+
+def write_large_imu_bag(path, messages, storage='sqlite3', seed=0):
+    """A ROS 2 bag of ``messages`` Imu messages (1000 distinct ones, cycled: quick to write)."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    qs = quaternions(1000, seed)
+    raws = [
+        bytes(STORE.serialize_cdr(_imu(header(BASE_SEC, i, 'imu_link'), q, T), 'sensor_msgs/msg/Imu'))
+        for i, q in enumerate(qs)
+    ]
+    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=STORE)
+        for i in range(messages):
+            writer.write(conn, BASE_SEC * 10**9 + i * 1000, raws[i % len(raws)])
+    return path
+
+
+def make_fleet(root, count=40):
+    """The fleet folder ``root/fleet`` (FLEET_BAGS and CORRUPT_BAG); returns it."""
+    for index, (name, storage) in enumerate(FLEET_BAGS.items()):
+        path = root / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if storage == 'ros1':
+            write_ros1_bag(path, count, seed=index)
+        else:
+            write_bag(path, storage, ros2_messages(count, seed=index))
+    broken = write_bag(root / CORRUPT_BAG, 'mcap', ros2_messages(count, seed=99))
+    data = next(broken.glob('*.mcap'))
+    data.write_bytes(data.read_bytes()[: data.stat().st_size // 2])
+    return root / 'fleet'
+
+
+def run_cli(*args, timeout=300):
+    """``rotation_converter ARGS`` (the installed executable) as a subprocess."""
+    return subprocess.run(
+        [*installed_command('rotation_converter'), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def fleet_command(*args):
+    """The argv of ``rotation_converter fleet ARGS``."""
+    return [*installed_command('rotation_converter'), 'fleet', *map(str, args)]
+
+
+def dataset_files(out):
+    """{relative path: sha256} of every visible file of a dataset folder (hidden ones are listed as such)."""
+    found = {}
+    for path in sorted(Path(out).rglob('*')):
+        if path.is_file():
+            relative = path.relative_to(out).as_posix()
+            found[relative] = hashlib.sha256(path.read_bytes()).hexdigest()
+    return found
+
+
+def hidden_files(out):
+    """Names starting with '.' anywhere in the dataset folder (temporaries)."""
+    return [p for p in Path(out).rglob('.*')]
+
+
+def read_hive(out):
+    """The dataset as pyarrow reads it (partitioning='hive'), dictionaries as plain strings."""
+    table = ds.dataset(str(out), partitioning='hive', format='parquet').to_table()
+    return plain(table)
+
+
+def plain(table):
+    """A table with dictionary columns cast to strings (dictionaries differ from file to file)."""
+    columns = {}
+    for name in table.column_names:
+        column = table.column(name)
+        if pa.types.is_dictionary(column.type):
+            column = column.cast(pa.string())
+        columns[name] = column
+    return pa.table(columns)
+
+
+def bag_parquet(bag, out_file, *options):
+    """The ``bag`` command's --parquet table of one bag (dictionaries as strings)."""
+    result = run_cli('bag', bag, '--parquet', out_file, '--quiet', *options)
+    assert result.returncode == 0, result.stderr
+    return plain(pq.read_table(out_file))
+
+
+def rows_of(table, **equal):
+    """The rows whose columns equal the given values, in order, without those columns."""
+    mask = None
+    for name, value in equal.items():
+        this = np.asarray(table.column(name).to_pylist(), dtype=object) == value
+        mask = this if mask is None else mask & this
+    return table.filter(pa.array(mask)).drop_columns(list(equal))
+
+
+def assert_tables_equal(a, b):
+    """Same columns, types and values (NaN equal to NaN), in the same order."""
+    assert a.schema.names == b.schema.names
+    assert a.num_rows == b.num_rows
+    for name in a.schema.names:
+        x, y = a.column(name), b.column(name)
+        assert x.type == y.type, name
+        if pa.types.is_floating(x.type):
+            np.testing.assert_array_equal(x.to_numpy(), y.to_numpy(), err_msg=name)
+        else:
+            assert x.to_pylist() == y.to_pylist(), name
