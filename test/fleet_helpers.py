@@ -124,6 +124,17 @@ def write_large_imu_bag(path, messages, storage='sqlite3', seed=0):
     return path
 
 
+def make_large_fleet(root, bags, messages):
+    """``root/fleet``: ``bags`` Imu bags of ``messages`` messages, sqlite3 and mcap, two robots."""
+    fleet = root / 'fleet'
+    for index in range(bags):
+        folder = fleet / f'robot{index % 2}'
+        folder.mkdir(parents=True, exist_ok=True)
+        storage = 'mcap' if index % 2 else 'sqlite3'
+        write_large_imu_bag(folder / f'drive_{index}', messages, storage, seed=index)
+    return fleet
+
+
 def make_fleet(root, count=40):
     """The fleet folder ``root/fleet`` (FLEET_BAGS and CORRUPT_BAG); returns it."""
     for index, (name, storage) in enumerate(FLEET_BAGS.items()):

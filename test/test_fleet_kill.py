@@ -12,7 +12,7 @@ import signal
 
 import pytest
 from conftest import wait_for
-from fleet_helpers import dataset_files, fleet_command, hidden_files, run_cli, write_large_imu_bag
+from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
 
 BAGS = 6
 MESSAGES = 120_000
@@ -20,13 +20,7 @@ MESSAGES = 120_000
 
 @pytest.fixture(scope='module')
 def large_fleet(tmp_path_factory):
-    root = tmp_path_factory.mktemp('large_fleet') / 'fleet'
-    for index in range(BAGS):
-        storage = 'mcap' if index % 2 else 'sqlite3'
-        folder = root / f'robot{index % 2}'
-        folder.mkdir(parents=True, exist_ok=True)
-        write_large_imu_bag(folder / f'drive_{index}', MESSAGES, storage, seed=index)
-    return root
+    return make_large_fleet(tmp_path_factory.mktemp('large_fleet'), BAGS, MESSAGES)
 
 
 @pytest.fixture(scope='module')
