@@ -154,13 +154,14 @@ test-venv: setup setup-ros-prefix
 	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
 	@$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
-# Core and CLI tests against numpy 1.26, from the source tree (PYTHONPATH).
+# Core and CLI tests (and test_*_np126.py: pyarrow's tables) against numpy 1.26,
+# from the source tree (PYTHONPATH).
 # pytest exits 5 when it collects no test: accepted only while no
 # test_core*/test_cli* file exists yet.
 test-np126: setup-np126
-	@files="$$(ls test/test_core*.py test/test_cli*.py 2>/dev/null || true)"; \
+	@files="$$(ls test/test_core*.py test/test_cli*.py test/test_*_np126.py 2>/dev/null || true)"; \
 	if [ -z "$$files" ]; then \
-	  echo "== test-np126: no test/test_core*.py or test/test_cli*.py yet, nothing to run"; \
+	  echo "== test-np126: no test/test_core*.py, test_cli*.py or test_*_np126.py yet, nothing to run"; \
 	  exit 0; \
 	fi; \
 	echo "== test-np126: pytest" $$files "(.venv-np126, numpy 1.26)"; \

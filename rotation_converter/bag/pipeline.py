@@ -222,6 +222,7 @@ def convert_bag(
     storage: Optional[str] = None,
     plot: Optional[PathArg] = None,
     sink: Optional[Callable[[Converted], None]] = None,
+    chunk_sink: Optional[Callable[[Sequence[Converted]], None]] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_messages: int = CHUNK_MESSAGES,
     allow_empty: bool = False,
@@ -235,6 +236,8 @@ def convert_bag(
     given twice.  The outputs appear together, only when every one of them is
     complete.  With ``out_bag``, a bag without any orientation is copied; with
     ``allow_empty``, such a bag converts to no series instead of a BagError.
+    ``sink`` receives each converted piece of a series, ``chunk_sink`` the
+    pieces of every series of one chunk together.
     """
     started = time.perf_counter()
     check_options(options)
@@ -340,6 +343,8 @@ def convert_bag(
             for table_out in (csv_out, parquet_out):
                 if table_out is not None:
                     table_out.write(converted)
+            if chunk_sink is not None:
+                chunk_sink(converted)
             summary.messages_read += chunk.messages_read
             read.update(chunk.per_topic)
             if progress is not None:

@@ -22,7 +22,7 @@ from ..bag.conversion import Converted, Options
 from ..bag.errors import BagError
 from ..bag.pipeline import convert_bag, not_converted_text
 from ..bag.table_output import block_of, table_layout
-from ..tables import Layout, csv_header, open_parquet, parquet_table, write_csv_rows
+from ..tables import Block, Layout, csv_header, open_parquet, parquet_table, write_csv_rows
 from .dataset import input_files, partition_path, remove_bag, write_record
 from .discovery import BagSource
 
@@ -107,12 +107,17 @@ class PartitionSet:
         self.format = fmt
         self.partitions: dict[str, _Partition] = {}
 
-    def add(self, item: Converted) -> None:
-        """Append one chunk of one series (the pipeline's sink)."""
-        block = block_of([item], self.layout)
-        if block is None:
-            return
-        label = item.rows.label
+    def add_chunk(self, converted: Sequence[Converted]) -> None:
+        """Append the rows of one chunk (the pipeline's chunk_sink), each topic's in receive-time order."""
+        by_label: dict[str, list[Converted]] = {}
+        for item in converted:
+            by_label.setdefault(item.rows.label, []).append(item)
+        for label, items in by_label.items():
+            block = block_of(items, self.layout)
+            if block is not None:
+                self._add(label, block)
+
+    def _add(self, label: str, block: Block) -> None:
         part = self.partitions.get(label)
         if part is None:
             relative = partition_path(label, self.bag, self.format)
@@ -202,7 +207,7 @@ def convert_one(job: BagJob) -> BagResult:
                 options.conversion,
                 topics=options.topics,
                 fields=options.fields,
-                sink=parts.add,
+                chunk_sink=parts.add_chunk,
                 allow_empty=True,
             )
             parts.finish()

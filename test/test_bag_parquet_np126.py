@@ -1,0 +1,112 @@
+"""The Arrow tables of the bag and fleet tools (rotation_converter.tables), with numpy 1.26 and 2.x.
+
+No rosbags needed: the Makefile runs this file in .venv-np126 too.  Stamps
+must be exact (int64 nanoseconds in Parquet, ``sec.nnnnnnnnn`` text in CSV),
+floats must read back as the same doubles, text fields quoted only when
+needed.
+"""
+
+import csv
+import io
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from rotation_converter import __version__
+from rotation_converter.tables import (
+    Block,
+    Layout,
+    csv_header,
+    exact_seconds,
+    open_parquet,
+    parquet_table,
+    read_metadata,
+    write_csv_rows,
+)
+
+INT64_MAX = np.iinfo(np.int64).max
+LAYOUT = Layout(('roll', 'pitch', 'yaw'), True, {'axes': 'sxyz'}, ('rad', 'rad', 'rad'))
+
+
+def _block(count=1000, seed=1):
+    rng = np.random.default_rng(seed)
+    values = rng.normal(scale=3.0, size=(count, 3)) * 10.0 ** rng.integers(-12, 12, (count, 3))
+    values[0] = [0.0, -0.0, np.nan]
+    values[1] = [np.inf, -np.inf, 5e-324]
+    values[2] = [1e16, 1e-5, 2.5e-7]
+    header = rng.integers(0, INT64_MAX, count, dtype=np.int64)
+    header[:3] = [0, 1, INT64_MAX]
+    frames = np.array(['base', 'map,odom', 'say "hi"', 'line\nbreak'] * (count // 4), dtype=object)
+    return Block(
+        np.array(['/imu', '/odom'] * (count // 2), dtype=object),
+        np.arange(count) % 5 != 0,
+        header,
+        np.sort(rng.integers(0, INT64_MAX, count, dtype=np.int64)),
+        frames,
+        values,
+        rng.integers(0, 2, count).astype(bool),
+    )
+
+
+def test_exact_seconds_text():
+    ns = np.array([0, 5, 1_700_000_000_000_000_005, -1, -1_500_000_000, INT64_MAX], dtype=np.int64)
+    assert exact_seconds(ns).to_pylist() == [
+        '0.000000000',
+        '0.000000005',
+        '1700000000.000000005',
+        '-0.000000001',
+        '-1.500000000',
+        '9223372036.854775807',
+    ]
+    assert exact_seconds(ns[:2], np.array([True, False])).to_pylist() == [None, '0.000000005']
+
+
+def test_csv_reads_back_exactly():
+    block = _block()
+    sink = io.BytesIO()
+    sink.write(csv_header(LAYOUT))
+    write_csv_rows(sink, block, LAYOUT)
+    text = sink.getvalue().decode()
+    rows = list(csv.reader(io.StringIO(text, newline='')))
+    assert rows[0] == LAYOUT.column_names()
+    rows = rows[1:]
+    assert len(rows) == len(block)
+    stamped = np.asarray(block.stamped)
+    for i, row in enumerate(rows):
+        topic, header, receive, frame, *values, locked = row
+        assert topic == block.topics[i] and frame == block.frame_ids[i]
+        assert header == ('' if not stamped[i] else exact_seconds(block.header_ns[i : i + 1])[0].as_py())
+        whole, fraction = receive.split('.')
+        assert int(whole) * 10**9 + int(fraction) == block.receive_ns[i] and len(fraction) == 9
+        got = np.array([float(v) for v in values])
+        np.testing.assert_array_equal(got, block.values[i])
+        assert np.array_equal(np.signbit(got), np.signbit(block.values[i]))
+        assert locked == str(int(block.gimbal_lock[i]))
+    lines = text.splitlines()
+    assert lines[1].startswith('/imu,,') and ',base,0,-0,nan,' in lines[1]
+    assert lines[2].startswith('"/odom","0.000000001",')  # its frame id has a comma: quoted
+
+
+def test_parquet_types_values_and_metadata():
+    block = _block()
+    sink = io.BytesIO()
+    writer = open_parquet(sink, LAYOUT)
+    writer.write_table(parquet_table(block, LAYOUT))
+    writer.close()
+    table = pq.read_table(io.BytesIO(sink.getvalue()))
+    schema = table.schema
+    assert schema.field('topic').type == pa.dictionary(pa.int32(), pa.string())
+    assert schema.field('frame_id').type == pa.dictionary(pa.int32(), pa.string())
+    assert schema.field('header_stamp').type == pa.timestamp('ns', tz='UTC')
+    assert schema.field('gimbal_lock').type == pa.bool_()
+    assert schema.field('yaw').metadata == {b'unit': b'rad'}
+    assert read_metadata(schema) == {'axes': 'sxyz', 'version': __version__}
+    header = table.column('header_stamp').cast(pa.int64()).to_pylist()
+    stamped = np.asarray(block.stamped)
+    assert header == [int(v) if s else None for v, s in zip(block.header_ns, stamped)]
+    assert table.column('receive_time').cast(pa.int64()).to_pylist() == block.receive_ns.tolist()
+    for index, name in enumerate(LAYOUT.value_columns):
+        np.testing.assert_array_equal(table.column(name).to_numpy(), block.values[:, index])
+    assert table.column('frame_id').to_pylist() == list(block.frame_ids)
+    assert table.column('gimbal_lock').to_pylist() == block.gimbal_lock.tolist()
