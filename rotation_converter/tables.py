@@ -57,6 +57,7 @@ CSV_SPECIAL = '[,"\r\n]'  # characters that make a CSV field need quotes (RFC 41
 STAMP_TYPE = pa.timestamp('ns', tz='UTC')
 TEXT_TYPE = pa.dictionary(pa.int32(), pa.string())
 PARQUET_COMPRESSION = 'zstd'
+DICTIONARY_COLUMNS = ['topic', 'frame_id']
 
 
 @dataclass(frozen=True)
@@ -123,10 +124,13 @@ class Block:
     def __len__(self) -> int:
         return len(self.receive_ns)
 
-    def _texts(self, column: Any) -> pa.Array:
+    def _texts(self, column: Any) -> pa.DictionaryArray:
+        if not isinstance(column, str) and len(column) and (column == column[0]).all():
+            column = column[0]  # one text for every row, as usual for a series: no hashing
         if isinstance(column, str):
-            return pa.DictionaryArray.from_arrays(
-                pa.array(np.zeros(len(self), dtype=np.int32)), pa.array([column])
+            indices = np.zeros(len(self), dtype=np.int32)
+            return pa.DictionaryArray.from_buffers(
+                TEXT_TYPE, len(self), [None, pa.py_buffer(indices)], pa.array([column])
             )
         return pa.array(column, type=pa.string()).dictionary_encode()
 
@@ -165,7 +169,12 @@ def parquet_table(block: Block, layout: Layout) -> pa.Table:
 
 def open_parquet(sink: BinaryIO, layout: Layout) -> pq.ParquetWriter:
     """A Parquet writer of ``layout``'s schema on an open binary file (closing it leaves the file open)."""
-    return pq.ParquetWriter(sink, layout.parquet_schema(), compression=PARQUET_COMPRESSION)
+    return pq.ParquetWriter(
+        sink,
+        layout.parquet_schema(),
+        compression=PARQUET_COMPRESSION,
+        use_dictionary=DICTIONARY_COLUMNS,  # not the floats and stamps: few repeat, trying costs
+    )
 
 
 def read_metadata(schema: pa.Schema) -> dict[str, Any]:

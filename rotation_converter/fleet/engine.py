@@ -48,6 +48,7 @@ __all__ = ['FleetSummary', 'convert_fleet']
 
 PathArg = Union[str, 'os.PathLike[str]']
 CONNECT_SECONDS = 10  # to reach a --cluster scheduler
+LOOPBACK = '127.0.0.1'
 IDENTITY_KEYS = ('bag', 'input', 'files', 'options', 'format', 'version')
 MEBIBYTE = 1024 * 1024
 
@@ -179,9 +180,12 @@ def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
             n_workers=jobs,
             threads_per_worker=1,
             processes=True,
-            host='127.0.0.1',
+            host=LOOPBACK,
             scheduler_port=0,
-            dashboard_address=None,
+            # No dashboard; the HTTP servers that remain (health checks) on loopback, any free port.
+            dashboard_address=f'{LOOPBACK}:0',
+            worker_dashboard_address=f'{LOOPBACK}:0',
+            scheduler_kwargs={'dashboard': False},
             silence_logs=logging.ERROR,
         ) as local,
         Client(local) as client,

@@ -1,0 +1,216 @@
+"""Benchmark of Parquet/CSV output and of the fleet command (not a test; `make bench` runs it).
+
+Ratios within one run, in alternating rounds (the order rotates every round),
+medians and every round printed; each measurement is a whole process (wall
+time, peak RSS), as a user runs it:
+
+(a) one Imu bag of --messages to Parquet (`bag BAG --parquet`) against
+    rosbags alone reading and deserializing it (bench_bag.py's script);
+(b) the same bag to CSV (`bag BAG --csv`) against the same baseline;
+(c) --bags bags of --fleet-messages each: `fleet --jobs 2` against
+    `fleet --jobs 1` (local clusters started by the command), and `fleet
+    --cluster` on a running 2-worker cluster (a `dask scheduler` and two
+    `dask worker` processes on 127.0.0.1, started here and stopped at the end)
+    against `--jobs 2`.  Peak memory per worker is what the fleet summary reports.
+
+    python bench/bench_fleet.py --rounds 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_bag import OUT, ROSBAGS_ALONE, generate, measure  # noqa: E402
+
+# DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
+os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
+os.environ.setdefault('ROS_DOMAIN_ID', '101')
+PYTHON = sys.executable
+DASK = str(Path(sys.executable).parent / 'dask')
+START_SECONDS = 60
+PEAK_PATTERN = re.compile(r'peak memory of a worker (\d+) MiB')
+
+
+def _tool(*args: str) -> list[str]:
+    return [PYTHON, '-m', 'rotation_converter', *args]
+
+
+def measure_fleet(args: list[str]) -> tuple[float, float]:
+    """(wall seconds, peak RSS MiB of a worker) of one fleet run."""
+    started = time.perf_counter()
+    result = subprocess.run(args, capture_output=True, text=True)
+    seconds = time.perf_counter() - started
+    if result.returncode != 0:
+        raise SystemExit(f'failed: {" ".join(args)}\n{result.stderr}')
+    found = PEAK_PATTERN.search(result.stdout)
+    return seconds, float(found.group(1)) if found else float('nan')
+
+
+class Cluster:
+    """A Dask scheduler and two single-thread workers on 127.0.0.1 (stopped by close())."""
+
+    def __init__(self, folder: Path) -> None:
+        self.processes: list[subprocess.Popen] = []
+        scheduler_file = folder / 'scheduler.json'
+        self._start(
+            'scheduler', '--host', '127.0.0.1', '--port', '0', '--no-dashboard',
+            '--scheduler-file', str(scheduler_file),
+        )
+        deadline = time.monotonic() + START_SECONDS
+        while not scheduler_file.is_file():
+            if time.monotonic() > deadline:
+                raise SystemExit('the Dask scheduler did not start')
+            time.sleep(0.1)
+        self.address = json.loads(scheduler_file.read_text())['address']
+        for name in ('w1', 'w2'):
+            self._start(
+                'worker', '--scheduler-file', str(scheduler_file), '--host', '127.0.0.1',
+                '--nthreads', '1', '--no-nanny', '--no-dashboard', '--name', name,
+            )
+        from distributed import Client
+
+        with Client(self.address, timeout=START_SECONDS) as client:
+            client.wait_for_workers(2, timeout=START_SECONDS)
+
+    def _start(self, *args: str) -> None:
+        self.processes.append(
+            subprocess.Popen(
+                [DASK, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+            )
+        )
+
+    def close(self) -> None:
+        """Stop every process (terminate, then kill)."""
+        for process in self.processes:
+            process.terminate()
+        for process in self.processes:
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+
+
+def load() -> str:
+    """The 1, 5 and 15 minute load averages."""
+    return ', '.join(f'{value:.2f}' for value in os.getloadavg())
+
+
+def _rounds(cases: dict, rounds: int) -> dict[str, list[tuple[float, float]]]:
+    """Run every case once per round, the order rotated each round; {case: [(seconds, MiB)]}."""
+    names = list(cases)
+    results: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
+    for index in range(rounds):
+        order = names[index % len(names) :] + names[: index % len(names)]
+        for name in order:
+            results[name].append(cases[name]())
+            print(
+                f'round {index + 1} {name}: {results[name][-1][0]:.2f} s', file=sys.stderr, flush=True
+            )
+    return results
+
+
+def _median(samples: list[tuple[float, float]]) -> float:
+    return statistics.median(seconds for seconds, _mib in samples)
+
+
+def _all(samples: list[tuple[float, float]]) -> str:
+    return ', '.join(f'{seconds:.2f}' for seconds, _mib in samples)
+
+
+def main() -> int:
+    """Generate the bags (kept in bench/out), measure, print the tables."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--messages', type=int, default=1_000_000)
+    parser.add_argument('--bags', type=int, default=8)
+    parser.add_argument('--fleet-messages', type=int, default=250_000)
+    parser.add_argument('--storage', default='mcap', choices=['sqlite3', 'mcap'])
+    parser.add_argument('--rounds', type=int, default=3)
+    args = parser.parse_args()
+    OUT.mkdir(exist_ok=True)
+    big = OUT / f'fleet_imu_{args.storage}_{args.messages}'
+    fleet = OUT / f'fleet_{args.bags}x{args.fleet_messages}'
+    if not big.exists():
+        generate(big, args.messages, args.storage)
+    if not fleet.exists():
+        for index in range(args.bags):
+            generate(fleet / f'robot{index % 2}' / f'drive_{index}', args.fleet_messages, args.storage)
+    scratch = Path(tempfile.mkdtemp(prefix='bench_fleet_', dir=OUT))
+    print(f'load before: {load()}', file=sys.stderr)
+    started_load = load()
+    try:
+        single = {
+            'rosbags alone': lambda: measure([PYTHON, '-c', ROSBAGS_ALONE, str(big)]),
+            'bag --parquet': lambda: measure(
+                _tool('bag', str(big), '--parquet', str(scratch / 'o.parquet'), '--quiet')
+            ),
+            'bag --csv': lambda: measure(
+                _tool('bag', str(big), '--csv', str(scratch / 'o.csv'), '--quiet')
+            ),
+        }
+        single_results = _rounds(single, args.rounds)
+        cluster = Cluster(scratch)
+        try:
+
+            def fleet_run(*options: str):
+                def run() -> tuple[float, float]:
+                    out = scratch / 'ds'
+                    shutil.rmtree(out, ignore_errors=True)
+                    return measure_fleet(_tool('fleet', str(fleet), '--out', str(out), *options))
+
+                return run
+
+            fleet_cases = {
+                '--jobs 1': fleet_run('--jobs', '1'),
+                '--jobs 2': fleet_run('--jobs', '2'),
+                '--cluster (2 workers)': fleet_run('--cluster', cluster.address),
+            }
+            fleet_results = _rounds(fleet_cases, args.rounds)
+        finally:
+            cluster.close()
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    print(
+        f'\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average (1, 5, 15 min) '
+        f'{started_load} before and {load()} after; {args.rounds} rounds, order rotated each round\n'
+    )
+    base = _median(single_results['rosbags alone'])
+    print(f'One bag of {args.messages:,} Imu messages ({args.storage}):\n')
+    print('| run | median | every round (s) | speed vs rosbags alone | peak RSS (median) |')
+    print('| --- | ---: | --- | ---: | ---: |')
+    for name, samples in single_results.items():
+        median = _median(samples)
+        rss = statistics.median(mib for _s, mib in samples)
+        print(
+            f'| {name} | {median:.2f} s ({args.messages / median / 1000:.0f} k msg/s) | '
+            f'{_all(samples)} | {base / median:.2f}x | {rss:.0f} MiB |'
+        )
+    jobs1 = _median(fleet_results['--jobs 1'])
+    jobs2 = _median(fleet_results['--jobs 2'])
+    total = args.bags * args.fleet_messages
+    print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({args.storage}):\n')
+    print('| run | median | every round (s) | speed vs --jobs 1 | vs --jobs 2 | peak RSS of a worker |')
+    print('| --- | ---: | --- | ---: | ---: | ---: |')
+    for name, samples in fleet_results.items():
+        median = _median(samples)
+        rss = statistics.median(mib for _s, mib in samples)
+        print(
+            f'| {name} | {median:.2f} s ({total / median / 1000:.0f} k msg/s) | {_all(samples)} | '
+            f'{jobs1 / median:.2f}x | {jobs2 / median:.2f}x | {rss:.0f} MiB |'
+        )
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
