@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path
 import re
 import shutil
 import statistics
@@ -28,10 +29,9 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_bag import OUT, ROSBAGS_ALONE, generate, measure  # noqa: E402
+from bench_bag import generate, measure, OUT, ROSBAGS_ALONE  # noqa: E402
 
 # DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
 os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
@@ -40,6 +40,10 @@ PYTHON = sys.executable
 DASK = str(Path(sys.executable).parent / 'dask')
 START_SECONDS = 60
 PEAK_PATTERN = re.compile(r'peak memory of a worker (\d+) MiB')
+
+
+def _command(args: list[str]):
+    return lambda: measure(args)
 
 
 def _tool(*args: str) -> list[str]:
@@ -64,8 +68,14 @@ class Cluster:
         self.processes: list[subprocess.Popen] = []
         scheduler_file = folder / 'scheduler.json'
         self._start(
-            'scheduler', '--host', '127.0.0.1', '--port', '0', '--no-dashboard',
-            '--scheduler-file', str(scheduler_file),
+            'scheduler',
+            '--host',
+            '127.0.0.1',
+            '--port',
+            '0',
+            '--no-dashboard',
+            '--scheduler-file',
+            str(scheduler_file),
         )
         deadline = time.monotonic() + START_SECONDS
         while not scheduler_file.is_file():
@@ -75,8 +85,17 @@ class Cluster:
         self.address = json.loads(scheduler_file.read_text())['address']
         for name in ('w1', 'w2'):
             self._start(
-                'worker', '--scheduler-file', str(scheduler_file), '--host', '127.0.0.1',
-                '--nthreads', '1', '--no-nanny', '--no-dashboard', '--name', name,
+                'worker',
+                '--scheduler-file',
+                str(scheduler_file),
+                '--host',
+                '127.0.0.1',
+                '--nthreads',
+                '1',
+                '--no-nanny',
+                '--no-dashboard',
+                '--name',
+                name,
             )
         from distributed import Client
 
@@ -85,9 +104,7 @@ class Cluster:
 
     def _start(self, *args: str) -> None:
         self.processes.append(
-            subprocess.Popen(
-                [DASK, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
-            )
+            subprocess.Popen([DASK, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         )
 
     def close(self) -> None:
@@ -103,7 +120,7 @@ class Cluster:
 
 
 def load() -> str:
-    """The 1, 5 and 15 minute load averages."""
+    """Return the 1, 5 and 15 minute load averages."""
     return ', '.join(f'{value:.2f}' for value in os.getloadavg())
 
 
@@ -116,7 +133,9 @@ def _rounds(cases: dict, rounds: int) -> dict[str, list[tuple[float, float]]]:
         for name in order:
             results[name].append(cases[name]())
             print(
-                f'round {index + 1} {name}: {results[name][-1][0]:.2f} s', file=sys.stderr, flush=True
+                f'round {index + 1} {name}: {results[name][-1][0]:.2f} s',
+                file=sys.stderr,
+                flush=True,
             )
     return results
 
@@ -135,30 +154,37 @@ def main() -> int:
     parser.add_argument('--messages', type=int, default=1_000_000)
     parser.add_argument('--bags', type=int, default=8)
     parser.add_argument('--fleet-messages', type=int, default=250_000)
-    parser.add_argument('--storage', default='mcap', choices=['sqlite3', 'mcap'])
+    parser.add_argument(
+        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
+    )
     parser.add_argument('--rounds', type=int, default=3)
     args = parser.parse_args()
     OUT.mkdir(exist_ok=True)
-    big = OUT / f'fleet_imu_{args.storage}_{args.messages}'
-    fleet = OUT / f'fleet_{args.bags}x{args.fleet_messages}'
-    if not big.exists():
-        generate(big, args.messages, args.storage)
+    bigs = {storage: OUT / f'fleet_imu_{storage}_{args.messages}' for storage in args.storages}
+    fleet_storage = args.storages[-1]
+    fleet = OUT / f'fleet_{args.bags}x{args.fleet_messages}_{fleet_storage}'
+    for storage, big in bigs.items():
+        if not big.exists():
+            generate(big, args.messages, storage)
     if not fleet.exists():
         for index in range(args.bags):
-            generate(fleet / f'robot{index % 2}' / f'drive_{index}', args.fleet_messages, args.storage)
+            bag = fleet / f'robot{index % 2}' / f'drive_{index}'
+            generate(bag, args.fleet_messages, fleet_storage)
     scratch = Path(tempfile.mkdtemp(prefix='bench_fleet_', dir=OUT))
     print(f'load before: {load()}', file=sys.stderr)
     started_load = load()
     try:
-        single = {
-            'rosbags alone': lambda: measure([PYTHON, '-c', ROSBAGS_ALONE, str(big)]),
-            'bag --parquet': lambda: measure(
+        single = {}
+        for storage, big in bigs.items():
+            single[f'rosbags alone ({storage})'] = _command(
+                [PYTHON, '-c', ROSBAGS_ALONE, str(big)]
+            )
+            single[f'bag --parquet ({storage})'] = _command(
                 _tool('bag', str(big), '--parquet', str(scratch / 'o.parquet'), '--quiet')
-            ),
-            'bag --csv': lambda: measure(
+            )
+            single[f'bag --csv ({storage})'] = _command(
                 _tool('bag', str(big), '--csv', str(scratch / 'o.csv'), '--quiet')
-            ),
-        }
+            )
         single_results = _rounds(single, args.rounds)
         cluster = Cluster(scratch)
         try:
@@ -183,13 +209,15 @@ def main() -> int:
         shutil.rmtree(scratch, ignore_errors=True)
     print(
         f'\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average (1, 5, 15 min) '
-        f'{started_load} before and {load()} after; {args.rounds} rounds, order rotated each round\n'
+        f'{started_load} before and {load()} after; {args.rounds} rounds, order rotated each '
+        'round\n'
     )
-    base = _median(single_results['rosbags alone'])
-    print(f'One bag of {args.messages:,} Imu messages ({args.storage}):\n')
+    print(f'One bag of {args.messages:,} Imu messages:\n')
     print('| run | median | every round (s) | speed vs rosbags alone | peak RSS (median) |')
     print('| --- | ---: | --- | ---: | ---: |')
     for name, samples in single_results.items():
+        storage = name.split('(')[1].rstrip(')')
+        base = _median(single_results[f'rosbags alone ({storage})'])
         median = _median(samples)
         rss = statistics.median(mib for _s, mib in samples)
         print(
@@ -199,8 +227,11 @@ def main() -> int:
     jobs1 = _median(fleet_results['--jobs 1'])
     jobs2 = _median(fleet_results['--jobs 2'])
     total = args.bags * args.fleet_messages
-    print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({args.storage}):\n')
-    print('| run | median | every round (s) | speed vs --jobs 1 | vs --jobs 2 | peak RSS of a worker |')
+    print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({fleet_storage}):\n')
+    print(
+        '| run | median | every round (s) | speed vs --jobs 1 | vs --jobs 2 '
+        '| peak RSS of a worker |'
+    )
     print('| --- | ---: | --- | ---: | ---: | ---: |')
     for name, samples in fleet_results.items():
         median = _median(samples)

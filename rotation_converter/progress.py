@@ -8,6 +8,7 @@ pipes get no control characters.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from typing import Any, Optional, TextIO
@@ -15,6 +16,7 @@ from typing import Any, Optional, TextIO
 __all__ = ['FleetProgress', 'MessageProgress', 'is_terminal']
 
 REDRAW_SECONDS = 0.25
+DEFAULT_COLUMNS = 80  # for a terminal that reports no width
 MIN_SECONDS = 1e-9  # no division by zero in the first instant
 
 
@@ -26,10 +28,22 @@ def is_terminal(stream: Optional[TextIO]) -> bool:
         return False
 
 
+def _columns(stream: TextIO) -> int:
+    """Return the terminal's width (0 when it does not say, as a new pseudo-terminal)."""
+    try:
+        return os.get_terminal_size(stream.fileno()).columns
+    except (AttributeError, OSError, ValueError):
+        return 0
+
+
 def _bar(stream: TextIO, **options: Any) -> Any:
     from tqdm import tqdm  # imported only where a bar is drawn
 
-    return tqdm(file=stream, mininterval=REDRAW_SECONDS, dynamic_ncols=True, **options)
+    if _columns(stream) > 0:
+        options['dynamic_ncols'] = True  # follows the window's width
+    else:
+        options['ncols'] = DEFAULT_COLUMNS
+    return tqdm(file=stream, mininterval=REDRAW_SECONDS, **options)
 
 
 class MessageProgress:
@@ -57,7 +71,7 @@ class MessageProgress:
 
 
 class FleetProgress:
-    """Bags done of a fleet (time left from their rate), with messages read and messages per second.
+    """Bags done of a fleet (time left from their rate), with the messages read and their rate.
 
     ``start(bags)`` once the number of bags is known, ``bag_done`` per bag,
     ``finish()`` at the end.

@@ -1,4 +1,4 @@
-"""Arrow tables of converted orientations: the columns of the bag and fleet tools, as CSV and Parquet.
+"""Arrow tables of converted orientations: the bag and fleet tools' columns, as CSV and Parquet.
 
 ROS-free (numpy and pyarrow only).  One row per sample; columns, in order:
 
@@ -25,9 +25,9 @@ metadata under ``rotation_converter`` (JSON) and in each value column's
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+import json
 from typing import Any, BinaryIO, Optional
 
 import numpy as np
@@ -85,7 +85,7 @@ class Layout:
         return names
 
     def parquet_schema(self) -> pa.Schema:
-        """The Arrow schema of the Parquet files, with the description as metadata."""
+        """Return the Arrow schema of the Parquet files, with the description as metadata."""
         fields = [pa.field('topic', TEXT_TYPE, nullable=False)] if self.with_topic else []
         fields += [
             pa.field('header_stamp', STAMP_TYPE),
@@ -135,7 +135,7 @@ class Block:
         return pa.array(column, type=pa.string()).dictionary_encode()
 
     def _stamped_mask(self) -> Optional[np.ndarray]:
-        """The rows without a header stamp (None when every row has one)."""
+        """Return the rows without a header stamp (None when every row has one)."""
         stamped = np.broadcast_to(np.asarray(self.stamped, dtype=bool), (len(self),))
         return None if stamped.all() else ~stamped
 
@@ -145,13 +145,11 @@ class Block:
 
 
 def _stamps(ns: np.ndarray, missing: Optional[np.ndarray]) -> pa.Array:
-    return pa.array(np.asarray(ns, dtype=np.int64), type=pa.int64(), mask=missing).cast(
-        STAMP_TYPE
-    )
+    return pa.array(np.asarray(ns, dtype=np.int64), type=pa.int64(), mask=missing).cast(STAMP_TYPE)
 
 
 def parquet_table(block: Block, layout: Layout) -> pa.Table:
-    """The block as a table of ``layout.parquet_schema()``."""
+    """Return the block as a table of ``layout.parquet_schema()``."""
     schema = layout.parquet_schema()
     topics, frames = block.text_columns()
     columns: list[pa.Array] = [topics] if layout.with_topic else []
@@ -168,7 +166,7 @@ def parquet_table(block: Block, layout: Layout) -> pa.Table:
 
 
 def open_parquet(sink: BinaryIO, layout: Layout) -> pq.ParquetWriter:
-    """A Parquet writer of ``layout``'s schema on an open binary file (closing it leaves the file open)."""
+    """Start a Parquet writer of ``layout``'s schema on an open binary file (left open by it)."""
     return pq.ParquetWriter(
         sink,
         layout.parquet_schema(),
@@ -178,13 +176,13 @@ def open_parquet(sink: BinaryIO, layout: Layout) -> pq.ParquetWriter:
 
 
 def read_metadata(schema: pa.Schema) -> dict[str, Any]:
-    """The description written by ``Layout.parquet_schema`` ({} when there is none)."""
+    """Return the description written by ``Layout.parquet_schema`` ({} when there is none)."""
     raw = (schema.metadata or {}).get(METADATA_KEY.encode())
     return json.loads(raw) if raw else {}
 
 
 def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Array:
-    """Integer nanoseconds as exact decimal seconds text, e.g. 1700000000.000000005, -0.500000000 (no float)."""
+    """Format integer nanoseconds as exact seconds text, e.g. 1700000000.000000005 (no float)."""
     ns = np.asarray(ns, dtype=np.int64)
     magnitude = np.abs(ns).astype(np.uint64)  # uint64 holds |INT64_MIN|
     whole, fraction = np.divmod(magnitude, np.uint64(NANOSECONDS_PER_SECOND))
@@ -202,12 +200,12 @@ def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Ar
 
 
 def csv_header(layout: Layout) -> bytes:
-    """The CSV header row (column names are plain words: never quoted)."""
+    """Return the CSV header row (column names are plain words: never quoted)."""
     return (','.join(layout.column_names()) + '\n').encode()
 
 
 def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndarray]]:
-    """The block as CSV-ready columns, and which rows need quoted text fields (None: no row)."""
+    """Return the block as CSV-ready columns, and the rows that need quoted text (None: none)."""
     topics, frames = block.text_columns()
     quoted = None
     for column in (topics, frames):

@@ -6,17 +6,17 @@ has Imu, PoseStamped and TF topics with stamps that a float would lose.
 """
 
 import hashlib
-import subprocess
 from pathlib import Path
+import subprocess
 
+from bag_helpers import header, pose, quat, STORE, T, vec, write_bag
+from conftest import installed_command
 import numpy as np
 import pyarrow as pa
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
-from bag_helpers import STORE, T, header, pose, quat, vec, write_bag
-from conftest import installed_command
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 
 BASE_SEC = 1_700_000_000
 ROS1_STORE = get_typestore(Stores.ROS1_NOETIC)
@@ -31,7 +31,7 @@ CORRUPT_BAG = 'fleet/robot2/broken'
 
 
 def quaternions(count, seed):
-    """Unit quaternions (x, y, z, w), with a NaN and a zero one among them (bad samples)."""
+    """Return unit quaternions in x, y, z, w order, with a NaN and a zero one (bad samples)."""
     q = np.random.default_rng(seed).normal(size=(count, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     if count > 3:
@@ -93,7 +93,7 @@ def ros2_messages(count, seed):
 
 
 def write_ros1_bag(path, count, seed):
-    """A ROS 1 bag with one Imu topic."""
+    """Write a ROS 1 bag with one Imu topic."""
     types = ROS1_STORE.types
     with Writer1(path) as writer:
         conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=ROS1_STORE)
@@ -109,12 +109,14 @@ def write_ros1_bag(path, count, seed):
 
 
 def write_large_imu_bag(path, messages, storage='sqlite3', seed=0):
-    """A ROS 2 bag of ``messages`` Imu messages (1000 distinct ones, cycled: quick to write)."""
+    """Write a ROS 2 bag of ``messages`` Imu messages (1000 distinct ones, cycled)."""
     from rosbags.rosbag2 import StoragePlugin, Writer
 
     qs = quaternions(1000, seed)
     raws = [
-        bytes(STORE.serialize_cdr(_imu(header(BASE_SEC, i, 'imu_link'), q, T), 'sensor_msgs/msg/Imu'))
+        bytes(
+            STORE.serialize_cdr(_imu(header(BASE_SEC, i, 'imu_link'), q, T), 'sensor_msgs/msg/Imu')
+        )
         for i, q in enumerate(qs)
     ]
     with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
@@ -136,7 +138,7 @@ def make_large_fleet(root, bags, messages):
 
 
 def make_fleet(root, count=40):
-    """The fleet folder ``root/fleet`` (FLEET_BAGS and CORRUPT_BAG); returns it."""
+    """Write the fleet folder ``root/fleet`` (FLEET_BAGS and CORRUPT_BAG); return it."""
     for index, (name, storage) in enumerate(FLEET_BAGS.items()):
         path = root / name
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -161,7 +163,7 @@ def run_cli(*args, timeout=300):
 
 
 def fleet_command(*args):
-    """The argv of ``rotation_converter fleet ARGS``."""
+    """Return the argv of ``rotation_converter fleet ARGS``."""
     return [*installed_command('rotation_converter'), 'fleet', *map(str, args)]
 
 
@@ -177,17 +179,17 @@ def dataset_files(out):
 
 def hidden_files(out):
     """Names starting with '.' anywhere in the dataset folder (temporaries)."""
-    return [p for p in Path(out).rglob('.*')]
+    return list(Path(out).rglob('.*'))
 
 
 def read_hive(out):
-    """The dataset as pyarrow reads it (partitioning='hive'), dictionaries as plain strings."""
+    """Read the dataset as pyarrow does (partitioning='hive'), dictionaries as plain strings."""
     table = ds.dataset(str(out), partitioning='hive', format='parquet').to_table()
     return plain(table)
 
 
 def plain(table):
-    """A table with dictionary columns cast to strings (dictionaries differ from file to file)."""
+    """Cast dictionary columns to strings (dictionaries differ from file to file)."""
     columns = {}
     for name in table.column_names:
         column = table.column(name)
@@ -198,14 +200,14 @@ def plain(table):
 
 
 def bag_parquet(bag, out_file, *options):
-    """The ``bag`` command's --parquet table of one bag (dictionaries as strings)."""
+    """Return the ``bag`` command's --parquet table of one bag (dictionaries as strings)."""
     result = run_cli('bag', bag, '--parquet', out_file, '--quiet', *options)
     assert result.returncode == 0, result.stderr
     return plain(pq.read_table(out_file))
 
 
 def rows_of(table, **equal):
-    """The rows whose columns equal the given values, in order, without those columns."""
+    """Return the rows whose columns equal the given values, in order, without those columns."""
     mask = None
     for name, value in equal.items():
         this = np.asarray(table.column(name).to_pylist(), dtype=object) == value
@@ -214,7 +216,7 @@ def rows_of(table, **equal):
 
 
 def assert_tables_equal(a, b):
-    """Same columns, types and values (NaN equal to NaN), in the same order."""
+    """Assert the same columns, types and values (NaN equal to NaN), in the same order."""
     assert a.schema.names == b.schema.names
     assert a.num_rows == b.num_rows
     for name in a.schema.names:

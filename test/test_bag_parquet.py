@@ -2,12 +2,12 @@
 
 import hashlib
 
+from bag_helpers import one_line_error, quat, read_csv, run_bag, write_bag
+from fleet_helpers import ros2_messages
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from bag_helpers import one_line_error, quat, read_csv, run_bag, write_bag
-from fleet_helpers import ros2_messages
 
 from rotation_converter.bag import read_orientations
 from rotation_converter.tables import read_metadata
@@ -34,7 +34,9 @@ def _ns(text):
 
 
 def test_parquet_holds_the_csv_rows_typed(bag, tmp_path):
-    result = run_bag(bag, '--parquet', tmp_path / 'o.parquet', '--csv', tmp_path / 'o.csv', '--covariance')
+    result = run_bag(
+        bag, '--parquet', tmp_path / 'o.parquet', '--csv', tmp_path / 'o.csv', '--covariance'
+    )
     assert result.returncode == 0, result.stderr
     assert 'o.parquet (' in result.stdout and 'rows)' in result.stdout
     table = pq.read_table(tmp_path / 'o.parquet')
@@ -68,7 +70,9 @@ def test_parquet_values_equal_the_python_api(bag, tmp_path):
         mine = table.filter(pa.array(topics == series.topic))
         values = np.column_stack([mine.column(c).to_numpy() for c in series.columns])
         np.testing.assert_array_equal(values, series.values)
-        assert mine.column('receive_time').cast(pa.int64()).to_pylist() == series.receive_ns.tolist()
+        assert (
+            mine.column('receive_time').cast(pa.int64()).to_pylist() == series.receive_ns.tolist()
+        )
 
 
 def _sha(path):

@@ -16,9 +16,9 @@ import pyarrow.parquet as pq
 from rotation_converter import __version__
 from rotation_converter.tables import (
     Block,
-    Layout,
     csv_header,
     exact_seconds,
+    Layout,
     open_parquet,
     parquet_table,
     read_metadata,
@@ -76,7 +76,9 @@ def test_csv_reads_back_exactly():
     for i, row in enumerate(rows):
         topic, header, receive, frame, *values, locked = row
         assert topic == block.topics[i] and frame == block.frame_ids[i]
-        assert header == ('' if not stamped[i] else exact_seconds(block.header_ns[i : i + 1])[0].as_py())
+        assert header == (
+            '' if not stamped[i] else exact_seconds(block.header_ns[i : i + 1])[0].as_py()
+        )
         whole, fraction = receive.split('.')
         assert int(whole) * 10**9 + int(fraction) == block.receive_ns[i] and len(fraction) == 9
         got = np.array([float(v) for v in values])

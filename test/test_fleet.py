@@ -8,14 +8,12 @@ its reason; reruns skip what is complete and redo what changed.
 import os
 from pathlib import Path
 
-import pyarrow.dataset as ds
-import pytest
 from fleet_helpers import (
-    CORRUPT_BAG,
-    FLEET_BAGS,
     assert_tables_equal,
     bag_parquet,
+    CORRUPT_BAG,
     dataset_files,
+    FLEET_BAGS,
     hidden_files,
     make_fleet,
     plain,
@@ -23,10 +21,11 @@ from fleet_helpers import (
     rows_of,
     run_cli,
 )
+import pyarrow.dataset as ds
+import pytest
 
-from rotation_converter.fleet import convert_fleet, escape, read_dataset, unescape
-from rotation_converter.fleet import FleetOptions
 from rotation_converter.bag import Options
+from rotation_converter.fleet import convert_fleet, escape, FleetOptions, read_dataset, unescape
 
 TOPICS = ('/imu', '/pose', '/tf')
 
@@ -65,7 +64,7 @@ def test_layout_is_hive_with_reversible_names(converted):
     for part in parts:
         topic, bag, name = part.split('/')
         assert topic.startswith('topic=') and bag.startswith('bag=') and name == 'part-0.parquet'
-        found.add((unescape(topic[len('topic='):]), unescape(bag[len('bag='):])))
+        found.add((unescape(topic[len('topic=') :]), unescape(bag[len('bag=') :])))
     expected = {('/imu', name) for name in FLEET_BAGS}
     expected |= {(t, n) for n, s in FLEET_BAGS.items() if s != 'ros1' for t in ('/pose', '/tf')}
     assert found == expected
@@ -127,7 +126,9 @@ def test_file_metadata_says_what_the_values_are(converted):
     meta = read_metadata(schema)
     assert meta['axes'] == 'sxyz' and meta['units'] == 'radians' and meta['version']
     assert schema.field('roll').metadata == {b'unit': b'rad'}
-    assert str(schema.field('frame_id').type) == 'dictionary<values=string, indices=int32, ordered=0>'
+    assert (
+        str(schema.field('frame_id').type) == 'dictionary<values=string, indices=int32, ordered=0>'
+    )
 
 
 def test_rerun_skips_complete_bags_and_redoes_changed_ones(fleet, tmp_path):
@@ -179,7 +180,9 @@ def test_csv_format_rows_are_the_bag_commands(converted, fleet, tmp_path):
         assert got[0] == lines[0].replace('topic,', '', 1)
         plain_prefix, quoted_prefix = f'{topic},', f'"{topic}",'
         expected = [
-            line[len(plain_prefix) :] if line.startswith(plain_prefix) else line[len(quoted_prefix) :]
+            line[len(plain_prefix) :]
+            if line.startswith(plain_prefix)
+            else line[len(quoted_prefix) :]
             for line in lines[1:]
             if line.startswith((plain_prefix, quoted_prefix))
         ]
@@ -219,8 +222,15 @@ def test_usage_errors_exit_2_with_one_line(fleet, tmp_path):
     out = tmp_path / 'ds'
     _one_line(run_cli('fleet', tmp_path / 'missing', '--out', out), 'missing', 'no such file')
     _one_line(run_cli('fleet', fleet, '--out', out, '--jobs', 0), '--jobs')
-    _one_line(run_cli('fleet', fleet, '--out', out, '--jobs', 2, '--cluster', 'tcp://x:1'), 'not both')
+    _one_line(
+        run_cli('fleet', fleet, '--out', out, '--jobs', 2, '--cluster', 'tcp://x:1'), 'not both'
+    )
     _one_line(run_cli('fleet', fleet, '--out', out, '--axes', 'abc'), '--axes')
+    _one_line(
+        run_cli('fleet', fleet, '--out', out, '--cluster', 'tcp://127.0.0.1:9'),
+        '--cluster tcp://127.0.0.1:9',
+        'cannot reach the scheduler',
+    )
     _one_line(run_cli('fleet', fleet, '--out', out, '--format', 'xml'), '--format')
     _one_line(run_cli('fleet', fleet, '--out', out, '--field', 'nocolon'), '--field')
     empty = tmp_path / 'empty'
@@ -245,5 +255,7 @@ def test_usage_errors_exit_2_with_one_line(fleet, tmp_path):
     inside = fleet / 'robot1' / 'drive_sqlite' / 'ds'
     _one_line(run_cli('fleet', fleet / 'robot1', '--out', inside), 'inside the bag folder')
     assert not inside.exists() and not out.exists()
-    assert (other / 'notes.txt').read_text() == 'mine' and sorted(os.listdir(other)) == ['notes.txt']
+    assert (other / 'notes.txt').read_text() == 'mine' and sorted(os.listdir(other)) == [
+        'notes.txt'
+    ]
     assert Path(a_file).read_text() == 'x'

@@ -7,13 +7,13 @@ equals, byte for byte, that of the embedded local cluster.
 
 import json
 import os
+from pathlib import Path
 import signal
 import sys
-from pathlib import Path
 
-import pytest
 from conftest import wait_for
 from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
+import pytest
 
 BAGS = 6
 MESSAGES = 120_000
@@ -32,8 +32,15 @@ def cluster(tmp_path, start_process):
     scheduler_file = tmp_path / 'scheduler.json'
     scheduler = start_process(
         [
-            DASK, 'scheduler', '--host', '127.0.0.1', '--port', '0', '--no-dashboard',
-            '--scheduler-file', str(scheduler_file),
+            DASK,
+            'scheduler',
+            '--host',
+            '127.0.0.1',
+            '--port',
+            '0',
+            '--no-dashboard',
+            '--scheduler-file',
+            str(scheduler_file),
         ],
         name='dask-scheduler',
     )
@@ -44,8 +51,18 @@ def cluster(tmp_path, start_process):
     for name in ('w1', 'w2'):
         workers[name] = start_process(
             [
-                DASK, 'worker', '--scheduler-file', str(scheduler_file), '--host', '127.0.0.1',
-                '--nthreads', '1', '--no-nanny', '--no-dashboard', '--name', name,
+                DASK,
+                'worker',
+                '--scheduler-file',
+                str(scheduler_file),
+                '--host',
+                '127.0.0.1',
+                '--nthreads',
+                '1',
+                '--no-nanny',
+                '--no-dashboard',
+                '--name',
+                name,
             ],
             name=f'dask-worker-{name}',
         )
@@ -63,7 +80,9 @@ def test_cluster_with_a_killed_worker_gives_the_local_dataset(
     local = tmp_path / 'local'
     assert run_cli('fleet', large_fleet, '--out', local, '--jobs', 2).returncode == 0
     out = tmp_path / 'remote'
-    run = start_process(fleet_command(large_fleet, '--out', out, '--cluster', address), name='fleet')
+    run = start_process(
+        fleet_command(large_fleet, '--out', out, '--cluster', address), name='fleet'
+    )
 
     def busy_worker():
         processing = client.processing()

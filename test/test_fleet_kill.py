@@ -10,9 +10,9 @@ byte for byte, that of a run that was never interrupted.
 import os
 import signal
 
-import pytest
 from conftest import wait_for
 from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
+import pytest
 
 BAGS = 6
 MESSAGES = 120_000
@@ -41,11 +41,13 @@ def _group_alive(pgid):
 
 def _manifest_records(out):
     folder = out / '_manifest'
-    return [p for p in folder.glob('*.json')] if folder.is_dir() else []
+    return list(folder.glob('*.json')) if folder.is_dir() else []
 
 
 @pytest.mark.parametrize('moment', ['first bag finished', 'while the first bags are written'])
-def test_sigkill_and_rerun_equals_a_clean_run(large_fleet, clean_run, tmp_path, start_process, moment):
+def test_sigkill_and_rerun_equals_a_clean_run(
+    large_fleet, clean_run, tmp_path, start_process, moment
+):
     out = tmp_path / 'ds'
     run = start_process(fleet_command(large_fleet, '--out', out, '--jobs', 2), name='fleet')
     if moment == 'first bag finished':

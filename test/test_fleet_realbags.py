@@ -9,8 +9,8 @@ Every bag's rows equal the bag command's --parquet output.
 
 from pathlib import Path
 
-import pytest
 from fleet_helpers import assert_tables_equal, bag_parquet, read_hive, rows_of, run_cli
+import pytest
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 REALBAGS = REPO_ROOT.parent / 'shared' / 'realbags'

@@ -1,4 +1,4 @@
-"""The --csv and --parquet outputs: chunks of converted series to Arrow tables (rotation_converter.tables).
+"""The --csv and --parquet outputs: chunks of converted series to rotation_converter.tables.
 
 One row per sample, the rows of a chunk merged in receive-time order;
 columns and their text or types as rotation_converter.tables says.  Each
@@ -14,11 +14,11 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .. import core
-from ..tables import Block, Layout, csv_header, open_parquet, parquet_table, write_csv_rows
 from .atomic import AtomicFile
 from .conversion import Converted, Options, std_columns, value_columns
 from .errors import BagError
+from .. import core
+from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
 
@@ -26,7 +26,7 @@ ANGLE_COLUMNS = {'angle', 'rotvec_x', 'rotvec_y', 'rotvec_z'}  # angles outside 
 
 
 def table_layout(options: Options, with_topic: bool = True) -> Layout:
-    """The columns and the description (representation, axes, units) of a table of ``options``."""
+    """Return the columns and description (representation, axes, units) of ``options``' table."""
     values = value_columns(options)
     stds = std_columns(options)
     unit = 'deg' if options.degrees else 'rad'
@@ -52,7 +52,7 @@ def table_layout(options: Options, with_topic: bool = True) -> Layout:
 
 
 def block_of(converted: Sequence[Converted], layout: Layout) -> Optional[Block]:
-    """The rows of one chunk (all its series, merged in receive-time order), or None when it has none."""
+    """Merge the rows of one chunk's series in receive-time order (None when it has none)."""
     parts = [c for c in converted if len(c.values)]
     if not parts:
         return None
@@ -71,9 +71,7 @@ def block_of(converted: Sequence[Converted], layout: Layout) -> Optional[Block]:
     receive = np.concatenate([c.rows.receive_ns for c in parts])
     order = np.argsort(receive, kind='stable')
     return Block(
-        np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[
-            order
-        ],
+        np.concatenate([np.full(len(c.values), c.rows.label, dtype=object) for c in parts])[order],
         np.concatenate([np.full(len(c.values), c.rows.stamped) for c in parts])[order],
         np.concatenate([c.rows.stamp_ns for c in parts])[order],
         receive[order],
@@ -84,7 +82,7 @@ def block_of(converted: Sequence[Converted], layout: Layout) -> Optional[Block]:
 
 
 def _values(converted: Converted, with_std: bool) -> np.ndarray:
-    """The value columns, then the standard deviations when they are written."""
+    """Return the value columns, then the standard deviations when they are written."""
     return np.hstack((converted.values, converted.std)) if with_std else converted.values
 
 
@@ -117,7 +115,9 @@ class _TableOutput:
         try:
             self._write(block)
         except OSError as exc:
-            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+            raise BagError(
+                str(self.target.final), f'cannot write ({exc.strerror or exc})'
+            ) from None
 
     def _write(self, block: Block) -> None:
         raise NotImplementedError
@@ -130,7 +130,9 @@ class _TableOutput:
         try:
             self._close()
         except OSError as exc:
-            raise BagError(str(self.target.final), f'cannot write ({exc.strerror or exc})') from None
+            raise BagError(
+                str(self.target.final), f'cannot write ({exc.strerror or exc})'
+            ) from None
         self.target.finish()
 
     def discard(self) -> None:

@@ -9,8 +9,8 @@ Python: ``convert_fleet(sources, out, options)`` -> FleetSummary, and
 from .command import main
 from .dataset import read_dataset
 from .discovery import BagSource, escape, find_bags, unescape
-from .engine import FleetSummary, convert_fleet
-from .task import FORMATS, BagResult, FleetOptions
+from .engine import convert_fleet, FleetSummary
+from .task import BagResult, FleetOptions, FORMATS
 
 __all__ = [
     'FORMATS',

@@ -1,4 +1,4 @@
-"""``rotation_converter fleet SOURCE... --out DIR``: a fleet's bags to one Hive-partitioned dataset.
+"""``rotation_converter fleet SOURCE... --out DIR``: a fleet's bags to one Hive dataset.
 
 Exit status: 0 when every bag converted (or was complete already), 1 when
 any bag failed (each is listed in the summary with its reason), 2 for a
@@ -13,6 +13,8 @@ import signal
 import sys
 from typing import Optional, Sequence
 
+from .engine import convert_fleet
+from .task import FleetOptions, FORMATS
 from ..bag.command import (
     _on_sigterm,
     _OneLineParser,
@@ -22,8 +24,6 @@ from ..bag.command import (
 )
 from ..bag.errors import BagError
 from ..progress import FleetProgress
-from .engine import convert_fleet
-from .task import FORMATS, FleetOptions
 
 __all__ = ['build_parser', 'main']
 
@@ -35,7 +35,7 @@ EXIT_TERMINATED = 143
 
 
 def build_parser() -> _OneLineParser:
-    """Build the command's options: the dataset, the engine, and the bag command's conversion options."""
+    """Build the options: the dataset, the engine, and the bag command's conversion options."""
     parser = _OneLineParser(
         prog=PROG,
         description='Convert the orientations of many recordings (ROS 2 sqlite3/mcap, ROS 1 bags) '

@@ -1,4 +1,4 @@
-"""The fleet dataset on disk: Hive partitions, the manifest of finished bags, cleaning up, reading back.
+"""The fleet dataset on disk: Hive partitions, the manifest of finished bags, cleanup, reading.
 
 Layout of DIR::
 
@@ -19,16 +19,16 @@ until renamed, so dataset readers, which skip names starting with ``.`` or
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import json
 import os
-import shutil
-from collections.abc import Iterator
 from pathlib import Path
+import shutil
 from typing import Any, Optional, Union
 
-from ..bag.atomic import TEMPORARY_SUFFIX, AtomicFile, publish_all
+from .discovery import BagSource, escape, METADATA_FILE
+from ..bag.atomic import AtomicFile, publish_all, TEMPORARY_SUFFIX
 from ..bag.errors import BagError
-from .discovery import METADATA_FILE, BagSource, escape
 
 __all__ = [
     'MANIFEST_DIR',
@@ -53,7 +53,7 @@ PathArg = Union[str, 'os.PathLike[str]']
 
 
 def partition_path(topic: str, bag: str, fmt: str) -> str:
-    """The partition file of one series of one bag, relative to DIR ('/'-separated)."""
+    """Return the partition file of one series of one bag, relative to DIR ('/'-separated)."""
     return f'{TOPIC_KEY}={escape(topic)}/{BAG_KEY}={escape(bag)}/{PART_NAME}{FORMAT_SUFFIXES[fmt]}'
 
 
@@ -62,7 +62,7 @@ def _record_path(out: Path, bag: str) -> Path:
 
 
 def check_out(out: Path) -> None:
-    """Refuse (BagError) an output that is a file, or a folder with other things than a fleet dataset."""
+    """Refuse (BagError) an output that is a file, or a folder with other files than a dataset."""
     if out.is_file():
         raise BagError(f'--out {out}', 'is a file; give a folder for the dataset')
     if not out.is_dir():
@@ -95,7 +95,7 @@ def input_files(source: BagSource) -> list[dict[str, Any]]:
 
 
 def load_record(out: Path, bag: str) -> Optional[dict[str, Any]]:
-    """The manifest record of a bag, or None (none, unreadable, or a partition missing)."""
+    """Return the manifest record of a bag, or None (none, unreadable, or a partition missing)."""
     try:
         record = json.loads(_record_path(out, bag).read_text())
     except (OSError, ValueError):
@@ -123,7 +123,7 @@ def write_record(out: Path, record: dict[str, Any]) -> None:
 
 
 def _bag_folders(out: Path, bag: str) -> Iterator[Path]:
-    """The existing ``topic=*/bag=<bag>`` folders."""
+    """Yield the existing ``topic=*/bag=<bag>`` folders."""
     name = f'{BAG_KEY}={escape(bag)}'
     try:
         topics = [entry for entry in os.scandir(out) if entry.name.startswith(f'{TOPIC_KEY}=')]
@@ -154,7 +154,7 @@ def remove_bag(out: Path, bag: str) -> None:
 
 
 def sweep_temporaries(out: Path) -> None:
-    """Remove the hidden temporaries that a killed run left (in partition folders and the manifest)."""
+    """Remove the hidden temporaries that a killed run left (partition folders, the manifest)."""
     if not out.is_dir():
         return
     folders = [out / MANIFEST_DIR]
@@ -220,7 +220,9 @@ def read_dataset(out: PathArg, *, as_arrow: bool = False) -> Any:
         import pyarrow.csv as pa_csv
 
         text = {name: pa.string() for name in ('header_stamp', 'receive_time', 'frame_id')}
-        file_format: Any = ds.CsvFileFormat(convert_options=pa_csv.ConvertOptions(column_types=text))
+        file_format: Any = ds.CsvFileFormat(
+            convert_options=pa_csv.ConvertOptions(column_types=text)
+        )
     else:
         file_format = 'parquet'
     if files:
@@ -230,7 +232,9 @@ def read_dataset(out: PathArg, *, as_arrow: bool = False) -> Any:
     else:
         import pyarrow as pa
 
-        table = pa.table({TOPIC_KEY: pa.array([], pa.string()), BAG_KEY: pa.array([], pa.string())})
+        table = pa.table(
+            {TOPIC_KEY: pa.array([], pa.string()), BAG_KEY: pa.array([], pa.string())}
+        )
     if as_arrow:
         return table
     try:
@@ -250,4 +254,3 @@ def _partition_schema() -> Any:
     import pyarrow as pa
 
     return pa.schema([(TOPIC_KEY, pa.string()), (BAG_KEY, pa.string())])
-

@@ -15,9 +15,9 @@ between machines that mount the data at different places.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+import os
 from pathlib import Path
 from typing import Optional
 from urllib.parse import quote, unquote
@@ -41,12 +41,12 @@ class BagSource:
 
 
 def escape(name: str) -> str:
-    """A name as one reversible path segment: percent-encoding of everything but letters, digits and _.-~."""
+    """Encode a name as one reversible path segment (percent-encode all but [A-Za-z0-9_.-~])."""
     return quote(name, safe='')
 
 
 def unescape(segment: str) -> str:
-    """The name that ``escape`` encoded."""
+    """Decode the name that ``escape`` encoded."""
     return unquote(segment)
 
 
@@ -97,7 +97,7 @@ def _bags_of(source: Path, skip: Optional[Path]) -> list[Path]:
 
 
 def find_bags(sources: Sequence[Path], out: Optional[Path] = None) -> list[BagSource]:
-    """Every bag of the SOURCEs, named; BagError for a missing SOURCE, one without bags, or a name clash.
+    """Find and name every bag of the SOURCEs; BagError for a missing SOURCE, no bag, a name clash.
 
     The same bag reached twice (a SOURCE and a folder holding it) and two
     bags with one name are errors naming both paths.

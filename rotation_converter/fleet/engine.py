@@ -10,39 +10,39 @@ appear only once complete, and its manifest record after them.
 
 from __future__ import annotations
 
-import logging
-import os
-import secrets
-import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+import logging
+import os
 from pathlib import Path
+import secrets
+import time
 from typing import Any, Optional, Union
 
+from .dataset import (
+    check_out,
+    input_files,
+    load_record,
+    MANIFEST_DIR,
+    sweep_temporaries,
+)
+from .discovery import BagSource, find_bags, METADATA_FILE
+from .task import (
+    bag_record,
+    BagJob,
+    BagResult,
+    COMPLETE,
+    convert_one,
+    CONVERTED,
+    FAILED,
+    FleetOptions,
+    FORMATS,
+)
 from ..bag.conversion import Options
 from ..bag.errors import BagError
 from ..bag.pipeline import check_options
 from ..bag.reading import parse_fields
-from .dataset import (
-    MANIFEST_DIR,
-    check_out,
-    input_files,
-    load_record,
-    sweep_temporaries,
-)
-from .discovery import METADATA_FILE, BagSource, find_bags
-from .task import (
-    COMPLETE,
-    CONVERTED,
-    FAILED,
-    FORMATS,
-    BagJob,
-    BagResult,
-    FleetOptions,
-    bag_record,
-    convert_one,
-)
 
 __all__ = ['FleetSummary', 'convert_fleet']
 
@@ -55,7 +55,7 @@ MEBIBYTE = 1024 * 1024
 
 @dataclass
 class FleetSummary:
-    """What a fleet run did: one BagResult per bag (in name order), the time taken, the dataset folder."""
+    """What a fleet run did: a BagResult per bag (in name order), the time taken, the dataset."""
 
     out: str
     bags: list[BagResult] = field(default_factory=list)
@@ -91,7 +91,7 @@ class FleetSummary:
         return max((bag.peak_rss for bag in self.bags), default=0)
 
     def paragraph(self) -> str:
-        """The summary the command prints: counts, rate, then one line per failed bag."""
+        """Return the summary the command prints: counts, rate, then one line per failed bag."""
         rows = sum(bag.rows for bag in self.converted)
         rate = self.messages / self.seconds if self.seconds > 0 else 0.0
         text = (
@@ -130,7 +130,9 @@ def _check_out_outside_bags(out: Path, bags: Sequence[BagSource]) -> None:
     real = Path(os.path.realpath(out))
     for bag in bags:
         if Path(os.path.realpath(bag.path)) == real:
-            raise BagError(f'--out {out}', f'is the input bag {bag.path}; refusing to write over it')
+            raise BagError(
+                f'--out {out}', f'is the input bag {bag.path}; refusing to write over it'
+            )
     for folder in real.parents:
         if (folder / METADATA_FILE).is_file():
             raise BagError(
@@ -139,7 +141,7 @@ def _check_out_outside_bags(out: Path, bags: Sequence[BagSource]) -> None:
 
 
 def _is_complete(out: Path, job: BagJob) -> Optional[BagResult]:
-    """The result of a bag that an earlier run finished with this input and these options, else None."""
+    """Return the result of a bag finished earlier with this input and these options, else None."""
     record = load_record(out, job.source.name)
     if record is None:
         return None
@@ -163,7 +165,7 @@ def _is_complete(out: Path, job: BagJob) -> Optional[BagResult]:
 
 @contextmanager
 def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
-    """A Dask client: of the scheduler at ``cluster``, or of a LocalCluster of ``jobs`` processes."""
+    """Yield a Dask client of the scheduler at ``cluster``, or of a LocalCluster of ``jobs``."""
     from distributed import Client, LocalCluster
 
     logging.getLogger('distributed').setLevel(logging.ERROR)
@@ -182,7 +184,7 @@ def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
             processes=True,
             host=LOOPBACK,
             scheduler_port=0,
-            # No dashboard; the HTTP servers that remain (health checks) on loopback, any free port.
+            # No dashboard; the HTTP servers that remain (health checks): loopback, a free port.
             dashboard_address=f'{LOOPBACK}:0',
             worker_dashboard_address=f'{LOOPBACK}:0',
             scheduler_kwargs={'dashboard': False},
@@ -207,7 +209,7 @@ def convert_fleet(
     force: bool = False,
     progress: Any = None,
 ) -> FleetSummary:
-    """Convert every bag of ``sources`` into the Hive-partitioned dataset ``out``; return what became of each.
+    """Convert every bag of ``sources`` into the Hive dataset ``out``; say what became of each.
 
     ``sources``: bags or folders searched for bags (see discovery).
     ``options``: FleetOptions (or the bag tool's Options); ``jobs``: worker
@@ -225,11 +227,6 @@ def convert_fleet(
     check_out(out_path)
     bags = find_bags([Path(source) for source in sources], out_path)
     _check_out_outside_bags(out_path, bags)
-    try:
-        (out_path / MANIFEST_DIR).mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise BagError(f'--out {out}', f'cannot write ({exc.strerror or exc})') from None
-    sweep_temporaries(out_path)
     summary = FleetSummary(str(out))
     if progress is not None:
         progress.start(len(bags))
@@ -246,13 +243,25 @@ def convert_fleet(
                 progress.bag_done(0)
     if todo:
         workers = min(jobs or os.cpu_count() or 1, len(todo))
-        with _client(workers, cluster) as client:
+        with _client(workers, cluster) as client:  # a scheduler out of reach: nothing written
+            _prepare(out, out_path)
             summary.workers = _workers(client)
             results.update(_run(client, todo, progress))
+    else:
+        _prepare(out, out_path)
     sweep_temporaries(out_path)
     summary.bags = [results[bag.name] for bag in bags]
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+def _prepare(out: PathArg, out_path: Path) -> None:
+    """Create DIR and its manifest folder, and remove what a killed run left hidden."""
+    try:
+        (out_path / MANIFEST_DIR).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BagError(f'--out {out}', f'cannot write ({exc.strerror or exc})') from None
+    sweep_temporaries(out_path)
 
 
 def _run(client: Any, todo: Sequence[BagJob], progress: Any) -> dict[str, BagResult]:
@@ -261,9 +270,7 @@ def _run(client: Any, todo: Sequence[BagJob], progress: Any) -> dict[str, BagRes
 
     token = secrets.token_hex(4)
     futures = {
-        client.submit(
-            convert_one, job, key=f'rotation_converter-{token}-{index}', pure=False
-        ): job
+        client.submit(convert_one, job, key=f'rotation_converter-{token}-{index}', pure=False): job
         for index, job in enumerate(todo)
     }
     results: dict[str, BagResult] = {}
@@ -271,7 +278,7 @@ def _run(client: Any, todo: Sequence[BagJob], progress: Any) -> dict[str, BagRes
         job = futures[future]
         try:
             result = future.result()
-        except Exception as exc:  # noqa: B902 - e.g. KilledWorker: the bag failed, the others go on
+        except Exception as exc:  # noqa: B902 - KilledWorker...: the bag failed, the others go on
             result = BagResult(
                 job.source.name,
                 str(job.source.path),

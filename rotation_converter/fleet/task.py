@@ -9,22 +9,22 @@ result, never an exception: the other bags go on.
 
 from __future__ import annotations
 
-import resource
-import time
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+import resource
+import time
 from typing import Any, Optional
 
+from .dataset import input_files, partition_path, remove_bag, write_record
+from .discovery import BagSource
 from .. import __version__
 from ..bag.atomic import AtomicFile, publish_all
 from ..bag.conversion import Converted, Options
 from ..bag.errors import BagError
 from ..bag.pipeline import convert_bag, not_converted_text
 from ..bag.table_output import block_of, table_layout
-from ..tables import Block, Layout, csv_header, open_parquet, parquet_table, write_csv_rows
-from .dataset import input_files, partition_path, remove_bag, write_record
-from .discovery import BagSource
+from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['FORMATS', 'BagJob', 'BagResult', 'FleetOptions', 'convert_one']
 
@@ -49,7 +49,7 @@ class FleetOptions:
     format: str = 'parquet'
 
     def record(self) -> dict[str, Any]:
-        """The options as the manifest stores them (JSON)."""
+        """Return the options as the manifest stores them (JSON)."""
         record = asdict(self)
         for key in ('topics', 'fields'):
             if record[key] is not None:
@@ -68,7 +68,7 @@ class BagJob:
 
 @dataclass(frozen=True)
 class BagResult:
-    """What became of one bag: converted, complete (skipped: done by an earlier run), or failed (why).
+    """What became of one bag: converted, complete (done by an earlier run), or failed (why).
 
     ``peak_rss``: peak resident memory (bytes) of the worker process that
     converted it, so far.
@@ -98,7 +98,7 @@ class _Partition:
 
 
 class PartitionSet:
-    """The partition files of one bag, one per series, built as hidden temporaries in their folders."""
+    """The partition files of one bag, one per series, built as hidden temporaries beside them."""
 
     def __init__(self, out: Path, bag: str, layout: Layout, fmt: str) -> None:
         self.out = out
@@ -108,7 +108,7 @@ class PartitionSet:
         self.partitions: dict[str, _Partition] = {}
 
     def add_chunk(self, converted: Sequence[Converted]) -> None:
-        """Append the rows of one chunk (the pipeline's chunk_sink), each topic's in receive-time order."""
+        """Append the rows of one chunk (the pipeline's chunk_sink), per topic in receive order."""
         by_label: dict[str, list[Converted]] = {}
         for item in converted:
             by_label.setdefault(item.rows.label, []).append(item)
@@ -168,7 +168,7 @@ class PartitionSet:
         return [self.partitions[label] for label in sorted(self.partitions)]
 
     def manifest(self) -> list[dict[str, Any]]:
-        """The partitions as the manifest lists them."""
+        """Return the partitions as the manifest lists them."""
         return [
             {'path': part.path, 'topic': part.topic, 'rows': part.rows} for part in self._ordered()
         ]
@@ -179,7 +179,7 @@ def _peak_rss() -> int:
 
 
 def bag_record(job: BagJob, files: list[dict[str, Any]]) -> dict[str, Any]:
-    """What identifies a finished bag: its input files, the options, the format, the version."""
+    """Return what identifies a finished bag: input files, options, format, version."""
     return {
         'bag': job.source.name,
         'input': str(job.source.path),
