@@ -8,6 +8,7 @@ its reason; reruns skip what is complete and redo what changed.
 import os
 from pathlib import Path
 
+from bag_helpers import one_line_error
 from fleet_helpers import (
     assert_tables_equal,
     bag_parquet,
@@ -210,50 +211,42 @@ def test_python_api(fleet, tmp_path):
     assert [bag.status for bag in again.bags] == ['converted', 'converted']  # topics differ now
 
 
-def _one_line(result, *needles):
-    assert result.returncode == 2, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and 'Traceback' not in result.stderr, result.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-
-
-def test_usage_errors_exit_2_with_one_line(fleet, tmp_path):
+def test_usage_errors_exit_2_withone_line_error(fleet, tmp_path):
     out = tmp_path / 'ds'
-    _one_line(run_cli('fleet', tmp_path / 'missing', '--out', out), 'missing', 'no such file')
-    _one_line(run_cli('fleet', fleet, '--out', out, '--jobs', 0), '--jobs')
-    _one_line(
+    one_line_error(run_cli('fleet', tmp_path / 'missing', '--out', out), 'missing', 'no such file')
+    one_line_error(run_cli('fleet', fleet, '--out', out, '--jobs', 0), '--jobs')
+    one_line_error(
         run_cli('fleet', fleet, '--out', out, '--jobs', 2, '--cluster', 'tcp://x:1'), 'not both'
     )
-    _one_line(run_cli('fleet', fleet, '--out', out, '--axes', 'abc'), '--axes')
-    _one_line(
+    one_line_error(run_cli('fleet', fleet, '--out', out, '--axes', 'abc'), '--axes')
+    one_line_error(
         run_cli('fleet', fleet, '--out', out, '--cluster', 'tcp://127.0.0.1:9'),
         '--cluster tcp://127.0.0.1:9',
         'cannot reach the scheduler',
     )
-    _one_line(run_cli('fleet', fleet, '--out', out, '--format', 'xml'), '--format')
-    _one_line(run_cli('fleet', fleet, '--out', out, '--field', 'nocolon'), '--field')
+    one_line_error(run_cli('fleet', fleet, '--out', out, '--format', 'xml'), '--format')
+    one_line_error(run_cli('fleet', fleet, '--out', out, '--field', 'nocolon'), '--field')
     empty = tmp_path / 'empty'
     empty.mkdir()
-    _one_line(run_cli('fleet', empty, '--out', out), 'holds no bag')
-    _one_line(run_cli('fleet', fleet, fleet / 'robot1', '--out', out), 'give each bag once')
+    one_line_error(run_cli('fleet', empty, '--out', out), 'holds no bag')
+    one_line_error(run_cli('fleet', fleet, fleet / 'robot1', '--out', out), 'give each bag once')
     (tmp_path / 'a').mkdir()
     (tmp_path / 'b').mkdir()
     os.symlink(fleet / 'robot1' / 'drive.bag', tmp_path / 'a' / 'x.bag')
     os.symlink(fleet / 'robot2' / 'drive_mcap', tmp_path / 'b' / 'x.bag')
-    _one_line(
+    one_line_error(
         run_cli('fleet', tmp_path / 'a' / 'x.bag', tmp_path / 'b' / 'x.bag', '--out', out),
         'same name',
     )
     a_file = tmp_path / 'file'
     a_file.write_text('x')
-    _one_line(run_cli('fleet', fleet, '--out', a_file), 'is a file')
+    one_line_error(run_cli('fleet', fleet, '--out', a_file), 'is a file')
     other = tmp_path / 'other'
     other.mkdir()
     (other / 'notes.txt').write_text('mine')
-    _one_line(run_cli('fleet', fleet, '--out', other), 'other files than a fleet dataset')
+    one_line_error(run_cli('fleet', fleet, '--out', other), 'other files than a fleet dataset')
     inside = fleet / 'robot1' / 'drive_sqlite' / 'ds'
-    _one_line(run_cli('fleet', fleet / 'robot1', '--out', inside), 'inside the bag folder')
+    one_line_error(run_cli('fleet', fleet / 'robot1', '--out', inside), 'inside the bag folder')
     assert not inside.exists() and not out.exists()
     assert (other / 'notes.txt').read_text() == 'mine' and sorted(os.listdir(other)) == [
         'notes.txt'

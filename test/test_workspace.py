@@ -42,8 +42,10 @@ WORKSPACE_TIMEOUT_S = 1800
 INSTALLED_NODE = os.path.join(
     'install', 'rotation_converter', 'lib', 'rotation_converter', 'rotation_converter_node'
 )
-# Test files that check the development checkout itself (skipped in an install space).
-DEVELOPMENT_ONLY = ('test_workspace', 'test_setup', 'test_library_install')
+# Test files that check the development checkout itself (skipped in an install space), and
+# those of the real recordings in ../shared/realbags beside the checkout (not beside the
+# workspace's copy; skipped, as in a plain clone).
+DEVELOPMENT_ONLY = ('test_workspace', 'test_setup', 'test_library_install', 'realbags')
 
 
 def _ros_prefix_env(tmp_root):
