@@ -158,53 +158,32 @@ def main() -> int:
         '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
     )
     parser.add_argument('--rounds', type=int, default=3)
+    parser.add_argument(
+        '--parts',
+        nargs='+',
+        default=['single', 'fleet'],
+        choices=['single', 'fleet'],
+        help='single: (a) and (b); fleet: (c) and the cluster',
+    )
     args = parser.parse_args()
     OUT.mkdir(exist_ok=True)
     bigs = {storage: OUT / f'fleet_imu_{storage}_{args.messages}' for storage in args.storages}
     fleet_storage = args.storages[-1]
     fleet = OUT / f'fleet_{args.bags}x{args.fleet_messages}_{fleet_storage}'
-    for storage, big in bigs.items():
-        if not big.exists():
-            generate(big, args.messages, storage)
-    if not fleet.exists():
+    if 'single' in args.parts:
+        for storage, big in bigs.items():
+            if not big.exists():
+                generate(big, args.messages, storage)
+    if 'fleet' in args.parts and not fleet.exists():
         for index in range(args.bags):
             bag = fleet / f'robot{index % 2}' / f'drive_{index}'
             generate(bag, args.fleet_messages, fleet_storage)
     scratch = Path(tempfile.mkdtemp(prefix='bench_fleet_', dir=OUT))
-    print(f'load before: {load()}', file=sys.stderr)
     started_load = load()
+    print(f'load before: {started_load}', file=sys.stderr)
     try:
-        single = {}
-        for storage, big in bigs.items():
-            single[f'rosbags alone ({storage})'] = _command(
-                [PYTHON, '-c', ROSBAGS_ALONE, str(big)]
-            )
-            single[f'bag --parquet ({storage})'] = _command(
-                _tool('bag', str(big), '--parquet', str(scratch / 'o.parquet'), '--quiet')
-            )
-            single[f'bag --csv ({storage})'] = _command(
-                _tool('bag', str(big), '--csv', str(scratch / 'o.csv'), '--quiet')
-            )
-        single_results = _rounds(single, args.rounds)
-        cluster = Cluster(scratch)
-        try:
-
-            def fleet_run(*options: str):
-                def run() -> tuple[float, float]:
-                    out = scratch / 'ds'
-                    shutil.rmtree(out, ignore_errors=True)
-                    return measure_fleet(_tool('fleet', str(fleet), '--out', str(out), *options))
-
-                return run
-
-            fleet_cases = {
-                '--jobs 1': fleet_run('--jobs', '1'),
-                '--jobs 2': fleet_run('--jobs', '2'),
-                '--cluster (2 workers)': fleet_run('--cluster', cluster.address),
-            }
-            fleet_results = _rounds(fleet_cases, args.rounds)
-        finally:
-            cluster.close()
+        single_results = _single(bigs, scratch, args.rounds) if 'single' in args.parts else {}
+        fleet_results = _fleet(fleet, scratch, args.rounds) if 'fleet' in args.parts else {}
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     print(
@@ -212,35 +191,82 @@ def main() -> int:
         f'{started_load} before and {load()} after; {args.rounds} rounds, order rotated each '
         'round\n'
     )
-    print(f'One bag of {args.messages:,} Imu messages:\n')
+    if single_results:
+        _print_single(single_results, args.messages)
+    if fleet_results:
+        total = args.bags * args.fleet_messages
+        print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({fleet_storage}):\n')
+        _print_fleet(fleet_results, total)
+    return 0
+
+
+def _single(bigs: dict, scratch: Path, rounds: int) -> dict:
+    """(a) and (b): the bag command against rosbags alone, per storage."""
+    cases = {}
+    for storage, big in bigs.items():
+        cases[f'rosbags alone ({storage})'] = _command([PYTHON, '-c', ROSBAGS_ALONE, str(big)])
+        cases[f'bag --parquet ({storage})'] = _command(
+            _tool('bag', str(big), '--parquet', str(scratch / 'o.parquet'), '--quiet')
+        )
+        cases[f'bag --csv ({storage})'] = _command(
+            _tool('bag', str(big), '--csv', str(scratch / 'o.csv'), '--quiet')
+        )
+    return _rounds(cases, rounds)
+
+
+def _fleet(fleet: Path, scratch: Path, rounds: int) -> dict:
+    """(c): --jobs 1, --jobs 2 and a running 2-worker cluster."""
+
+    def fleet_run(*options: str):
+        def run() -> tuple[float, float]:
+            out = scratch / 'ds'
+            shutil.rmtree(out, ignore_errors=True)
+            return measure_fleet(_tool('fleet', str(fleet), '--out', str(out), *options))
+
+        return run
+
+    cluster = Cluster(scratch)
+    try:
+        cases = {
+            '--jobs 1': fleet_run('--jobs', '1'),
+            '--jobs 2': fleet_run('--jobs', '2'),
+            '--cluster (2 workers)': fleet_run('--cluster', cluster.address),
+        }
+        return _rounds(cases, rounds)
+    finally:
+        cluster.close()
+
+
+def _print_single(results: dict, messages: int) -> None:
+    print(f'One bag of {messages:,} Imu messages:\n')
     print('| run | median | every round (s) | speed vs rosbags alone | peak RSS (median) |')
     print('| --- | ---: | --- | ---: | ---: |')
-    for name, samples in single_results.items():
+    for name, samples in results.items():
         storage = name.split('(')[1].rstrip(')')
-        base = _median(single_results[f'rosbags alone ({storage})'])
+        base = _median(results[f'rosbags alone ({storage})'])
         median = _median(samples)
         rss = statistics.median(mib for _s, mib in samples)
         print(
-            f'| {name} | {median:.2f} s ({args.messages / median / 1000:.0f} k msg/s) | '
+            f'| {name} | {median:.2f} s ({messages / median / 1000:.0f} k msg/s) | '
             f'{_all(samples)} | {base / median:.2f}x | {rss:.0f} MiB |'
         )
-    jobs1 = _median(fleet_results['--jobs 1'])
-    jobs2 = _median(fleet_results['--jobs 2'])
-    total = args.bags * args.fleet_messages
-    print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({fleet_storage}):\n')
+
+
+def _print_fleet(results: dict, total: int) -> None:
+    jobs1 = _median(results['--jobs 1'])
+    jobs2 = _median(results['--jobs 2'])
     print(
         '| run | median | every round (s) | speed vs --jobs 1 | vs --jobs 2 '
         '| peak RSS of a worker |'
     )
     print('| --- | ---: | --- | ---: | ---: | ---: |')
-    for name, samples in fleet_results.items():
+    for name, samples in results.items():
         median = _median(samples)
         rss = statistics.median(mib for _s, mib in samples)
         print(
             f'| {name} | {median:.2f} s ({total / median / 1000:.0f} k msg/s) | {_all(samples)} | '
             f'{jobs1 / median:.2f}x | {jobs2 / median:.2f}x | {rss:.0f} MiB |'
         )
-    return 0
 
 
 if __name__ == '__main__':
