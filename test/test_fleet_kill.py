@@ -1,7 +1,8 @@
 """A fleet run killed with SIGKILL at any moment, then rerun, gives the dataset of an uninterrupted run.
 
 The run (the command and its local cluster's processes: its whole process
-group) is killed once some bags are finished and others are being written;
+group; or the command alone, whose cluster's processes then end too) is killed
+once some bags are finished and others are being written;
 the rerun removes the hidden temporaries and the partitions of unfinished
 bags, converts those again, and the folder then equals, file for file and
 byte for byte, that of a run that was never interrupted.
@@ -44,9 +45,16 @@ def _manifest_records(out):
     return list(folder.glob('*.json')) if folder.is_dir() else []
 
 
-@pytest.mark.parametrize('moment', ['first bag finished', 'while the first bags are written'])
+@pytest.mark.parametrize(
+    'moment, whom',
+    [
+        ('first bag finished', 'group'),
+        ('while the first bags are written', 'group'),
+        ('first bag finished', 'command'),  # its cluster's processes must end with it
+    ],
+)
 def test_sigkill_and_rerun_equals_a_clean_run(
-    large_fleet, clean_run, tmp_path, start_process, moment
+    large_fleet, clean_run, tmp_path, start_process, moment, whom
 ):
     out = tmp_path / 'ds'
     run = start_process(fleet_command(large_fleet, '--out', out, '--jobs', 2), name='fleet')
@@ -57,7 +65,10 @@ def test_sigkill_and_rerun_equals_a_clean_run(
             lambda: hidden_files(out) if out.is_dir() else run.poll() is not None, 120, 0.01
         )
     assert reached and run.poll() is None, f'the run ended before it was killed: {run.output()}'
-    os.killpg(run.pid, signal.SIGKILL)  # the command and its cluster's processes
+    if whom == 'group':
+        os.killpg(run.pid, signal.SIGKILL)  # the command and its cluster's processes
+    else:
+        os.kill(run.pid, signal.SIGKILL)
     assert run.popen.wait(timeout=30) == -signal.SIGKILL
     assert wait_for(lambda: not _group_alive(run.pid), 30), 'a process of the run survived'
     records = len(_manifest_records(out))

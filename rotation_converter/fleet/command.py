@@ -8,6 +8,7 @@ SIGTERM (what finished stays; a rerun goes on from there).
 
 from __future__ import annotations
 
+import logging
 import os
 import signal
 import sys
@@ -81,6 +82,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         fields=tuple(args.field) if args.field else None,
         format=args.format,
     )
+    # Dask's own log lines (a worker lost, a task retried) would bury the summary.
+    logging.getLogger('distributed').setLevel(logging.ERROR)
     progress = FleetProgress(sys.stderr)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:

@@ -168,7 +168,6 @@ def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
     """Yield a Dask client of the scheduler at ``cluster``, or of a LocalCluster of ``jobs``."""
     from distributed import Client, LocalCluster
 
-    logging.getLogger('distributed').setLevel(logging.ERROR)
     if cluster is not None:
         try:
             client = Client(cluster, timeout=CONNECT_SECONDS)
