@@ -201,7 +201,7 @@ def main() -> int:
 
 
 def _single(bigs: dict, scratch: Path, rounds: int) -> dict:
-    """(a) and (b): the bag command against rosbags alone, per storage."""
+    """Measure (a) and (b): the bag command against rosbags alone, per storage."""
     cases = {}
     for storage, big in bigs.items():
         cases[f'rosbags alone ({storage})'] = _command([PYTHON, '-c', ROSBAGS_ALONE, str(big)])

@@ -1,4 +1,4 @@
-"""Shared by the fleet tests: a small fleet of generated bags in mixed storages, running the commands.
+"""Shared by the fleet tests: a small fleet of generated bags in mixed storages, commands.
 
 A fleet folder ``fleet/`` holds, per robot, bags in sqlite3, mcap and ROS 1
 storage (names that need escaping among them) and one corrupt bag; each bag
@@ -168,7 +168,7 @@ def fleet_command(*args):
 
 
 def dataset_files(out):
-    """{relative path: sha256} of every visible file of a dataset folder (hidden ones are listed as such)."""
+    """Return {relative path: sha256} of every file of a dataset folder (hidden ones too)."""
     found = {}
     for path in sorted(Path(out).rglob('*')):
         if path.is_file():

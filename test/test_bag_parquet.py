@@ -1,4 +1,4 @@
-"""``bag --parquet FILE``: the CSV's rows with typed columns, atomic, refused where it would hurt an input."""
+"""``bag --parquet FILE``: the CSV's rows, typed; atomic; refused where it would hurt an input."""
 
 import hashlib
 

@@ -1,4 +1,4 @@
-"""The Arrow tables of the bag and fleet tools (rotation_converter.tables), with numpy 1.26 and 2.x.
+"""The Arrow tables of the bag and fleet tools (rotation_converter.tables), numpy 1.26 and 2.x.
 
 No rosbags needed: the Makefile runs this file in .venv-np126 too.  Stamps
 must be exact (int64 nanoseconds in Parquet, ``sec.nnnnnnnnn`` text in CSV),

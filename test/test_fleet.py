@@ -1,4 +1,4 @@
-"""The fleet command on a generated fleet in mixed storages (sqlite3, mcap, ROS 1), one bag corrupt.
+"""The fleet command on a generated fleet in mixed storages (sqlite3, mcap, ROS 1), one corrupt.
 
 The dataset must hold, for every readable bag, exactly the rows of the bag
 command's --parquet (and --csv) output; the corrupt bag fails alone with

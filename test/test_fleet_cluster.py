@@ -1,4 +1,4 @@
-"""The fleet command on a real Dask cluster: a scheduler and two workers started as processes on 127.0.0.1.
+"""The fleet command on a real Dask cluster: a scheduler and two worker processes on 127.0.0.1.
 
 One worker is killed (SIGKILL) while it converts a bag: Dask runs that task
 again on the other worker, no partial file is visible, and the dataset
@@ -28,7 +28,7 @@ def large_fleet(tmp_path_factory):
 
 @pytest.fixture
 def cluster(tmp_path, start_process):
-    """(scheduler address, {worker name: process}) of a scheduler and two workers, all on 127.0.0.1."""
+    """Start a scheduler and two workers on 127.0.0.1; yield (address, {name: process}, client)."""
     scheduler_file = tmp_path / 'scheduler.json'
     scheduler = start_process(
         [

@@ -1,4 +1,4 @@
-"""A fleet run killed with SIGKILL at any moment, then rerun, gives the dataset of an uninterrupted run.
+"""A fleet run killed with SIGKILL at any moment, then rerun, gives an uninterrupted run's dataset.
 
 The run (the command and its local cluster's processes: its whole process
 group; or the command alone, whose cluster's processes then end too) is killed

@@ -1,4 +1,4 @@
-"""Progress bars (tqdm) of the bag and fleet commands: drawn on a terminal, absent from pipes and logs."""
+"""Progress bars (tqdm) of the bag and fleet commands: on a terminal, never in pipes and logs."""
 
 import fcntl
 import os
@@ -20,7 +20,7 @@ def fleet(tmp_path_factory):
 
 
 def _on_terminal(args):
-    """Run ``args`` with stderr on a pseudo-terminal (stdout piped); return (status, stdout, stderr)."""
+    """Run ``args`` with stderr on a pseudo-terminal; return (status, stdout, stderr)."""
     leader, follower = pty.openpty()
     fcntl.ioctl(follower, termios.TIOCSWINSZ, struct.pack('HHHH', 24, 120, 0, 0))
     try:

@@ -1,4 +1,4 @@
-"""The fleet command on the real recordings of ../shared/realbags/ (skipped when that folder is absent).
+"""The fleet command on the real recordings of ../shared/realbags/ (skipped when absent).
 
 Given as one folder, every readable bag converts, the two talker bags (no
 orientation) convert to no partition, and the gazebo_tutorials folder fails
@@ -18,7 +18,7 @@ GAZEBO_DB3 = REALBAGS / 'gazebo_tutorials' / 'my_bag.db3'
 
 pytestmark = pytest.mark.skipif(
     not REALBAGS.is_dir(),
-    reason=f'no real bags at {REALBAGS} (the shared/ folder beside the checkout; a plain clone has none)',
+    reason=f'no real bags at {REALBAGS} (shared/ beside the checkout; a plain clone has none)',
 )
 
 CONVERTED = {
