@@ -29,7 +29,6 @@ from .conversion import (
     std_columns,
     value_columns,
 )
-from .csv_output import DEFAULT_WORKERS, CsvOutput
 from .errors import BagError
 from .paths import NamedPath, check_paths
 from .plot import PlotOutput
@@ -45,6 +44,7 @@ from .reading import (
     select_topics,
     unread_topics,
 )
+from .table_output import CsvOutput, ParquetOutput, table_layout
 
 __all__ = [
     'Series',
@@ -231,13 +231,15 @@ def convert_bag(
     topics: Optional[Sequence[str]] = None,
     fields: FieldsArg = None,
     csv: Optional[PathArg] = None,
+    parquet: Optional[PathArg] = None,
     out_bag: Optional[PathArg] = None,
     storage: Optional[str] = None,
     plot: Optional[PathArg] = None,
     sink: Optional[Callable[[Converted], None]] = None,
+    chunk_sink: Optional[Callable[[Sequence[Converted]], None]] = None,
     progress: Optional[ProgressCallback] = None,
     chunk_messages: int = CHUNK_MESSAGES,
-    csv_workers: int = DEFAULT_WORKERS,
+    allow_empty: bool = False,
 ) -> Summary:
     """Convert every selected series of the inputs (one recording) and write the outputs asked for.
 
@@ -246,7 +248,10 @@ def convert_bag(
     input or output, before anything is written for an output that is (or
     lies inside) an input, for two outputs that are one file and for an input
     given twice.  The outputs appear together, only when every one of them is
-    complete.  With ``out_bag``, a bag without any orientation is copied.
+    complete.  With ``out_bag``, a bag without any orientation is copied; with
+    ``allow_empty``, such a bag converts to no series instead of a BagError.
+    ``sink`` receives each converted piece of a series, ``chunk_sink`` the
+    pieces of every series of one chunk together.
     """
     started = time.perf_counter()
     check_options(options)
@@ -259,7 +264,12 @@ def convert_bag(
         paths,
         [
             NamedPath(option, Path(path))
-            for option, path in (('--csv', csv), ('--out-bag', out_bag), ('--plot', plot))
+            for option, path in (
+                ('--csv', csv),
+                ('--parquet', parquet),
+                ('--out-bag', out_bag),
+                ('--plot', plot),
+            )
             if path is not None
         ],
     )
@@ -276,20 +286,18 @@ def convert_bag(
             topics,
             options.vector_input,
             field_paths,
-            allow_none=out_bag is not None,
+            allow_none=out_bag is not None or allow_empty,
         )
         sources = selection.sources
-        csv_out = bag_out = plot_out = None
+        csv_out = parquet_out = bag_out = plot_out = None
         if csv is not None:
-            csv_out = CsvOutput(
-                Path(csv),
-                value_columns(options),
-                options.to == 'euler',
-                csv_workers,
-                std_columns(options),
-            )
+            csv_out = CsvOutput(Path(csv), table_layout(options))
             outputs.append(csv_out)
             csv_out.create()
+        if parquet is not None:
+            parquet_out = ParquetOutput(Path(parquet), table_layout(options))
+            outputs.append(parquet_out)
+            parquet_out.create()
         if out_bag is not None:
             bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
             outputs.append(bag_out)
@@ -344,8 +352,11 @@ def convert_bag(
                     plot_out.add(item)
                 if sink is not None:
                     sink(item)
-            if csv_out is not None:
-                csv_out.write(converted)
+            for table_out in (csv_out, parquet_out):
+                if table_out is not None:
+                    table_out.write(converted)
+            if chunk_sink is not None:
+                chunk_sink(converted)
             summary.messages_read += chunk.messages_read
             read.update(chunk.per_topic)
             if progress is not None:
@@ -364,7 +375,7 @@ def convert_bag(
             *selection.notes,
             *(f'{item.topic}: {item.detail}' for item in unread),
         ]
-        if not sources:
+        if not sources and bag_out is not None:
             summary.notes.append(
                 'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
                 'Vector3(Stamped) with --vector-input): the output bag is a copy of the input'
@@ -375,6 +386,8 @@ def convert_bag(
         summary.topics = list(dict.fromkeys(seen.values()))
         if csv_out is not None:
             summary.outputs.append(f'{csv} ({csv_out.rows} rows)')
+        if parquet_out is not None:
+            summary.outputs.append(f'{parquet} ({parquet_out.rows} rows)')
         if bag_out is not None:
             summary.outputs.append(
                 f'{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})'
