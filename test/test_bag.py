@@ -397,7 +397,8 @@ def test_out_bag_copies_input_and_adds_converted_topics(bag, tmp_path):
     assert [(m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) for _, m in euler] == [
         (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) for m in odom
     ]
-    axis, angle = core.quat_to_axis_angle(series_quats('/tf', 'camera'), invalid='nan')
+    # --degrees covers every angle: the axis-angle angle too.
+    axis, angle = core.quat_to_axis_angle(series_quats('/tf', 'camera'), True, invalid='nan')
     aa = got['/tf/camera/axis_angle']
     np.testing.assert_allclose(
         [(m.axis.x, m.axis.y, m.axis.z, m.angle) for _, m in aa],

@@ -7,8 +7,8 @@ also get ``/euler_covariance`` (EulerWithCovarianceStamped, in the units of
 the angles squared, NaN when not available).  The
 new messages keep the source's header (stamp and frame_id; the receive time
 and '' for unstamped types) and its receive time.  Euler angles follow --axes
-and --degrees (stored in the bag's custom data); AxisAngleStamped is always
-radians, as its definition says.
+and --degrees (stored in the bag's custom data), and so do the axis-angle
+angles (every angle follows --degrees).
 """
 
 from __future__ import annotations
@@ -23,6 +23,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 
 from .. import core, messages
 from ..fieldpaths import element_topic
+from ..vocabulary import OUTPUT_KINDS
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
@@ -36,9 +37,9 @@ from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 
 STORAGES = ('sqlite3', 'mcap')
 BAG_VERSION = 9
-EULER_SUFFIX = 'euler'
-AXIS_ANGLE_SUFFIX = 'axis_angle'
-EULER_COVARIANCE_SUFFIX = 'euler_covariance'
+EULER_SUFFIX = OUTPUT_KINDS['euler'].name
+AXIS_ANGLE_SUFFIX = OUTPUT_KINDS['axis_angle'].name
+EULER_COVARIANCE_SUFFIX = OUTPUT_KINDS['euler_covariance'].name
 COVARIANCE_ENTRIES = 9  # float64[9], row-major 3x3
 CUSTOM_DATA_PREFIX = 'rotation_converter.'
 

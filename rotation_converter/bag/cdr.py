@@ -1,11 +1,10 @@
 """Orientation fields straight from serialized ROS 2 messages (CDR), without deserializing them.
 
 Only the header stamp, frame ids and the quaternion or vector are read; the
-rest of each message is skipped.  Byte layouts follow the CDR rules that ROS 2
-(rmw/Fast CDR) uses: a 4-byte encapsulation header (byte 1: 0 big endian,
-1 little endian), then each primitive aligned to its own size relative to the
-end of that header; a string is a uint32 length (including the NUL) and its
-bytes.  The tests check every layout against rosbags' own deserializer.
+rest of each message is skipped.  The byte layouts and the walk through one
+message are rotation_converter.cdr's (shared with the node); this module reads
+whole chunks with numpy.  The tests check every layout against rosbags' own
+deserializer.
 """
 
 from __future__ import annotations
@@ -17,74 +16,25 @@ from typing import Optional, Sequence
 import numpy as np
 
 from .. import messages
+from ..cdr import (
+    align as _align,
+    CDR_LAYOUTS,
+    CdrError,
+    CdrLayout,
+    decode_one as _decode_one,
+    ENCAPSULATION_HEADER_SIZE,
+    endianness as _endianness,
+    FLOAT64_SIZE,
+    HEADER_STRING_LENGTH_OFFSET,
+    HEADER_STRING_OFFSET,
+    string_at as _string_at,
+    TRANSFORM_STAMPED_TYPE,
+)
 
-# Encapsulation header (bytes 0..3): plain CDR, big or little endian; anything else is not read here.
-ENCAPSULATION_HEADER_SIZE = 4
-CDR_BIG_ENDIAN = b'\x00\x00'
-CDR_LITTLE_ENDIAN = b'\x00\x01'
-FLOAT64_SIZE = 8
-# Header = builtin_interfaces/Time (int32 sec, uint32 nanosec) then frame_id's uint32 length.
-HEADER_STRING_LENGTH_OFFSET = 8
-HEADER_STRING_OFFSET = 12
 TF_MESSAGE_TYPE = 'tf2_msgs/msg/TFMessage'
-TRANSFORM_STAMPED_TYPE = 'geometry_msgs/msg/TransformStamped'
 ROTATION_BLOCK_ENTRIES = 9  # a 3x3 rotation covariance, row-major
 
 
-class CdrError(ValueError):
-    """Bytes that are not a message of the expected type; the message says where."""
-
-
-@dataclass(frozen=True)
-class CdrLayout:
-    """Where a type's rotation sits in its CDR bytes.
-
-    ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
-    string (child_frame_id) follows it; ``skip``: float64 values between those
-    and the rotation (a position or translation); ``width``: 4 for a
-    quaternion (x, y, z, w), 3 for a Vector3; ``covariance_size``: float64
-    values of a covariance right after the rotation (36: pose, 9: Imu; 0: none).
-    """
-
-    type_name: str
-    header: bool
-    child_frame: bool
-    skip: int
-    width: int
-    covariance_size: int = 0
-
-
-CDR_LAYOUTS: dict[str, CdrLayout] = {
-    layout.type_name: layout
-    for layout in (
-        CdrLayout('geometry_msgs/msg/Pose', False, False, 3, 4),
-        CdrLayout('geometry_msgs/msg/PoseStamped', True, False, 3, 4),
-        CdrLayout(
-            'geometry_msgs/msg/PoseWithCovariance',
-            False,
-            False,
-            3,
-            4,
-            messages.POSE_COVARIANCE_SIZE,
-        ),
-        CdrLayout(
-            'geometry_msgs/msg/PoseWithCovarianceStamped',
-            True,
-            False,
-            3,
-            4,
-            messages.POSE_COVARIANCE_SIZE,
-        ),
-        CdrLayout('geometry_msgs/msg/Quaternion', False, False, 0, 4),
-        CdrLayout('geometry_msgs/msg/QuaternionStamped', True, False, 0, 4),
-        CdrLayout('geometry_msgs/msg/Transform', False, False, 3, 4),
-        CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
-        CdrLayout('sensor_msgs/msg/Imu', True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE),
-        CdrLayout('nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE),
-        CdrLayout('geometry_msgs/msg/Vector3', False, False, 0, 3),
-        CdrLayout('geometry_msgs/msg/Vector3Stamped', True, False, 0, 3),
-    )
-}
 # TFMessage: a sequence of TransformStamped; the fast decoder reads each element with the TransformStamped layout.
 TF_ROTATION_PATH = 'transforms[*].transform.rotation'
 # The fast decoders, by (type, field path of the rotation): only these pairs are read from the bytes here.
@@ -115,63 +65,6 @@ class DecodedRows:
     element_index: Optional[np.ndarray] = None
     stamped: bool = True
     covariance: Optional[np.ndarray] = None
-
-
-def _align(position: int, size: int) -> int:
-    return (position + size - 1) & -size
-
-
-def _endianness(raw: bytes) -> str:
-    head = raw[:2]
-    if head == CDR_LITTLE_ENDIAN:
-        return '<'
-    if head == CDR_BIG_ENDIAN:
-        return '>'
-    raise CdrError(
-        f'unsupported CDR encapsulation header {bytes(raw[:ENCAPSULATION_HEADER_SIZE]).hex()}'
-    )
-
-
-def _string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
-    """(text, position after it) of the CDR string whose length field is at ``position`` (payload-relative)."""
-    start = ENCAPSULATION_HEADER_SIZE + position
-    (length,) = struct.unpack_from(order + 'I', raw, start)
-    end = start + 4 + length
-    if end > len(raw):
-        raise CdrError(
-            f'string of {length} bytes at offset {start} runs past the end ({len(raw)} bytes)'
-        )
-    text = bytes(raw[start + 4 : end - 1]) if length else b''
-    return text.decode(), position + 4 + length
-
-
-def _decode_one(
-    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
-) -> tuple:
-    """(sec, nanosec, frame_id, child_frame, values, covariance or None, position after what was read) of one message."""
-    sec = nanosec = 0
-    frame_id = child_frame = ''
-    if layout.header:
-        position = _align(position, 4)
-        sec, nanosec = struct.unpack_from(order + 'iI', raw, ENCAPSULATION_HEADER_SIZE + position)
-        frame_id, position = _string_at(raw, position + HEADER_STRING_LENGTH_OFFSET, order)
-    if layout.child_frame:
-        child_frame, position = _string_at(raw, _align(position, 4), order)
-    position = _align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
-    values = struct.unpack_from(
-        f'{order}{layout.width}d', raw, ENCAPSULATION_HEADER_SIZE + position
-    )
-    position += FLOAT64_SIZE * layout.width
-    block = None
-    if covariance and layout.covariance_size:
-        stored = struct.unpack_from(
-            f'{order}{layout.covariance_size}d', raw, ENCAPSULATION_HEADER_SIZE + position
-        )
-        block = [
-            stored[index] for index in messages.rotation_block_indices(layout.covariance_size)
-        ]
-        position += FLOAT64_SIZE * layout.covariance_size
-    return sec, nanosec, frame_id, child_frame, values, block, position
 
 
 def _strings(rows: np.ndarray) -> np.ndarray:

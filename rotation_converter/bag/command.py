@@ -72,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         '--degrees',
         action='store_true',
-        help='angles in degrees (output, and Vector3 input with --vector-input)',
+        help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in the '
+        'output and in Vector3 input with --vector-input',
     )
     parser.add_argument(
         '--vector-input',

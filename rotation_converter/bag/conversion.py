@@ -17,10 +17,10 @@ import numpy as np
 
 from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
+from ..vocabulary import REPRESENTATIONS as TARGETS
+from ..vocabulary import VECTOR_INPUTS
 from .reading import QUATERNION, Rows, SeriesKey
 
-TARGETS = ('euler', 'axis_angle', 'rotation_vector', 'quaternion', 'matrix')
-VECTOR_INPUTS = ('rotation_vector', 'euler')
 QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')
 AXIS_ANGLE_COLUMNS = ('axis_x', 'axis_y', 'axis_z', 'angle')
 ROTATION_VECTOR_COLUMNS = ('rotvec_x', 'rotvec_y', 'rotvec_z')
@@ -75,7 +75,7 @@ class Converted:
     """One chunk of one series after conversion.
 
     ``euler`` and ``gimbal_lock`` are set for Euler output or when asked for;
-    ``axis`` and ``angle`` (radians, for AxisAngleStamped) only when asked for;
+    ``axis`` and ``angle`` (for AxisAngleStamped, in the units of ``degrees``) only when asked for;
     ``covariance`` (N, 3, 3) and ``std`` (N, 3) of the Euler angles, in their
     units (squared), with --covariance (NaN when the series has none or it is
     not available, inf variances at gimbal lock).
@@ -128,7 +128,7 @@ class Converter:
         if opts.covariance:
             covariance, std = self.euler_covariance(rows, quat)
         if want_axis_angle:
-            axis, angle = core.quat_to_axis_angle(quat, False, invalid='nan')
+            axis, angle = core.quat_to_axis_angle(quat, opts.degrees, invalid='nan')
         if opts.to == 'euler':
             values = euler
         elif opts.to == 'axis_angle':

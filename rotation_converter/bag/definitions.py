@@ -5,15 +5,18 @@ from __future__ import annotations
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-AXIS_ANGLE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/AxisAngleStamped'
-EULER_WITH_COVARIANCE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/EulerWithCovarianceStamped'
-VECTOR3_STAMPED_TYPE = 'geometry_msgs/msg/Vector3Stamped'
+from ..vocabulary import (
+    AXIS_ANGLE_STAMPED_TYPE,
+    EULER_WITH_COVARIANCE_STAMPED_TYPE,
+    VECTOR3_STAMPED_TYPE,
+)
+
 # rotation_converter_interfaces/msg/AxisAngleStamped.msg, verbatim (a test compares the two).
 AXIS_ANGLE_STAMPED_MSG = """\
 # A rotation as a unit axis and an angle about it.
 std_msgs/Header header
 geometry_msgs/Vector3 axis  # unit axis
-float64 angle               # radians, in [0, pi]
+float64 angle               # radians in [0, pi], or degrees in [0, 180] where degrees is set
 """
 
 # rotation_converter_interfaces/msg/EulerWithCovarianceStamped.msg, verbatim (a test compares the two).

@@ -28,8 +28,6 @@ from ..fieldpaths import (
     QUATERNION_TYPE,
     FieldPath,
     FieldPathError,
-    check_quaternion_path,
-    find_quaternion_paths,
     element_child_frame,
     element_header,
     element_series_name,
@@ -39,6 +37,16 @@ from ..fieldpaths import (
     resolve_field_path,
     typestore_field_lister,
 )
+from ..vocabulary import (
+    FIELD_SEPARATOR,
+    NoQuaternionField,
+    QUATERNION,
+    RotationSource,
+    rotation_source,
+    SeveralQuaternionFields,
+    split_topic_path,
+    VECTOR,
+)
 from . import cdr
 from .definitions import reference_typestore
 from .errors import BagError
@@ -46,9 +54,6 @@ from .errors import BagError
 # Messages read before the chunk is converted and written: bounds memory whatever the bag's length.
 CHUNK_MESSAGES = 65536
 NANOSECONDS_PER_SECOND = 1_000_000_000
-QUATERNION = 'quaternion'
-VECTOR = 'vector'
-FIELD_SEPARATOR = ':'
 SeriesKey = Any  # topic (str), '<topic>[<i>]' (str) per element without a child frame, or (topic, child_frame)
 QUATERNION_WIDTH = 4
 VECTOR_WIDTH = 3
@@ -173,12 +178,10 @@ def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
     pairs = list(fields.items()) if isinstance(fields, Mapping) else []
     if not isinstance(fields, Mapping):
         for text in fields:
-            topic, separator, path = str(text).partition(FIELD_SEPARATOR)
-            if not separator or not topic or not path:
-                raise BagError(
-                    '--field', f'{text!r} is not TOPIC:PATH (e.g. /robot_state:base.orientation)'
-                )
-            pairs.append((topic, path))
+            try:
+                pairs.append(split_topic_path(str(text), require_path=True))
+            except FieldPathError as exc:
+                raise BagError('--field', str(exc)) from None
     parsed: dict[str, FieldPath] = {}
     for topic, path in pairs:
         if topic in parsed:
@@ -215,25 +218,14 @@ def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
         return False
 
 
-def _covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Layout]:
-    """The standard layout whose covariance belongs to the rotation at ``path`` (only at the type's standard path)."""
-    layout = messages.ORIENTATION_LAYOUTS.get(type_name)
-    if layout is None or layout.covariance is None or format_field_path(path) != layout.value:
-        return None
-    return layout
-
-
-def _source(
-    reader: AnyReader, topic: str, type_name: str, kind: str, path: FieldPath
-) -> TopicSource:
-    text = format_field_path(path)
+def _source(reader: AnyReader, topic: str, rotation: RotationSource) -> TopicSource:
     return TopicSource(
         topic,
-        type_name,
-        kind,
-        path,
-        _fast_decodable(reader, type_name, text),
-        _covariance_layout(type_name, path) if kind == QUATERNION else None,
+        rotation.type_name,
+        rotation.kind,
+        rotation.path,
+        _fast_decodable(reader, rotation.type_name, rotation.path_text),
+        rotation.covariance,
     )
 
 
@@ -268,53 +260,39 @@ def select_topics(
     for topic in candidates:
         type_name = messages.canonical_type_name(types[topic])
         asked = explicit or topic in fields
-        if topic in fields:
-            try:
-                check_quaternion_path(type_name, fields[topic], lister)
-            except FieldPathError as exc:
+        try:
+            rotation = rotation_source(type_name, lister, fields.get(topic))
+        except SeveralQuaternionFields as exc:
+            problem = (
+                f'topic {topic!r} is {type_name}, which has {len(exc.paths)} geometry_msgs/Quaternion fields; '
+                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(exc.paths)}'
+            )
+            if asked:
+                raise BagError(where, problem) from None
+            notes.append('left out ' + problem)
+            continue
+        except FieldPathError as exc:  # a path that does not fit, no quaternion, a missing definition
+            if topic in fields:
                 raise BagError(
                     where,
                     f'--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}',
                 ) from None
-            sources.append(_source(reader, topic, type_name, QUATERNION, fields[topic]))
+            if asked:
+                reason = f'no {QUATERNION_TYPE} field' if isinstance(exc, NoQuaternionField) else exc
+                raise BagError(
+                    where,
+                    f'topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: '
+                    'any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)',
+                ) from None
             continue
-        if type_name in messages.VECTOR_LAYOUTS:
-            if vector_input is not None:
-                sources.append(
-                    _source(reader, topic, type_name, VECTOR, parse_vector_path(type_name))
-                )
-            elif asked:
+        if rotation.kind == VECTOR and vector_input is None:
+            if asked:
                 raise BagError(
                     where,
                     f'topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler',
                 )
             continue
-        try:
-            found = find_quaternion_paths(type_name, lister)
-        except FieldPathError as exc:  # a definition missing from the bag
-            found, missing = [], str(exc)
-        else:
-            missing = ''
-        if len(found) > 1:
-            problem = (
-                f'topic {topic!r} is {type_name}, which has {len(found)} geometry_msgs/Quaternion fields; '
-                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(found)}'
-            )
-            if asked:
-                raise BagError(where, problem)
-            notes.append('left out ' + problem)
-            continue
-        if not found:
-            if asked:
-                reason = missing or f'no {QUATERNION_TYPE} field'
-                raise BagError(
-                    where,
-                    f'topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: '
-                    'any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)',
-                )
-            continue
-        path = parse_field_path(found[0]) if found[0] else ()
-        sources.append(_source(reader, topic, type_name, QUATERNION, path))
+        sources.append(_source(reader, topic, rotation))
     if not sources:
         raise BagError(
             where,
@@ -322,12 +300,6 @@ def select_topics(
             'with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
         )
     return Selection(sources, notes)
-
-
-def parse_vector_path(type_name: str) -> FieldPath:
-    """The field path of a Vector3 type's vector ('' for Vector3 itself)."""
-    value = messages.VECTOR_LAYOUTS[type_name].value
-    return parse_field_path(value) if value else ()
 
 
 def iter_chunks(

@@ -1,0 +1,341 @@
+"""Serialized ROS 2 messages (CDR): where a rotation sits in the bytes; the outputs' bytes.
+
+Shared by the bag tool (bag/cdr.py decodes whole chunks with numpy on top of
+this) and the node's hot loop (one message at a time).  Nothing here imports
+rclpy, rosbags or numpy.
+
+Byte layouts follow the CDR rules that ROS 2 (rmw, Fast CDR) uses: a 4-byte
+encapsulation header (byte 1: 0 big endian, 1 little endian), then each
+primitive aligned to its own size relative to the end of that header; a
+string is a uint32 length (including the terminating NUL) and its bytes.
+Positions below are payload-relative (0 = just after the encapsulation
+header) unless they are called offsets.
+
+The encoders write little-endian plain CDR with zero padding; apart from the
+padding bytes (which rclpy leaves uninitialized) their output is what
+``rclpy.serialization.serialize_message`` gives for the same message (the
+tests compare the two).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import struct
+from typing import Optional, Sequence
+
+from . import messages
+
+__all__ = [
+    'CDR_BIG_ENDIAN',
+    'CDR_LAYOUTS',
+    'CDR_LITTLE_ENDIAN',
+    'ENCAPSULATION_HEADER_SIZE',
+    'ENCAPSULATION_LITTLE_ENDIAN',
+    'FLOAT64_SIZE',
+    'HEADER_STRING_LENGTH_OFFSET',
+    'HEADER_STRING_OFFSET',
+    'TRANSFORM_STAMPED_TYPE',
+    'CdrError',
+    'CdrLayout',
+    'RawReader',
+    'align',
+    'decode_one',
+    'encode_axis_angle_stamped',
+    'encode_euler_with_covariance_stamped',
+    'encode_header',
+    'encode_quaternion_stamped',
+    'encode_vector3_stamped',
+    'endianness',
+    'euler_with_covariance_middle',
+    'scan',
+    'string_at',
+]
+
+# Encapsulation header (bytes 0..3): plain CDR, big or little endian; nothing else is read here.
+ENCAPSULATION_HEADER_SIZE = 4
+CDR_BIG_ENDIAN = b'\x00\x00'
+CDR_LITTLE_ENDIAN = b'\x00\x01'
+# What rclpy writes for a message: plain CDR, little endian, no options.
+ENCAPSULATION_LITTLE_ENDIAN = CDR_LITTLE_ENDIAN + b'\x00\x00'
+FLOAT64_SIZE = 8
+UINT32_SIZE = 4
+# Header = builtin_interfaces/Time (int32 sec, uint32 nanosec) then frame_id's uint32 length.
+STAMP_SIZE = 8
+HEADER_STRING_LENGTH_OFFSET = 8
+HEADER_STRING_OFFSET = 12
+TRANSFORM_STAMPED_TYPE = 'geometry_msgs/msg/TransformStamped'
+
+
+class CdrError(ValueError):
+    """Bytes that are not a message of the expected type; the message says where."""
+
+
+@dataclass(frozen=True)
+class CdrLayout:
+    """Where a type's rotation sits in its CDR bytes.
+
+    ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
+    string (child_frame_id) follows it; ``skip``: float64 values between those
+    and the rotation (a position or translation); ``width``: 4 for a
+    quaternion (x, y, z, w), 3 for a Vector3; ``covariance_size``: float64
+    values of a covariance right after the rotation (36: pose, 9: Imu; 0:
+    none); ``tail``: float64 values after the rotation (and covariance) up to
+    the end of the message (what a complete message still holds: a twist, the
+    Imu's rates).
+    """
+
+    type_name: str
+    header: bool
+    child_frame: bool
+    skip: int
+    width: int
+    covariance_size: int = 0
+    tail: int = 0
+
+
+CDR_LAYOUTS: dict[str, CdrLayout] = {
+    layout.type_name: layout
+    for layout in (
+        CdrLayout('geometry_msgs/msg/Pose', False, False, 3, 4),
+        CdrLayout('geometry_msgs/msg/PoseStamped', True, False, 3, 4),
+        CdrLayout(
+            'geometry_msgs/msg/PoseWithCovariance',
+            False,
+            False,
+            3,
+            4,
+            messages.POSE_COVARIANCE_SIZE,
+        ),
+        CdrLayout(
+            'geometry_msgs/msg/PoseWithCovarianceStamped',
+            True,
+            False,
+            3,
+            4,
+            messages.POSE_COVARIANCE_SIZE,
+        ),
+        CdrLayout('geometry_msgs/msg/Quaternion', False, False, 0, 4),
+        CdrLayout('geometry_msgs/msg/QuaternionStamped', True, False, 0, 4),
+        CdrLayout('geometry_msgs/msg/Transform', False, False, 3, 4),
+        CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
+        # Imu: angular_velocity, its covariance, linear_acceleration, its covariance follow.
+        CdrLayout(
+            'sensor_msgs/msg/Imu', True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE, 24
+        ),
+        # Odometry: the twist (6) and its covariance (36) follow.
+        CdrLayout(
+            'nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE, 42
+        ),
+        CdrLayout('geometry_msgs/msg/Vector3', False, False, 0, 3),
+        CdrLayout('geometry_msgs/msg/Vector3Stamped', True, False, 0, 3),
+    )
+}
+
+_UINT32 = {order: struct.Struct(order + 'I') for order in '<>'}
+_STAMP = {order: struct.Struct(order + 'iI') for order in '<>'}
+_PADDING = tuple(b'\x00' * size for size in range(FLOAT64_SIZE))
+
+
+def align(position: int, size: int) -> int:
+    """``position`` rounded up to a multiple of ``size`` (a power of two)."""
+    return (position + size - 1) & -size
+
+
+def endianness(raw: bytes) -> str:
+    """Return '<' or '>' (struct's byte order) of plain CDR bytes; CdrError for other encodings."""
+    head = raw[:2]
+    if head == CDR_LITTLE_ENDIAN:
+        return '<'
+    if head == CDR_BIG_ENDIAN:
+        return '>'
+    raise CdrError(
+        f'unsupported CDR encapsulation header {bytes(raw[:ENCAPSULATION_HEADER_SIZE]).hex()}'
+    )
+
+
+def _string_end(raw: bytes, position: int, order: str) -> int:
+    """Return the position after the CDR string whose length is at ``position``."""
+    start = ENCAPSULATION_HEADER_SIZE + position
+    (length,) = _UINT32[order].unpack_from(raw, start)
+    end = start + UINT32_SIZE + length
+    if end > len(raw):
+        raise CdrError(
+            f'string of {length} bytes at offset {start} runs past the end ({len(raw)} bytes)'
+        )
+    return position + UINT32_SIZE + length
+
+
+def string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
+    """(text, position after it) of the CDR string whose length field is at ``position``."""
+    end = _string_end(raw, position, order)
+    start = ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE
+    stop = ENCAPSULATION_HEADER_SIZE + end
+    text = bytes(raw[start:stop - 1]) if stop > start else b''
+    return text.decode(), end
+
+
+def scan(
+    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
+) -> tuple[int, int, Optional[tuple[int, int]], tuple, Optional[list[float]], int]:
+    """Walk one message of ``layout`` starting at ``position``.
+
+    Returns (header start, header end, (child frame start, end) or None,
+    rotation values, rotational covariance block (9 floats, row-major, as
+    stored) or None, position after what was read: the rotation, and the
+    covariance when asked for).  The header span covers
+    the stamp and frame_id (length, bytes, NUL); without a header both are
+    ``position``.  Raises CdrError, or struct.error when the bytes end early.
+    """
+    header_start = header_end = position
+    if layout.header:
+        header_start = align(position, UINT32_SIZE)
+        header_end = position = _string_end(raw, header_start + STAMP_SIZE, order)
+    child = None
+    if layout.child_frame:
+        start = align(position, UINT32_SIZE)
+        position = _string_end(raw, start, order)
+        child = (start, position)
+    position = align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
+    values = struct.unpack_from(
+        f'{order}{layout.width}d', raw, ENCAPSULATION_HEADER_SIZE + position
+    )
+    position += FLOAT64_SIZE * layout.width
+    block = None
+    if covariance and layout.covariance_size:
+        stored = struct.unpack_from(
+            f'{order}{layout.covariance_size}d', raw, ENCAPSULATION_HEADER_SIZE + position
+        )
+        block = [
+            stored[index] for index in messages.rotation_block_indices(layout.covariance_size)
+        ]
+        position += FLOAT64_SIZE * layout.covariance_size
+    return header_start, header_end, child, values, block, position
+
+
+def decode_one(
+    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
+) -> tuple:
+    """Decode one message: (sec, nanosec, frame_id, child_frame, values, covariance, end)."""
+    header_start, _header_end, child, values, block, end = scan(
+        raw, layout, order, position, covariance
+    )
+    sec = nanosec = 0
+    frame_id = child_frame = ''
+    if layout.header:
+        sec, nanosec = _STAMP[order].unpack_from(raw, ENCAPSULATION_HEADER_SIZE + header_start)
+        frame_id, _ = string_at(raw, header_start + STAMP_SIZE, order)
+    if child is not None:
+        child_frame, _ = string_at(raw, child[0], order)
+    return sec, nanosec, frame_id, child_frame, values, block, end
+
+
+class RawReader:
+    """Reads one complete little-endian message of a standard type for the node's hot loop.
+
+    ``read(raw)`` gives (header bytes or None, rotation values, covariance
+    block or None).  The header bytes are the payload's std_msgs/Header as it
+    is serialized (stamp, frame_id's length, bytes and NUL), ready to be the
+    start of an output's payload.  Anything that is not exactly such a message
+    raises CdrError: another encapsulation (big endian, XCDR2, ...), bytes
+    that end early or go on past the message, a string without its NUL, or a
+    frame_id that is not UTF-8 or holds a NUL (rclpy would change those when
+    deserializing); the caller then deserializes the message the ordinary way.
+    """
+
+    def __init__(self, layout: CdrLayout, covariance: bool = False) -> None:
+        self.layout = layout
+        self.covariance = covariance and layout.covariance_size > 0
+        # What follows the last value read, to the end of a complete message.
+        unread = layout.tail + (0 if self.covariance else layout.covariance_size)
+        self._rest = FLOAT64_SIZE * unread
+
+    def read(self, raw: bytes) -> tuple[Optional[bytes], tuple, Optional[list[float]]]:
+        """Return (header bytes or None, values, covariance or None) of ``raw``."""
+        if raw[:ENCAPSULATION_HEADER_SIZE] != ENCAPSULATION_LITTLE_ENDIAN:
+            raise CdrError('not little-endian plain CDR')
+        try:
+            start, end, child, values, block, position = scan(
+                raw, self.layout, '<', 0, self.covariance
+            )
+        except struct.error as error:
+            raise CdrError(str(error)) from None
+        if ENCAPSULATION_HEADER_SIZE + position + self._rest != len(raw):
+            raise CdrError('not the size of the message its strings make')
+        if not self.layout.header:
+            return None, values, block
+        frame_start = ENCAPSULATION_HEADER_SIZE + start + HEADER_STRING_OFFSET
+        _check_text(raw, frame_start, ENCAPSULATION_HEADER_SIZE + end)
+        if child is not None:
+            _check_text(
+                raw,
+                ENCAPSULATION_HEADER_SIZE + child[0] + UINT32_SIZE,
+                ENCAPSULATION_HEADER_SIZE + child[1],
+            )
+        header = raw[ENCAPSULATION_HEADER_SIZE + start:ENCAPSULATION_HEADER_SIZE + end]
+        return header, values, block
+
+
+def _check_text(raw: bytes, start: int, stop: int) -> None:
+    """Raise CdrError unless raw[start:stop] is UTF-8 text without NUL, then one NUL."""
+    if stop <= start or raw[stop - 1] != 0 or raw.find(b'\x00', start, stop - 1) != -1:
+        raise CdrError('a string without its NUL terminator, or with a NUL inside')
+    try:
+        raw[start:stop - 1].decode()
+    except UnicodeDecodeError as error:
+        raise CdrError(f'a string that is not UTF-8 ({error})') from None
+
+
+def encode_header(sec: int, nanosec: int, frame_id: str) -> bytes:
+    """Serialize a std_msgs/Header (no encapsulation): stamp, frame_id's length, bytes, NUL."""
+    text = frame_id.encode()
+    return _STAMP['<'].pack(sec, nanosec) + _UINT32['<'].pack(len(text) + 1) + text + b'\x00'
+
+
+_VECTOR3 = struct.Struct('<3d')
+_QUATERNION = struct.Struct('<4d')
+_COVARIANCE = struct.Struct('<9d')
+
+
+def _start(header: bytes) -> bytes:
+    """Return encapsulation, header, and the padding that aligns what follows to 8."""
+    return ENCAPSULATION_LITTLE_ENDIAN + header + _PADDING[-len(header) % FLOAT64_SIZE]
+
+
+def encode_vector3_stamped(header: bytes, values: Sequence[float]) -> bytes:
+    """Serialize a geometry_msgs/Vector3Stamped of a serialized header and (x, y, z)."""
+    return _start(header) + _VECTOR3.pack(*values)
+
+
+def encode_quaternion_stamped(header: bytes, values: Sequence[float]) -> bytes:
+    """Serialize a geometry_msgs/QuaternionStamped of a serialized header and (x, y, z, w)."""
+    return _start(header) + _QUATERNION.pack(*values)
+
+
+def encode_axis_angle_stamped(header: bytes, axis: Sequence[float], angle: float) -> bytes:
+    """Serialize a rotation_converter_interfaces/AxisAngleStamped: header, unit axis, angle."""
+    x, y, z = axis
+    return _start(header) + _QUATERNION.pack(x, y, z, angle)
+
+
+def euler_with_covariance_middle(axes: str, degrees: bool) -> bytes:
+    """Serialize what EulerWithCovarianceStamped holds between angles and covariance.
+
+    That is axes, degrees and the padding before the covariance.
+
+    They depend on ``axes`` and ``degrees`` only (the angles end 8-aligned),
+    so a writer computes them once.
+    """
+    text = axes.encode()
+    middle = _UINT32['<'].pack(len(text) + 1) + text + b'\x00' + (b'\x01' if degrees else b'\x00')
+    return middle + _PADDING[-len(middle) % FLOAT64_SIZE]
+
+
+def encode_euler_with_covariance_stamped(
+    header: bytes, angles: Sequence[float], middle: bytes, covariance: Sequence[float]
+) -> bytes:
+    """Serialize a rotation_converter_interfaces/EulerWithCovarianceStamped.
+
+    Of a serialized header, the angles, ``middle`` (euler_with_covariance_middle)
+    and covariance[9], row-major.
+    """
+    return _start(header) + _VECTOR3.pack(*angles) + middle + _COVARIANCE.pack(*covariance)
