@@ -25,7 +25,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'rotation_converter_node = rotation_converter.node:main',
+            'rotation_converter_node = rotation_converter.ros.main:main',
             'rotation_converter = rotation_converter.cli:main',
             'rotation_converter_bag = rotation_converter.bag:main',
         ],

@@ -6,8 +6,8 @@
     # strings s|r + three axes (sxyz = roll, pitch, yaw about fixed axes; rzyx = yaw,
     # pitch, roll about moving axes; ...), scipy's spellings (xyz, ZYX, ...) or rpy.
     euler_axes: sxyz
-    # Euler angles in degrees (outputs, and vector_input: euler). Axis-angle angles and
-    # rotation vectors are always radians.
+    # Every angle in degrees instead of radians, in and out: Euler angles, the axis-angle
+    # angle and rotation vectors (outputs, and what the vector topic holds).
     degrees: false
     # What the vector topic (and every Vector3/Vector3Stamped input) holds:
     # rotation_vector or euler.
@@ -29,7 +29,11 @@
     # (rotation about the fixed axes, the geometry_msgs reading), body_axes, or rpy (already
     # a covariance of roll, pitch, yaw). See docs/conventions.md, "Orientation uncertainty".
     covariance_interpretation: fixed_axes
-    # auto (match the publishers' reliability and durability), sensor_data, reliable, best_effort.
+    # QoS of the input subscriptions: auto (match the publishers' reliability and
+    # durability), sensor_data, reliable, best_effort.
     qos: auto
+    # QoS of the output publishers: reliable (serves reliable and best-effort subscribers
+    # alike), best_effort, or input (the input subscription's reliability and durability).
+    output_qos: reliable
     # Keep-last history depth of every subscription and publisher, 1..10000.
     queue_depth: 10

@@ -14,13 +14,14 @@ from importlib import import_module
 from typing import NoReturn, Optional, Sequence
 
 from .core import AXES_STRINGS, ConversionError, Representations, convert, euler_angle_names
-from .core.represent import REPRESENTATION_SIZES, REPRESENTATIONS
+from .core.represent import REPRESENTATION_SIZES
+from .vocabulary import REPRESENTATIONS
 
 PROG = 'rotation_converter'
 EXIT_USAGE = 2
 # Sub-command -> module whose main(argv) -> int runs it (imported on demand: they need ROS or rosbags).
 FRONT_ENDS = {
-    'node': 'rotation_converter.node',
+    'node': 'rotation_converter.ros.main',
     'bag': 'rotation_converter.bag',
     'demo': 'rotation_converter.demo',
 }
@@ -44,7 +45,7 @@ def _convert_parser() -> argparse.ArgumentParser:
         prog=f'{PROG} convert',
         description='Convert one rotation to other representations (no ROS needed).',
         epilog='Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; '
-        'matrix is 9 numbers, row-major; angles are radians unless --degrees.',
+        'matrix is 9 numbers, row-major; every angle (rotation vectors too) is radians unless --degrees.',
     )
     parser.add_argument(
         '--from',
@@ -64,7 +65,12 @@ def _convert_parser() -> argparse.ArgumentParser:
         help=f'Euler convention for input and output (default sxyz = roll, pitch, yaw; one of {", ".join(AXES_STRINGS)}, '
         "scipy's xyz/XYZ spellings, or rpy)",
     )
-    parser.add_argument('--degrees', action='store_true', help='Euler angles and angle in degrees')
+    parser.add_argument(
+        '--degrees',
+        action='store_true',
+        help='every angle in degrees, in and out: Euler angles, the axis-angle angle and the '
+        'rotation vector',
+    )
     parser.add_argument(
         '--normalize', action='store_true', help='accept a quaternion whose norm is far from 1'
     )

@@ -1,9 +1,10 @@
 """``rotation_converter demo``: the node with its defaults, a synthetic turning pose, live output.
 
-One process, one executor, three nodes: the rotation_converter node, a
-source publishing a PoseStamped on ``pose`` that turns about x, y and z, and a
-display that prints the node's ``pose/euler`` and ``pose/axis_angle`` as one
-updating line (a line every half second when stdout is not a terminal).
+One process, three nodes on one executor: the rotation_converter node (its
+hot loop on a thread of its own, as when it runs alone), a source publishing
+a PoseStamped on ``pose`` that turns about x, y and z, and a display that
+prints the node's ``pose/euler`` and ``pose/axis_angle`` as one updating line
+(a line every half second when stdout is not a terminal).
 """
 
 from __future__ import annotations
@@ -70,11 +71,14 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
     from rclpy.utilities import remove_ros_args
 
     from .core import euler_to_quat
-    from .node import OUTPUT_KINDS, RotationConverter, _load_interfaces
+    from .ros.hot_loop import running
+    from .ros.interfaces import load_interfaces
+    from .ros.node import RotationConverter
+    from .vocabulary import AXIS_ANGLE_STAMPED_TYPE
 
     argv = list(sys.argv[1:] if argv is None else argv)
     options = _parser().parse_args(remove_ros_args(args=argv))
-    axis_angle_class = _load_interfaces()[0].get(OUTPUT_KINDS['axis_angle'].type_name)
+    axis_angle_class = load_interfaces()[0].get(AXIS_ANGLE_STAMPED_TYPE)
     rclpy.init(args=argv)
     nodes = []
     latest: dict[str, Any] = {'euler': None, 'axis_angle': None}
@@ -120,17 +124,18 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
         )
         deadline = None if options.duration is None else started + options.duration
         next_print = started
-        while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
-            executor.spin_once(timeout_sec=DISPLAY_PERIOD_S / 2)
-            now = time.monotonic()
-            if now >= next_print:
-                line = format_line(latest['euler'], latest['axis_angle'])
-                if tty:
-                    print('\r' + line + '\033[K', end='', file=out, flush=True)
-                    next_print = now + DISPLAY_PERIOD_S
-                else:
-                    print(f'{now - started:5.1f} s  {line}', file=out, flush=True)
-                    next_print = now + LOG_PERIOD_S
+        with running(converter.hot_loop):
+            while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
+                executor.spin_once(timeout_sec=DISPLAY_PERIOD_S / 2)
+                now = time.monotonic()
+                if now >= next_print:
+                    line = format_line(latest['euler'], latest['axis_angle'])
+                    if tty:
+                        print('\r' + line + '\033[K', end='', file=out, flush=True)
+                        next_print = now + DISPLAY_PERIOD_S
+                    else:
+                        print(f'{now - started:5.1f} s  {line}', file=out, flush=True)
+                        next_print = now + LOG_PERIOD_S
         if tty:
             print(file=out)
     except (KeyboardInterrupt, ExternalShutdownException):

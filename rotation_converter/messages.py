@@ -169,34 +169,16 @@ def rotation_block_indices(covariance_size: int) -> tuple[int, ...]:
     raise ValueError(f'no rotational block in a covariance of {covariance_size} entries')
 
 
-def stamp_seconds(stamp: Any) -> float:
-    """builtin_interfaces/Time as float seconds (use sec and nanosec for exact values)."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
 def vector3(classes: MessageClasses, values: Sequence[float]) -> Any:
     """A geometry_msgs/Vector3 of three numbers."""
     x, y, z = values
     return classes['geometry_msgs/msg/Vector3'](x=float(x), y=float(y), z=float(z))
 
 
-def quaternion(classes: MessageClasses, values: Sequence[float]) -> Any:
-    """A geometry_msgs/Quaternion of (x, y, z, w)."""
-    x, y, z, w = values
-    return classes['geometry_msgs/msg/Quaternion'](x=float(x), y=float(y), z=float(z), w=float(w))
-
-
 def vector3_stamped(classes: MessageClasses, header: Any, values: Sequence[float]) -> Any:
     """A geometry_msgs/Vector3Stamped with the given header (kept, not copied)."""
     return classes['geometry_msgs/msg/Vector3Stamped'](
         header=header, vector=vector3(classes, values)
-    )
-
-
-def quaternion_stamped(classes: MessageClasses, header: Any, values: Sequence[float]) -> Any:
-    """A geometry_msgs/QuaternionStamped with the given header."""
-    return classes['geometry_msgs/msg/QuaternionStamped'](
-        header=header, quaternion=quaternion(classes, values)
     )
 
 
@@ -225,44 +207,6 @@ def euler_with_covariance_stamped(
         degrees=bool(degrees),
         covariance=covariance,
     )
-
-
-def fill_vector3_stamped(out: Any, header: Any, values: Sequence[float]) -> Any:
-    """Write header and (x, y, z) into ``out``, a Vector3Stamped of the caller's own (reused between messages)."""
-    out.header = header
-    vector = out.vector
-    vector.x, vector.y, vector.z = values
-    return out
-
-
-def fill_quaternion_stamped(out: Any, header: Any, values: Sequence[float]) -> Any:
-    """Write header and (x, y, z, w) into ``out``, a QuaternionStamped of the caller's own."""
-    out.header = header
-    q = out.quaternion
-    q.x, q.y, q.z, q.w = values
-    return out
-
-
-def fill_axis_angle_stamped(out: Any, header: Any, axis: Sequence[float], angle: float) -> Any:
-    """Write header, unit axis and angle into ``out``, an AxisAngleStamped of the caller's own."""
-    out.header = header
-    vector = out.axis
-    vector.x, vector.y, vector.z = axis
-    out.angle = angle
-    return out
-
-
-def fill_euler_with_covariance_stamped(
-    out: Any, header: Any, angles: Sequence[float], axes: str, degrees: bool, covariance: Any
-) -> Any:
-    """Write into ``out``, an EulerWithCovarianceStamped of the caller's own: angles in the order of axes, covariance 9 numbers row-major."""
-    out.header = header
-    vector = out.angles
-    vector.x, vector.y, vector.z = angles
-    out.axes = axes
-    out.degrees = degrees
-    out.covariance = covariance
-    return out
 
 
 def convert_request_values(request: Any) -> tuple[str, list[float]]:

@@ -1,21 +1,54 @@
 """QoS of the node's subscriptions and publishers: the one place that chooses them.
 
-``qos`` parameter values: ``auto`` matches the publishers found in the graph
-(reliable only when every publisher is reliable, transient local only when
-every publisher is, as topic_tools' relay decides), ``sensor_data`` and
-``best_effort`` are best effort + volatile, ``reliable`` is reliable +
-volatile.  Every profile keeps the last ``queue_depth`` messages.
+``qos`` (the input subscriptions): ``auto`` matches the publishers found in
+the graph (reliable only when every publisher is reliable, transient local
+only when every publisher is, as topic_tools' relay decides), ``sensor_data``
+and ``best_effort`` are best effort + volatile, ``reliable`` is reliable +
+volatile.  ``output_qos`` (the output publishers): ``reliable`` (the
+default: a reliable publisher serves reliable and best-effort subscribers
+alike), ``best_effort``, or ``input`` (the input subscription's policies).
+Every profile keeps the last ``queue_depth`` messages.
 """
 
 from __future__ import annotations
 
 from typing import Iterable, NamedTuple, Optional
 
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    qos_policy_name_from_kind,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+__all__ = [
+    'DEFAULT_OUTPUT_QOS',
+    'DEFAULT_QOS',
+    'DEFAULT_QUEUE_DEPTH',
+    'FIXED_POLICIES',
+    'MATCH_ANY',
+    'OUTPUT_QOS_CHOICES',
+    'QOS_AUTO',
+    'QOS_CHOICES',
+    'QosPolicies',
+    'describe',
+    'incompatibility',
+    'matching_policies',
+    'output_policies',
+    'output_qos_error',
+    'policies_for',
+    'profile',
+    'qos_choice_error',
+    'queue_depth_error',
+]
 
 QOS_AUTO = 'auto'
 QOS_CHOICES: tuple[str, ...] = (QOS_AUTO, 'sensor_data', 'reliable', 'best_effort')
 DEFAULT_QOS = QOS_AUTO
+OUTPUT_QOS_INPUT = 'input'
+OUTPUT_QOS_CHOICES: tuple[str, ...] = ('reliable', 'best_effort', OUTPUT_QOS_INPUT)
+DEFAULT_OUTPUT_QOS = 'reliable'
 DEFAULT_QUEUE_DEPTH = 10
 MIN_QUEUE_DEPTH = 1
 MAX_QUEUE_DEPTH = 10000
@@ -44,6 +77,13 @@ def qos_choice_error(choice: object) -> Optional[str]:
     return f'qos {choice!r} is not one of {", ".join(QOS_CHOICES)}'
 
 
+def output_qos_error(choice: object) -> Optional[str]:
+    """Say why ``choice`` is not a valid ``output_qos`` value, or return None when it is."""
+    if choice in OUTPUT_QOS_CHOICES:
+        return None
+    return f'output_qos {choice!r} is not one of {", ".join(OUTPUT_QOS_CHOICES)}'
+
+
 def queue_depth_error(depth: object) -> Optional[str]:
     """Why ``depth`` is not a valid ``queue_depth``, or None when it is."""
     if (
@@ -68,10 +108,15 @@ def matching_policies(publisher_profiles: Iterable[QoSProfile]) -> QosPolicies:
     )
 
 
-def policies_for(choice: str, publisher_profiles: Iterable[QoSProfile] = ()) -> QosPolicies:
-    """The policies of the ``qos`` choice; ``auto`` matches ``publisher_profiles``."""
-    if choice == QOS_AUTO:
-        return matching_policies(publisher_profiles)
+def policies_for(choice: str) -> QosPolicies:
+    """Return the policies of a fixed ``qos`` choice (auto is matching_policies of the graph)."""
+    return FIXED_POLICIES[choice]
+
+
+def output_policies(choice: str, input_policies: QosPolicies) -> QosPolicies:
+    """Return the policies of the ``output_qos`` choice for an input subscribed with ``input_policies``."""
+    if choice == OUTPUT_QOS_INPUT:
+        return input_policies
     return FIXED_POLICIES[choice]
 
 
@@ -86,5 +131,17 @@ def profile(policies: QosPolicies, depth: int) -> QoSProfile:
 
 
 def describe(policies: QosPolicies) -> str:
-    """'reliable/volatile' and the like, for logs and diagnostics."""
+    """Return 'reliable/volatile' and the like, for logs and diagnostics."""
     return f'{policies.reliability.name.lower()}/{policies.durability.name.lower()}'
+
+
+def incompatibility(policies: QosPolicies, policy_kind: object) -> str:
+    """Say what an incompatible-QoS event on a subscription with ``policies`` means.
+
+    ``policy_kind`` is the event's last_policy_kind (rmw_qos_policy_kind_t).
+    """
+    policy = qos_policy_name_from_kind(policy_kind)
+    return (
+        f'a publisher offers a QoS incompatible with this subscription ({describe(policies)}; '
+        f'policy {policy}): nothing it publishes is received'
+    )

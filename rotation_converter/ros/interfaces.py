@@ -1,0 +1,33 @@
+"""This project's message and service classes (rotation_converter_interfaces), when installed."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+from ..vocabulary import AXIS_ANGLE_STAMPED_TYPE, EULER_WITH_COVARIANCE_STAMPED_TYPE
+
+__all__ = ['CONVERT_SERVICE', 'INTERFACES_HINT', 'INTERFACES_PACKAGE', 'load_interfaces']
+
+INTERFACES_PACKAGE = 'rotation_converter_interfaces'
+CONVERT_SERVICE = '~/convert'
+INTERFACES_HINT = (
+    f'{INTERFACES_PACKAGE} is not importable, so the axis_angle and euler_covariance outputs '
+    f'and the {CONVERT_SERVICE} service are disabled (euler, rotation_vector and quaternion '
+    'outputs still work). Build it with `colcon build --base-paths src/rotation_converter '
+    'src/rotation_converter/rotation_converter_interfaces` and `source install/setup.bash` '
+    '(in this repository: `make setup`)'
+)
+
+
+def load_interfaces() -> tuple[dict[str, Any], Any, Optional[ImportError]]:
+    """Return ({type name: class} of our messages, Convert, None), or ({}, None, the ImportError)."""
+    try:
+        from rotation_converter_interfaces.msg import AxisAngleStamped, EulerWithCovarianceStamped
+        from rotation_converter_interfaces.srv import Convert
+    except ImportError as error:
+        return {}, None, error
+    classes = {
+        AXIS_ANGLE_STAMPED_TYPE: AxisAngleStamped,
+        EULER_WITH_COVARIANCE_STAMPED_TYPE: EulerWithCovarianceStamped,
+    }
+    return classes, Convert, None
