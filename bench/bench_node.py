@@ -1,26 +1,32 @@
-"""Benchmark: the node against an identity relay on the same rclpy executor (not a test).
+"""Benchmark: the node against a stock identity relay, in alternating rounds (not a test).
 
-For each executor (SingleThreadedExecutor, MultiThreadedExecutor, the
-experimental EventsExecutor) and each system under test (SUT) in its own
-process: ``relay`` (PoseStamped pose -> pose/relay, unchanged) and ``node``
-(rotation_converter_node: pose -> pose/euler + pose/axis_angle), this script
-(the driver, one more process) measures
+Systems under test (SUT), each in its own process:
+
+* ``relay``: the stock one-output relay, PoseStamped ``pose`` -> ``pose/relay``
+  unchanged, on rclpy's SingleThreadedExecutor (what a plain rclpy node costs);
+* ``node``: rotation_converter_node with its defaults (``pose`` ->
+  ``pose/euler`` + ``pose/axis_angle``: two outputs per input message);
+* ``raw_relay``: the identity relay on the node's own hot loop, raw bytes in
+  and out: the floor for a Python node here.
+
+The driver (this process) measures, per SUT:
 
 * throughput: a closed loop keeps WINDOW poses in flight; messages/s is
-  completed round trips per second (node: when pose/axis_angle, its last
-  output, arrived; the driver subscribes to both outputs);
-* latency at 1 kHz: stamp -> arrival of the (last) output, p50 and p99;
-  "added" is the node's percentile minus the relay's (same executor);
-* idle CPU of the SUT (1 s without traffic) and how long it takes to exit
-  on SIGINT (an executor that ignores shutdown is killed after SHUTDOWN_TIMEOUT_S).
+  completed round trips per second (for the node: when pose/axis_angle, its
+  last output, arrived; the driver takes both outputs), and the SUT's CPU
+  time per input message over that phase;
+* latency at 1 kHz: stamp -> arrival of the (last) output, p50 and p99, and
+  the driver's own CPU use meanwhile (on two shared cores the driver, which
+  receives two messages per input from the node, bounds the p99).
 
-Throughput on two shared cores varies by tens of percent from one run to the
-next, so relay and node are measured in alternating rounds (``--rounds``,
-default 3) and the table gives each metric's median over the rounds (the
-node's "of relay" is the median of the per-round ratios, listed after the table).
+Two drivers: ``stock`` (rclpy's SingleThreadedExecutor, as a typical client)
+and ``hot`` (the node's hot loop, so that the node's own p99 shows).  Every
+round measures every SUT with every driver, in alternating order; the tables
+show each round and the medians; ratios are taken within a round.
 
-Prints a markdown table.  Run: ``make bench`` or ``.venv/bin/python bench/bench_node.py``.
-DDS stays on shared memory in a private random domain.
+Run: ``make bench`` or ``.venv/bin/python bench/bench_node.py [--rounds N]``.
+DDS stays on shared memory in a private domain (ROTATION_CONVERTER_BENCH_DOMAIN_ID
+or a random one).
 """
 
 from __future__ import annotations
@@ -28,10 +34,13 @@ from __future__ import annotations
 import argparse
 import os
 import random
+import shutil
 import signal
 import statistics
+import struct
 import subprocess
 import sys
+import threading
 import time
 
 WINDOW = 8  # in flight; below the node's default queue_depth (10), so nothing is dropped
@@ -39,46 +48,64 @@ WARMUP_MESSAGES = 500
 THROUGHPUT_S = 4.0
 LATENCY_RATE_HZ = 1000.0
 LATENCY_S = 5.0
-IDLE_S = 1.0
 CONNECT_TIMEOUT_S = 30.0
 SHUTDOWN_TIMEOUT_S = 5.0
 PHASE_TIMEOUT_S = 20.0  # a system under test that stops answering fails its row
 STALL_S = 0.5  # a round trip lost (never expected: reliable, window < depth): re-prime
-EXECUTORS = ('single', 'multi', 'events')
 DEFAULT_ROUNDS = 3
-NODE_EXECUTABLE = os.path.join(sys.prefix, 'bin', 'rotation_converter_node')
+SUTS = ('relay', 'node', 'raw_relay')
+DRIVERS = ('stock', 'hot')
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
+DEPTH = 10
+# Header stamp: bytes 4..12 of a serialized stamped message (after the encapsulation header).
+STAMP_OFFSET = 4
+STAMP = struct.Struct('<iI')
+NS = 1_000_000_000
 
 
-def make_executor(name):
-    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
-
-    if name == 'multi':
-        return MultiThreadedExecutor()
-    if name == 'events':
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor()
-    return SingleThreadedExecutor()
+def node_executable():
+    """Return the installed rotation_converter_node (next to this interpreter, else on PATH)."""
+    here = os.path.join(os.path.dirname(sys.executable), 'rotation_converter_node')
+    return here if os.access(here, os.X_OK) else shutil.which('rotation_converter_node')
 
 
-def run_relay(executor_name):
-    """The identity relay: what the node would cost if converting were free."""
+def reliable_profile():
+    from rotation_converter import qos
+
+    return qos.profile(qos.FIXED_POLICIES['reliable'], DEPTH)
+
+
+def run_relay(raw):
+    """Run an identity relay: stock (SingleThreadedExecutor) or raw on the node's hot loop."""
     import rclpy
     from geometry_msgs.msg import PoseStamped
-    from rclpy.executors import ExternalShutdownException
-
-    from rotation_converter import qos
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     rclpy.init()
     node = rclpy.create_node('bench_relay')
-    profile = qos.profile(qos.FIXED_POLICIES['reliable'], qos.DEFAULT_QUEUE_DEPTH)
+    profile = reliable_profile()
     publisher = node.create_publisher(PoseStamped, 'pose/relay', profile)
-    node.create_subscription(PoseStamped, 'pose', publisher.publish, profile)
-    executor = make_executor(executor_name)
+    executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        executor.spin()
+        if raw:
+            from rotation_converter.ros.hot_loop import HotEntry, HotLoop, running
+
+            loop = HotLoop(node.context, lambda what, error: None)
+            subscription = node.create_subscription(
+                PoseStamped,
+                'pose',
+                publisher.publish,
+                profile,
+                callback_group=loop.group,
+                raw=True,
+            )
+            loop.replace([HotEntry(subscription, publisher.publish)])
+            with running(loop):
+                executor.spin()
+        else:
+            node.create_subscription(PoseStamped, 'pose', publisher.publish, profile)
+            executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
@@ -87,6 +114,7 @@ def run_relay(executor_name):
 
 
 def cpu_seconds(pid):
+    """Return the user + system CPU seconds of a process so far."""
     with open(f'/proc/{pid}/stat') as f:
         fields = f.read().rsplit(')', 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
@@ -98,63 +126,88 @@ def percentile(values, fraction):
 
 
 class Driver:
-    """Publishes poses, receives the SUT's outputs, measures."""
+    """Publishes poses (serialized, stamped with the wall clock) and receives the SUT's outputs.
 
-    def __init__(self, rclpy, kind):
+    ``hot``: outputs are taken raw by a HotLoop on a thread of its own;
+    else by a SingleThreadedExecutor spun by the measuring loop.
+    """
+
+    def __init__(self, rclpy, sut, hot):
         from geometry_msgs.msg import PoseStamped, Vector3Stamped
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.serialization import serialize_message
+
         from rotation_converter_interfaces.msg import AxisAngleStamped
 
-        from rotation_converter import qos
-
         self.rclpy = rclpy
-        self.node = rclpy.create_node(f'bench_driver_{kind}')
-        profile = qos.profile(qos.FIXED_POLICIES['reliable'], qos.DEFAULT_QUEUE_DEPTH)
+        self.hot = hot
+        self.node = rclpy.create_node(f'bench_driver_{sut}_{"hot" if hot else "stock"}')
+        profile = reliable_profile()
         self.publisher = self.node.create_publisher(PoseStamped, 'pose', profile)
+        msg = PoseStamped()
+        msg.header.frame_id = 'base_link'
+        msg.pose.orientation.x, msg.pose.orientation.w = 0.3, 0.9539392014169456
+        self.template = bytearray(serialize_message(msg))
+        topics = (
+            [(PoseStamped, 'pose/relay', True)]
+            if sut != 'node'
+            else [(Vector3Stamped, 'pose/euler', False), (AxisAngleStamped, 'pose/axis_angle', True)]
+        )
+        self.loop = None
+        group = None
+        if hot:
+            from rotation_converter.ros.hot_loop import HotEntry, HotLoop
+
+            self.loop = HotLoop(self.node.context, lambda what, error: None)
+            group = self.loop.group
         self.subscriptions = []
-        if kind == 'relay':
-            self.subscriptions.append(
-                self.node.create_subscription(PoseStamped, 'pose/relay', self._done, profile)
+        entries = []
+        for msg_type, topic, last in topics:
+            callback = self._done if last else _ignore
+            subscription = self.node.create_subscription(
+                msg_type, topic, callback, profile, raw=True, callback_group=group
             )
-        else:
-            self.subscriptions.append(
-                self.node.create_subscription(
-                    Vector3Stamped, 'pose/euler', lambda msg: None, profile
-                )
-            )
-            self.subscriptions.append(
-                self.node.create_subscription(
-                    AxisAngleStamped, 'pose/axis_angle', self._done, profile
-                )
-            )
+            self.subscriptions.append(subscription)
+            if hot:
+                entries.append(HotEntry(subscription, callback))
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
-        self.msg = PoseStamped()
-        self.msg.pose.orientation.x, self.msg.pose.orientation.w = 0.3, 0.9539392014169456
-        self.clock = self.node.get_clock()
+        self.thread = None
+        if hot:
+            self.loop.replace(entries)
+            self.thread = threading.Thread(target=self.loop.run, daemon=True)
+            self.thread.start()
         self.completed = 0
         self.latencies = None
         self.closed_loop = False
-        self.sent = 0
+        self.lock = threading.Lock()
 
     def close(self):
+        if self.loop is not None:
+            self.loop.stop()
+            self.thread.join(5.0)
         self.executor.shutdown()
         self.node.destroy_node()
 
     def publish(self):
-        self.msg.header.stamp = self.clock.now().to_msg()
-        self.publisher.publish(self.msg)
-        self.sent += 1
+        STAMP.pack_into(self.template, STAMP_OFFSET, *divmod(time.time_ns(), NS))
+        self.publisher.publish(bytes(self.template))
 
-    def _done(self, msg):
+    def _done(self, raw):
+        now = time.time_ns()
         self.completed += 1
         if self.latencies is not None:
-            stamp = msg.header.stamp
-            self.latencies.append(
-                self.clock.now().nanoseconds - (stamp.sec * 10**9 + stamp.nanosec)
-            )
+            sec, nanosec = STAMP.unpack_from(raw, STAMP_OFFSET)
+            self.latencies.append(now - (sec * NS + nanosec))
         if self.closed_loop:
             self.publish()
+
+    def spin(self, seconds):
+        """Let messages arrive for ``seconds`` (the hot driver's thread takes them meanwhile)."""
+        if self.hot:
+            time.sleep(seconds)
+        else:
+            self.executor.spin_once(timeout_sec=seconds)
 
     def wait_connected(self, process):
         deadline = time.monotonic() + CONNECT_TIMEOUT_S
@@ -164,17 +217,17 @@ class Driver:
         ):
             if time.monotonic() > deadline or process.poll() is not None:
                 raise RuntimeError('the system under test did not connect')
-            self.executor.spin_once(timeout_sec=0.05)
+            self.spin(0.05)
 
     def closed_loop_run(self, seconds=None, messages=None):
-        """Completed round trips per second with WINDOW in flight."""
-        self.completed, self.sent, self.closed_loop = 0, 0, True
+        """Return completed round trips per second with WINDOW in flight."""
+        self.completed, self.closed_loop = 0, True
         start = last_progress = time.monotonic()
         for _ in range(WINDOW):
             self.publish()
         seen = 0
         while True:
-            self.executor.spin_once(timeout_sec=0.05)
+            self.spin(0.05)
             now = time.monotonic()
             if self.completed != seen:
                 seen, last_progress = self.completed, now
@@ -193,7 +246,7 @@ class Driver:
         return seen / elapsed
 
     def fixed_rate_run(self, rate_hz, seconds):
-        """Latencies (ns) of messages published at ``rate_hz``."""
+        """Return the latencies (ns) of messages published at ``rate_hz``."""
         self.latencies = []
         period = 1.0 / rate_hz
         start = time.monotonic()
@@ -203,7 +256,11 @@ class Driver:
             if now >= next_publish:
                 self.publish()
                 next_publish += period
-            self.executor.spin_once(timeout_sec=max(0.0, next_publish - time.monotonic()))
+            wait = max(0.0, next_publish - time.monotonic())
+            if self.hot:
+                time.sleep(wait)
+            else:
+                self.executor.spin_once(timeout_sec=wait)
         self.drain()
         latencies, self.latencies = self.latencies, None
         return latencies
@@ -211,7 +268,11 @@ class Driver:
     def drain(self, seconds=0.3):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
+            self.spin(0.02)
+
+
+def _ignore(raw):
+    pass
 
 
 def stop(process):
@@ -227,90 +288,145 @@ def stop(process):
         return f'ignored (killed after {SHUTDOWN_TIMEOUT_S:g} s)'
 
 
-def measure(rclpy, kind, executor_name, env):
-    if kind == 'relay':
-        command = [
-            sys.executable,
-            os.path.abspath(__file__),
-            '--relay',
-            '--executor',
-            executor_name,
-        ]
-    else:
-        command = [NODE_EXECUTABLE, '--executor', executor_name]
+def sut_command(sut):
+    if sut == 'node':
+        return [node_executable()]
+    command = [sys.executable, os.path.abspath(__file__), '--relay']
+    return command + (['--raw'] if sut == 'raw_relay' else [])
+
+
+def measure(rclpy, sut, driver_kind, env):
+    """Return one row of measurements of ``sut`` with the ``driver_kind`` driver."""
     process = subprocess.Popen(
-        command,
+        sut_command(sut),
         env=env,
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
-    driver = Driver(rclpy, kind)
+    driver = Driver(rclpy, sut, driver_kind == 'hot')
+    row = {'sut': sut, 'driver': driver_kind, 'error': ''}
     try:
-        try:
-            driver.wait_connected(process)
-            driver.closed_loop_run(messages=WARMUP_MESSAGES)
-        except RuntimeError as error:
-            cpu_before = cpu_seconds(process.pid)
-            driver.drain(IDLE_S)
-            return dict(
-                FAILED,
-                idle_cpu=100.0 * (cpu_seconds(process.pid) - cpu_before) / IDLE_S,
-                error=str(error),
-            )
+        driver.wait_connected(process)
+        driver.closed_loop_run(messages=WARMUP_MESSAGES)
         cpu_before = cpu_seconds(process.pid)
-        driver.drain(IDLE_S)
-        idle_cpu = (cpu_seconds(process.pid) - cpu_before) / IDLE_S
-        cpu_before = cpu_seconds(process.pid)
-        throughput = driver.closed_loop_run(seconds=THROUGHPUT_S)
-        cpu_per_message = (cpu_seconds(process.pid) - cpu_before) / max(driver.completed, 1)
+        row['throughput'] = driver.closed_loop_run(seconds=THROUGHPUT_S)
+        row['cpu_us'] = 1e6 * (cpu_seconds(process.pid) - cpu_before) / max(driver.completed, 1)
+        driver_cpu = cpu_seconds(os.getpid())
         latencies = driver.fixed_rate_run(LATENCY_RATE_HZ, LATENCY_S)
-        expected = int(LATENCY_RATE_HZ * LATENCY_S)
-        return {
-            'throughput': throughput,
-            'cpu_us': 1e6 * cpu_per_message,
-            'p50': percentile(latencies, 0.50) / 1e6 if latencies else float('nan'),
-            'p99': percentile(latencies, 0.99) / 1e6 if latencies else float('nan'),
-            'received': f'{len(latencies)}/{expected}',
-            'idle_cpu': 100.0 * idle_cpu,
-            'error': '',
-        }
+        row['driver_cpu'] = 100.0 * (cpu_seconds(os.getpid()) - driver_cpu) / LATENCY_S
+        row['p50'] = percentile(latencies, 0.50) / 1e6 if latencies else float('nan')
+        row['p99'] = percentile(latencies, 0.99) / 1e6 if latencies else float('nan')
+        row['received'] = len(latencies)
+    except RuntimeError as error:
+        row['error'] = str(error)
     finally:
         driver.close()
-        shutdown = stop(process) if process.poll() is None else f'exited ({process.returncode})'
-        measure.last_shutdown = shutdown
+        row['shutdown'] = (
+            stop(process) if process.poll() is None else f'exited ({process.returncode})'
+        )
+    return row
 
 
-FAILED = {
-    'throughput': float('nan'),
-    'cpu_us': float('nan'),
-    'p50': float('nan'),
-    'p99': float('nan'),
-    'received': '-',
-}
+METRICS = ('throughput', 'cpu_us', 'p50', 'p99', 'driver_cpu', 'received')
+
+
+def table(rows, rounds):
+    """Print the per-round table and the medians, with the node's ratios to the relay."""
+    expected = int(LATENCY_RATE_HZ * LATENCY_S)
+    print(
+        '| round | driver | SUT | throughput (msg/s) | of relay | SUT CPU per msg (us) '
+        '| of relay | p50 (ms) | p99 (ms) | added p50 / p99 (ms) | received at 1 kHz '
+        '| driver CPU at 1 kHz | SIGINT exit | error |'
+    )
+    print('| ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |')
+    for number in range(rounds):
+        for driver_kind in DRIVERS:
+            relay = rows.get((number, driver_kind, 'relay'))
+            for sut in SUTS:
+                r = rows.get((number, driver_kind, sut))
+                if r is None:
+                    continue
+                print(_line(str(number + 1), r, relay, expected))
+    print()
+    print('Medians over the rounds (ratios: medians of the per-round ratios):\n')
+    print(
+        '| driver | SUT | throughput (msg/s) | of relay (min) | SUT CPU per msg (us) | of relay '
+        '| p50 (ms) | p99 (ms) | added p50 / p99 (ms) | received at 1 kHz (min) '
+        '| driver CPU at 1 kHz |'
+    )
+    print('| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |')
+    for driver_kind in DRIVERS:
+        for sut in SUTS:
+            found = [rows[k] for k in rows if k[1:] == (driver_kind, sut) and not rows[k]['error']]
+            if not found:
+                continue
+            pairs = [
+                (rows[k], rows.get((k[0], driver_kind, 'relay')))
+                for k in rows
+                if k[1:] == (driver_kind, sut) and not rows[k]['error']
+            ]
+            median = {m: statistics.median(r[m] for r in found) for m in METRICS}
+            ratio = [r['throughput'] / q['throughput'] for r, q in pairs if q and not q['error']]
+            cpu_ratio = [r['cpu_us'] / q['cpu_us'] for r, q in pairs if q and not q['error']]
+            added50 = [r['p50'] - q['p50'] for r, q in pairs if q and not q['error']]
+            added99 = [r['p99'] - q['p99'] for r, q in pairs if q and not q['error']]
+            print(
+                f'| {driver_kind} | {sut} | {median["throughput"]:.0f} '
+                f'| {_pct(ratio)} ({_pct(ratio, min)}) | {median["cpu_us"]:.0f} '
+                f'| {_times(cpu_ratio)} | {median["p50"]:.3f} | {median["p99"]:.3f} '
+                f'| {_added(added50, added99, sut)} '
+                f'| {median["received"]:.0f} ({min(r["received"] for r in found)})/{expected} '
+                f'| {median["driver_cpu"]:.0f}% |'
+            )
+
+
+def _pct(values, pick=statistics.median):
+    return f'{100 * pick(values):.0f}%' if values else '-'
+
+
+def _times(values):
+    return f'{statistics.median(values):.2f}x' if values else '-'
+
+
+def _added(added50, added99, sut):
+    if sut == 'relay' or not added50:
+        return ''
+    return f'{statistics.median(added50):+.3f} / {statistics.median(added99):+.3f}'
+
+
+def _line(number, r, relay, expected):
+    if r['error']:
+        return f'| {number} | {r["driver"]} | {r["sut"]} | | | | | | | | | | {r["shutdown"]} | {r["error"]} |'
+    has_relay = relay is not None and not relay['error'] and r['sut'] != 'relay'
+    share = f'{100 * r["throughput"] / relay["throughput"]:.0f}%' if has_relay else ''
+    cpu = f'{r["cpu_us"] / relay["cpu_us"]:.2f}x' if has_relay else ''
+    added = f'{r["p50"] - relay["p50"]:+.3f} / {r["p99"] - relay["p99"]:+.3f}' if has_relay else ''
+    return (
+        f'| {number} | {r["driver"]} | {r["sut"]} | {r["throughput"]:.0f} | {share} '
+        f'| {r["cpu_us"]:.0f} | {cpu} | {r["p50"]:.3f} | {r["p99"]:.3f} | {added} '
+        f'| {r["received"]}/{expected} | {r["driver_cpu"]:.0f}% | {r["shutdown"]} | |'
+    )
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
-        '--executor',
-        choices=EXECUTORS,
-        action='append',
-        help='executor(s) to measure (default: all)',
-    )
-    parser.add_argument(
         '--rounds',
         type=int,
         default=DEFAULT_ROUNDS,
-        help=f'alternating relay/node rounds per executor (default {DEFAULT_ROUNDS}); medians are shown',
+        help=f'alternating rounds (default {DEFAULT_ROUNDS}); every round measures every SUT',
     )
+    parser.add_argument('--sut', choices=SUTS, action='append', help='SUT(s) (default: all)')
     parser.add_argument(
-        '--relay', action='store_true', help='run the identity relay (used by the benchmark)'
+        '--driver', choices=DRIVERS, action='append', help='driver(s) (default: both)'
     )
+    parser.add_argument('--relay', action='store_true', help='run a relay (used by the bench)')
+    parser.add_argument('--raw', action='store_true', help='with --relay: on the hot loop')
     options = parser.parse_args(argv)
     if options.relay:
-        run_relay(options.executor[0])
+        run_relay(options.raw)
         return 0
     env = dict(
         os.environ,
@@ -321,80 +437,28 @@ def main(argv=None):
     os.environ.update(env)
     import rclpy
 
+    suts = options.sut or list(SUTS)
+    drivers = options.driver or list(DRIVERS)
     rclpy.init()
-    rows = []
+    rows = {}
     try:
-        for executor_name in options.executor or EXECUTORS:
-            rounds = []
-            for number in range(max(1, options.rounds)):
-                results = {}
-                for kind in ('relay', 'node'):
-                    results[kind] = measure(rclpy, kind, executor_name, env)
-                    results[kind]['shutdown'] = measure.last_shutdown
-                rounds.append(results)
-                print(
-                    f'measured {executor_name} round {number + 1}: {results}',
-                    file=sys.stderr,
-                    flush=True,
-                )
-                if results['relay']['error'] and results['node']['error']:
-                    break  # an executor that does not work: one round says so
-            rows.append((executor_name, _medians(rounds), _ratios(rounds)))
+        for number in range(max(1, options.rounds)):
+            for driver_kind in drivers:
+                # Alternate the order from round to round, so that no SUT always goes first.
+                order = suts if number % 2 == 0 else suts[::-1]
+                for sut in order:
+                    row = measure(rclpy, sut, driver_kind, env)
+                    rows[number, driver_kind, sut] = row
+                    print(f'round {number + 1}: {row}', file=sys.stderr, flush=True)
     finally:
         rclpy.try_shutdown()
     print(
         f'\n{os.cpu_count()} CPUs; closed loop with {WINDOW} in flight for {THROUGHPUT_S:g} s; '
-        f'latency at {LATENCY_RATE_HZ:g} Hz for {LATENCY_S:g} s; DDS shared memory; '
-        f'driver, relay/node each one process; medians of {max(1, options.rounds)} alternating rounds.\n'
+        f'latency at {LATENCY_RATE_HZ:g} Hz for {LATENCY_S:g} s; DDS shared memory; driver and '
+        f'SUT one process each; {max(1, options.rounds)} rounds.\n'
     )
-    print(
-        '| executor | SUT | throughput (msg/s) | of relay | SUT CPU per msg (us) | latency p50 (ms) | p99 (ms) '
-        '| added p50 / p99 (ms) | received at 1 kHz | idle CPU | SIGINT exit | error |'
-    )
-    print('| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |')
-    for executor_name, results, ratios in rows:
-        relay, node = results['relay'], results['node']
-        for kind, r in (('relay', relay), ('node', node)):
-            share = '100%' if kind == 'relay' else f'{100 * statistics.median(ratios):.0f}%'
-            added = (
-                f'{node["p50"] - relay["p50"]:+.3f} / {node["p99"] - relay["p99"]:+.3f}'
-                if kind == 'node'
-                else ''
-            )
-            print(
-                f'| {executor_name} | {kind} | {r["throughput"]:.0f} | {share} | {r["cpu_us"]:.0f} '
-                f'| {r["p50"]:.3f} | {r["p99"]:.3f} '
-                f'| {added} | {r["received"]} | {r["idle_cpu"]:.0f}% | {r["shutdown"]} | {r["error"]} |'
-            )
-    print()
-    for executor_name, _results, ratios in rows:
-        print(
-            f'{executor_name}: node throughput of relay per round: '
-            + ', '.join(f'{100 * ratio:.0f}%' for ratio in ratios)
-        )
+    table(rows, max(1, options.rounds))
     return 0
-
-
-def _medians(rounds):
-    """Per SUT, the median of each numeric metric over the rounds; the text fields of the last round."""
-    medians = {}
-    for kind in ('relay', 'node'):
-        last = dict(rounds[-1][kind])
-        for key, value in last.items():
-            if isinstance(value, float) or isinstance(value, int):
-                last[key] = statistics.median(r[kind][key] for r in rounds)
-        last['received'] = min((r[kind]['received'] for r in rounds), key=_received_count)
-        medians[kind] = last
-    return medians
-
-
-def _received_count(text):
-    return int(text.split('/')[0]) if '/' in text else -1
-
-
-def _ratios(rounds):
-    """The node's throughput over the relay's, per round (same executor, measured back to back)."""
-    return [r['node']['throughput'] / r['relay']['throughput'] for r in rounds]
 
 
 if __name__ == '__main__':
