@@ -113,6 +113,19 @@ class Probe:
         request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
         return self.call(client, request).results
 
+    def set_parameters_async(self, *parameters, node_name=NODE_NAME):
+        """Send SetParameters without waiting for the answer; return the future."""
+        from rcl_interfaces.srv import SetParameters
+
+        client = self._client(SetParameters, f'{node_name}/set_parameters')
+        self.spin_until(
+            lambda: client.wait_for_service(timeout_sec=0.05),
+            START_TIMEOUT_S,
+            f'service {client.srv_name}',
+        )
+        request = SetParameters.Request(parameters=[p.to_parameter_msg() for p in parameters])
+        return client.call_async(request)
+
     def get_parameters(self, *names, node_name=NODE_NAME):
         """rclpy's `ros2 param get`: the values (rclpy.parameter.Parameter objects) by name."""
         from rcl_interfaces.srv import GetParameters

@@ -304,3 +304,38 @@ def test_qos_and_queue_depth_change_live(setup):
         [pose], [setup[3]]
     )  # the module's reliable /pose/euler subscription reconnects
     assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+
+
+def test_degrees_covers_every_angle(setup):
+    """degrees: Euler angles, the axis-angle angle, rotation vectors, out and in (the vector input)."""
+    from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+    from rotation_converter_interfaces.msg import AxisAngleStamped
+
+    probe, _, pose, _ = setup
+    axis_angle = probe.collect(AxisAngleStamped, '/pose/axis_angle')
+    rotvec = probe.collect(Vector3Stamped, '/pose/rotation_vector')
+    vector = probe.publisher(Vector3Stamped, 'vector')
+    quaternion = probe.collect(QuaternionStamped, '/vector/quaternion')
+    set_ok(probe, 'outputs', ['euler', 'axis_angle', 'rotation_vector'])
+    set_ok(probe, 'degrees', True)
+    try:
+        probe.wait_connected([pose, vector], [axis_angle, rotvec, quaternion])
+        assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'sxyz', True)))
+        axis_angle.wait_count(probe, 1)
+        rotvec.wait_count(probe, 1)
+        axis, angle = core.quat_to_axis_angle(QUAT, True)
+        a = axis_angle[-1]
+        assert [a.axis.x, a.axis.y, a.axis.z, a.angle] == pytest.approx(list(axis) + [angle])
+        assert angle > 3.2  # degrees, not radians
+        v = rotvec[-1].vector
+        assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT, True)))
+        msg = Vector3Stamped()
+        msg.vector.x, msg.vector.y, msg.vector.z = 30.0, -45.0, 60.0  # a rotation vector in degrees
+        vector.publish(msg)
+        q = quaternion.wait_count(probe, 1)[-1].quaternion
+        assert [q.x, q.y, q.z, q.w] == pytest.approx(
+            list(core.rotvec_to_quat((30.0, -45.0, 60.0), True)), abs=TOLERANCE
+        )
+    finally:
+        set_ok(probe, 'degrees', False)
+        set_ok(probe, 'outputs', ['euler', 'axis_angle'])
