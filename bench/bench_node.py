@@ -151,7 +151,10 @@ class Driver:
         topics = (
             [(PoseStamped, 'pose/relay', True)]
             if sut != 'node'
-            else [(Vector3Stamped, 'pose/euler', False), (AxisAngleStamped, 'pose/axis_angle', True)]
+            else [
+                (Vector3Stamped, 'pose/euler', False),
+                (AxisAngleStamped, 'pose/axis_angle', True),
+            ]
         )
         self.loop = None
         group = None
@@ -340,7 +343,10 @@ def table(rows, rounds):
         '| of relay | p50 (ms) | p99 (ms) | added p50 / p99 (ms) | received at 1 kHz '
         '| driver CPU at 1 kHz | SIGINT exit | error |'
     )
-    print('| ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |')
+    print(
+        '| ---: | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: '
+        '| --- | --- |'
+    )
     for number in range(rounds):
         for driver_kind in DRIVERS:
             relay = rows.get((number, driver_kind, 'relay'))
@@ -398,7 +404,8 @@ def _added(added50, added99, sut):
 
 def _line(number, r, relay, expected):
     if r['error']:
-        return f'| {number} | {r["driver"]} | {r["sut"]} | | | | | | | | | | {r["shutdown"]} | {r["error"]} |'
+        blank = '| ' * 9
+        return f'| {number} | {r["driver"]} | {r["sut"]} {blank}| {r["shutdown"]} | {r["error"]} |'
     has_relay = relay is not None and not relay['error'] and r['sut'] != 'relay'
     share = f'{100 * r["throughput"] / relay["throughput"]:.0f}%' if has_relay else ''
     cpu = f'{r["cpu_us"] / relay["cpu_us"]:.2f}x' if has_relay else ''

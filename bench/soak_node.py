@@ -1,11 +1,12 @@
-"""Soak: the node for minutes at 1 kHz with every input type and hostile messages mixed in (not a test).
+"""Soak: the node for minutes at 1 kHz, every input type, hostile messages mixed in (not a test).
 
 The node runs with every output and one input of every supported kind (the
 default pose, quaternion and vector; Pose, PoseWithCovariance[Stamped],
 Quaternion, Transform[Stamped], Vector3, Imu, Odometry through ``inputs``; a
 PoseArray found by introspection ([*], one output set per element), a
-PoseArray through an explicit field path, and a nav_msgs/Path (each element with its own header)).  This script publishes serialized messages round robin over the
-inputs at ``--rate`` (1 kHz) for ``--duration`` (10 minutes): most are good,
+PoseArray through an explicit field path, and a nav_msgs/Path (each element
+with its own header)).  This script publishes serialized messages round robin
+over the inputs at ``--rate`` (1 kHz) for ``--duration`` (10 minutes): most are good,
 some carry bad numbers (NaN, Inf, zero or far-from-unit quaternions, huge
 rotation vectors), some are bad bytes (truncated, another encapsulation, a
 string length that lies, trailing bytes, big endian).  What the node must do
@@ -104,7 +105,7 @@ def random_quat(rng):
 
 
 def bad_numbers(rng, size):
-    """Numbers the core refuses (or may refuse): NaN, Inf, zero, far from unit, huge, random bits."""
+    """Return numbers the core may refuse: NaN, Inf, zero, far from unit, huge, random bits."""
     kind = rng.integers(6)
     row = rng.normal(size=size)
     if kind == 0:
@@ -180,7 +181,7 @@ def array_message(type_name, rng, good_all, frame):
 
 
 def core_accepts(type_name, topic, msg):
-    """Whether the node must convert this (deserialized) message: the core's verdict on its numbers."""
+    """Say whether the node must convert this deserialized message: the core's verdict."""
     from rotation_converter import core, messages
 
     try:
@@ -219,7 +220,9 @@ def hostile_bytes(raw, rng, stamped):
     """
     kind = int(rng.integers(5 if stamped else 2))
     if kind == 0:
-        return raw[: PAYLOAD_ALIGNMENT * int(rng.integers(1, len(raw) // PAYLOAD_ALIGNMENT))], 'truncated'
+        return raw[
+            : PAYLOAD_ALIGNMENT * int(rng.integers(1, len(raw) // PAYLOAD_ALIGNMENT))
+        ], 'truncated'
     if kind == 1:
         return b'\x00\x03\x00\x00' + raw[4:], 'another encapsulation'
     if kind == 2:
@@ -476,7 +479,8 @@ def report(options, samples, tallies, final, alive):
         print(f'| {t:.0f} | {rss / mib:.2f} | {since} |')
     rss_ok = warm and growth <= MAX_GROWTH_BYTES
     print(
-        f'\nRSS growth after warm-up: {growth / 1024:.0f} KiB (limit {MAX_GROWTH_BYTES // 1024} KiB): '
+        f'\nRSS growth after warm-up: {growth / 1024:.0f} KiB '
+        f'(limit {MAX_GROWTH_BYTES // 1024} KiB): '
         f'{"flat" if rss_ok else "GREW"}\n'
     )
     print(
@@ -509,9 +513,9 @@ def main(argv=None):
     parser.add_argument('--warmup', type=float, default=60.0, help='warm-up, s (default 60)')
     options = parser.parse_args(argv)
     os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
-    os.environ['ROS_DOMAIN_ID'] = os.environ.get(
-        'ROTATION_CONVERTER_BENCH_DOMAIN_ID'
-    ) or str(random.SystemRandom().randint(20, 99))
+    os.environ['ROS_DOMAIN_ID'] = os.environ.get('ROTATION_CONVERTER_BENCH_DOMAIN_ID') or str(
+        random.SystemRandom().randint(20, 99)
+    )
     return run(options)
 
 

@@ -123,9 +123,7 @@ CDR_LAYOUTS: dict[str, CdrLayout] = {
             'sensor_msgs/msg/Imu', True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE, 24
         ),
         # Odometry: the twist (6) and its covariance (36) follow.
-        CdrLayout(
-            'nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE, 42
-        ),
+        CdrLayout('nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE, 42),
         CdrLayout('geometry_msgs/msg/Vector3', False, False, 0, 3),
         CdrLayout('geometry_msgs/msg/Vector3Stamped', True, False, 0, 3),
     )
@@ -170,7 +168,8 @@ def string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
     end = _string_end(raw, position, order)
     start = ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE
     stop = ENCAPSULATION_HEADER_SIZE + end
-    text = bytes(raw[start:stop - 1]) if stop > start else b''
+    last = stop - 1
+    text = bytes(raw[start:last]) if stop > start else b''
     return text.decode(), end
 
 
@@ -271,7 +270,8 @@ class RawReader:
                 ENCAPSULATION_HEADER_SIZE + child[0] + UINT32_SIZE,
                 ENCAPSULATION_HEADER_SIZE + child[1],
             )
-        header = raw[ENCAPSULATION_HEADER_SIZE + start:ENCAPSULATION_HEADER_SIZE + end]
+        first, last = ENCAPSULATION_HEADER_SIZE + start, ENCAPSULATION_HEADER_SIZE + end
+        header = raw[first:last]
         return header, values, block
 
 
@@ -280,7 +280,8 @@ def _check_text(raw: bytes, start: int, stop: int) -> None:
     if stop <= start or raw[stop - 1] != 0 or raw.find(b'\x00', start, stop - 1) != -1:
         raise CdrError('a string without its NUL terminator, or with a NUL inside')
     try:
-        raw[start:stop - 1].decode()
+        last = stop - 1
+        raw[start:last].decode()
     except UnicodeDecodeError as error:
         raise CdrError(f'a string that is not UTF-8 ({error})') from None
 

@@ -44,7 +44,8 @@ def format_line(euler: Optional[Any], axis_angle: Optional[Any]) -> str:
     if axis_angle is not None:
         a = axis_angle.axis
         parts.append(
-            f'pose/axis_angle axis ({a.x:+.3f}, {a.y:+.3f}, {a.z:+.3f}) angle {axis_angle.angle:.3f} rad'
+            f'pose/axis_angle axis ({a.x:+.3f}, {a.y:+.3f}, {a.z:+.3f}) '
+            f'angle {axis_angle.angle:.3f} rad'
         )
     return ' | '.join(parts) if parts else 'waiting for the first converted values...'
 
@@ -116,7 +117,8 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
             executor.add_node(node)
         tty = out.isatty()
         print(
-            'rotation_converter demo: a pose turning about x, y and z on pose, converted by the node '
+            'rotation_converter demo: a pose turning about x, y and z on pose, converted by the '
+            'node '
             '(defaults: sxyz, radians)'
             + ('; Ctrl-C to stop' if options.duration is None else f' for {options.duration:g} s'),
             file=out,

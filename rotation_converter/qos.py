@@ -96,7 +96,7 @@ def queue_depth_error(depth: object) -> Optional[str]:
 
 
 def matching_policies(publisher_profiles: Iterable[QoSProfile]) -> QosPolicies:
-    """Policies that connect to every given publisher and keep their guarantees where all offer them."""
+    """Return policies that reach every given publisher, with the guarantees all of them offer."""
     profiles = list(publisher_profiles)
     if not profiles:
         return MATCH_ANY
@@ -114,14 +114,14 @@ def policies_for(choice: str) -> QosPolicies:
 
 
 def output_policies(choice: str, input_policies: QosPolicies) -> QosPolicies:
-    """Return the policies of the ``output_qos`` choice for an input subscribed with ``input_policies``."""
+    """Return the ``output_qos`` policies for an input subscribed with ``input_policies``."""
     if choice == OUTPUT_QOS_INPUT:
         return input_policies
     return FIXED_POLICIES[choice]
 
 
 def profile(policies: QosPolicies, depth: int) -> QoSProfile:
-    """A keep-last ``depth`` profile with the given policies."""
+    """Return a keep-last ``depth`` profile with the given policies."""
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
         depth=depth,

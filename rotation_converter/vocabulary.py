@@ -54,7 +54,7 @@ __all__ = [
     'split_topic_path',
 ]
 
-# What a geometry_msgs/Vector3 input holds (the node's vector_input, the bag tool's --vector-input).
+# What a geometry_msgs/Vector3 input holds (the node's vector_input, the bag's --vector-input).
 VECTOR_INPUTS: tuple[str, ...] = ('rotation_vector', 'euler')
 # The representations with angles among their numbers: ``degrees`` applies to exactly these.
 ANGLE_REPRESENTATIONS: tuple[str, ...] = ('euler', 'axis_angle', 'rotation_vector')
@@ -133,7 +133,11 @@ def split_topic_path(text: str, require_path: bool = False) -> tuple[str, Option
     if not separator and text and not require_path:
         return text, None
     # The bag tool's --field requires a path (TOPIC:PATH); the node's inputs take either.
-    expected = f'TOPIC{FIELD_SEPARATOR}PATH' if require_path else f'TOPIC or TOPIC{FIELD_SEPARATOR}FIELD.PATH'
+    expected = (
+        f'TOPIC{FIELD_SEPARATOR}PATH'
+        if require_path
+        else f'TOPIC or TOPIC{FIELD_SEPARATOR}FIELD.PATH'
+    )
     raise FieldPathError(f'{text!r} is not {expected} (e.g. /robot_state:base.orientation)')
 
 

@@ -129,15 +129,26 @@ def test_writers_give_the_core_values_in_every_unit(kind):
         q = tuple(q / np.linalg.norm(q))
         covariance = np.diag([0.01, 0.02, 0.03]).reshape(9).tolist()
         header = cdr.encode_header(5, 6, 'caméra')
-        msg = deserialize_message(write(header, q, covariance), message_class(OUTPUT_KINDS[kind].type_name))
-        assert msg.header.frame_id == 'caméra' and (msg.header.stamp.sec, msg.header.stamp.nanosec) == (5, 6)
+        msg = deserialize_message(
+            write(header, q, covariance), message_class(OUTPUT_KINDS[kind].type_name)
+        )
+        assert msg.header.frame_id == 'caméra' and (
+            msg.header.stamp.sec,
+            msg.header.stamp.nanosec,
+        ) == (5, 6)
         if kind == 'euler':
-            got, expected = [msg.vector.x, msg.vector.y, msg.vector.z], core.quat_to_euler(q, 'rzyx', degrees)
+            got, expected = (
+                [msg.vector.x, msg.vector.y, msg.vector.z],
+                core.quat_to_euler(q, 'rzyx', degrees),
+            )
         elif kind == 'axis_angle':
             axis, angle = core.quat_to_axis_angle(q, degrees)
             got, expected = [msg.axis.x, msg.axis.y, msg.axis.z, msg.angle], list(axis) + [angle]
         elif kind == 'rotation_vector':
-            got, expected = [msg.vector.x, msg.vector.y, msg.vector.z], core.quat_to_rotvec(q, degrees)
+            got, expected = (
+                [msg.vector.x, msg.vector.y, msg.vector.z],
+                core.quat_to_rotvec(q, degrees),
+            )
         elif kind == 'quaternion':
             o = msg.quaternion
             got, expected = [o.x, o.y, o.z, o.w], core.quat_canonical(q)
@@ -153,7 +164,9 @@ def test_writers_refuse_what_the_core_refuses():
     values = settings.from_values({})
     for kind in OUTPUT_KINDS:
         with pytest.raises(core.ConversionError):
-            outputs.writer(kind, values)(cdr.encode_header(0, 0, ''), (0.0, 0.0, 0.0, 0.0), [0.0] * 9)
+            outputs.writer(kind, values)(
+                cdr.encode_header(0, 0, ''), (0.0, 0.0, 0.0, 0.0), [0.0] * 9
+            )
 
 
 def standard_message(type_name, rng, index):

@@ -330,7 +330,11 @@ def test_degrees_covers_every_angle(setup):
         v = rotvec[-1].vector
         assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT, True)))
         msg = Vector3Stamped()
-        msg.vector.x, msg.vector.y, msg.vector.z = 30.0, -45.0, 60.0  # a rotation vector in degrees
+        msg.vector.x, msg.vector.y, msg.vector.z = (
+            30.0,
+            -45.0,
+            60.0,
+        )  # a rotation vector in degrees
         vector.publish(msg)
         q = quaternion.wait_count(probe, 1)[-1].quaternion
         assert [q.x, q.y, q.z, q.w] == pytest.approx(

@@ -111,7 +111,10 @@ def test_startup_log_names_the_resolved_inputs_and_outputs(node):
     _, process = node
     output = process.output()
     assert '/pose (geometry_msgs/msg/PoseStamped) -> /pose/euler, /pose/axis_angle' in output
-    assert '/vector (geometry_msgs/msg/Vector3Stamped) -> /vector/euler, /vector/axis_angle, ' in output
+    assert (
+        '/vector (geometry_msgs/msg/Vector3Stamped) -> /vector/euler, /vector/axis_angle, '
+        in output
+    )
     assert '/imu/data (type from the graph) -> /imu/data/euler, /imu/data/axis_angle' in output
     assert 'outputs: reliable (output_qos)' in output
     assert 'service: /rotation_converter/convert' in output
@@ -122,7 +125,9 @@ def test_incompatible_qos_is_a_warning_on_diagnostics_and_logged_once(rclpy):
     from geometry_msgs.msg import PoseStamped
 
     # In a namespace of its own: the module's node runs meanwhile.
-    process = start_node('-r', '__ns:=/incompatible', '-p', 'qos:=reliable', name='node_qos_incompatible')
+    process = start_node(
+        '-r', '__ns:=/incompatible', '-p', 'qos:=reliable', name='node_qos_incompatible'
+    )
     probe = Probe(rclpy, 'test_node_qos_incompatible', process)
     try:
         diagnostics = probe.collect(DiagnosticArray, '/diagnostics')

@@ -126,7 +126,11 @@ def sent(rclpy):
         payloads = cases()
         for _what, data, _msg in payloads:
             publisher.publish(data)
-        good = [(what, msg) for what, data, msg in payloads if msg is not None and core_quat(msg) is not None]
+        good = [
+            (what, msg)
+            for what, data, msg in payloads
+            if msg is not None and core_quat(msg) is not None
+        ]
         probe.spin_until(
             lambda: len(euler) >= len(good) and len(raw_euler) >= len(good),
             what=f'{len(good)} euler outputs',
@@ -148,7 +152,9 @@ def test_hostile_bytes_are_rejected_and_good_ones_converted(sent):
             msg.header.stamp.nanosec,
         ), what
         expected = core.quat_to_euler(core_quat(msg))
-        np.testing.assert_allclose([out.vector.x, out.vector.y, out.vector.z], expected, atol=1e-12)
+        np.testing.assert_allclose(
+            [out.vector.x, out.vector.y, out.vector.z], expected, atol=1e-12
+        )
     kinds = {what for what, _data, msg in payloads if msg is None}
     assert any(k.startswith('truncated') for k in kinds) and 'garbage encapsulation' in kinds
     assert 'big endian' in [what for what, _msg in good]  # read by the fallback path

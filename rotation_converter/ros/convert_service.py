@@ -1,4 +1,4 @@
-"""The ~/convert service (rotation_converter_interfaces/srv/Convert): one rotation, every representation.
+"""The ~/convert service (rotation_converter_interfaces/srv/Convert): one rotation, all its forms.
 
 The request's ``degrees`` covers every angle of request and response (the
 degrees rule, rotation_converter.vocabulary); an empty ``euler_axes`` means
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from .converter import CONVERSION_ERRORS
 from .. import messages
 from ..core import convert
-from .converter import CONVERSION_ERRORS
 
 __all__ = ['convert_callback']
 

@@ -19,6 +19,7 @@ from typing import Any, Callable, Optional, Sequence
 
 from rclpy.serialization import deserialize_message
 
+from .outputs import OutputSet
 from .. import cdr, messages
 from ..core import ConversionError
 from ..fieldpaths import (
@@ -30,7 +31,6 @@ from ..fieldpaths import (
     resolve_field_path,
 )
 from ..vocabulary import RotationSource, VECTOR
-from .outputs import OutputSet
 
 __all__ = [
     'CONVERSION_ERRORS',
@@ -78,7 +78,7 @@ class ElementOutputs:
     def get(
         self, key: ElementKey, indices: tuple[int, ...], child_frame: Optional[str]
     ) -> Optional[OutputSet]:
-        """Return the element's OutputSet (made on first sight), or None past MAX_ELEMENT_OUTPUTS."""
+        """Return the element's OutputSet (made when first seen), None past MAX_ELEMENT_OUTPUTS."""
         with self._lock:
             found = self._sets.get(key)
             if found is None and len(self._sets) < MAX_ELEMENT_OUTPUTS:
@@ -197,7 +197,10 @@ class InputConverter:
             quat = values if self._vector_quat is None else self._vector_quat(values)
             if header is None:
                 header = self._now_header()
-            out = [(publisher, write(header, quat, covariance)) for publisher, write in output_set.outputs]
+            out = [
+                (publisher, write(header, quat, covariance))
+                for publisher, write in output_set.outputs
+            ]
         except CONVERSION_ERRORS as error:  # ConversionError names the numbers; math errors do not
             self._reject(self._problem(error, values))
             return
@@ -251,7 +254,9 @@ class InputConverter:
             self._reject(str(error))
             return
         except CONVERSION_ERRORS as error:
-            self._reject(f'a quaternion at {format_field_path(path)} could not be converted: {error}')
+            self._reject(
+                f'a quaternion at {format_field_path(path)} could not be converted: {error}'
+            )
             return
         except Exception as error:
             self._reject(f'internal error: {error!r}')

@@ -104,7 +104,7 @@ class HotLoop:
 
     @property
     def adopted(self) -> int:
-        """Return the generation from which on sets may still be in use (all, while not running)."""
+        """Return the generation from which on sets may be in use (the newest when not running)."""
         with self._lock:
             return self._in_use_generation if self._running else self._generation
 

@@ -18,6 +18,11 @@ from typing import Any, Optional, Sequence
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.subscription import Subscription
 
+from .converter import Counters, ElementOutputs, InputConverter
+from .diagnostics import InputReport
+from .hot_loop import HotEntry, HotLoop
+from .outputs import build_output_set, output_kinds, OutputSet, vector_to_quaternion
+from .settings import Settings
 from .. import cdr, messages, qos
 from ..fieldpaths import (
     check_quaternion_path,
@@ -32,15 +37,10 @@ from ..fieldpaths import (
 from ..vocabulary import (
     NoQuaternionField,
     OutputKind,
-    RotationSource,
     rotation_source,
+    RotationSource,
     SeveralQuaternionFields,
 )
-from .converter import Counters, ElementOutputs, InputConverter
-from .diagnostics import InputReport
-from .hot_loop import HotEntry, HotLoop
-from .outputs import build_output_set, output_kinds, OutputSet, vector_to_quaternion
-from .settings import Settings
 
 __all__ = ['DEFAULT_INPUTS', 'DISCOVERY_PERIOD_S', 'InputSlot', 'Inputs', 'check_entries']
 
@@ -110,7 +110,9 @@ def check_entries(node: Any, entries: Sequence[Any]) -> Optional[str]:
         except Exception as error:  # rclpy raises several exception types for bad names
             return f'input {entry.topic!r} is not a valid topic name: {error}'
         if resolved in seen:
-            return f'input {entry.text!r}: topic {resolved} is given twice (one field path per topic)'
+            return (
+                f'input {entry.text!r}: topic {resolved} is given twice (one field path per topic)'
+            )
         seen.add(resolved)
         if entry.path is None:
             continue
@@ -163,7 +165,7 @@ class Inputs:
         self.discover()
 
     def discover(self) -> None:
-        """Subscribe to inputs whose publishers appeared, follow their QoS (qos=auto); hand over."""
+        """Subscribe inputs whose publishers appeared, follow their QoS (qos=auto); hand over."""
         types: Optional[dict[str, list[str]]] = None
         for slot in self.slots.values():
             type_name = slot.fixed_type
@@ -235,8 +237,9 @@ class Inputs:
         except NoQuaternionField:
             raise FieldPathError(
                 f'unsupported type {type_name}: it has no geometry_msgs/Quaternion field; '
-                f'supported are types with one (or a field path, {slot.topic}{FIELD_SEPARATOR}PATH '
-                f'in inputs), and {", ".join(messages.SUPPORTED_TYPES)}'
+                'supported are types with one (or a field path, '
+                f'{slot.topic}{FIELD_SEPARATOR}PATH in inputs), and '
+                f'{", ".join(messages.SUPPORTED_TYPES)}'
             ) from None
         except SeveralQuaternionFields as error:
             raise FieldPathError(
@@ -246,7 +249,7 @@ class Inputs:
             ) from None
 
     def _policies(self, slot: InputSlot, type_name: str) -> Optional[qos.QosPolicies]:
-        """Return the QoS policies for the slot now, or None while qos=auto has nothing to match."""
+        """Return the slot's QoS policies now, or None while qos=auto has nothing to match."""
         if self._settings.qos != qos.QOS_AUTO:
             return qos.policies_for(self._settings.qos)
         profiles = [
@@ -270,7 +273,11 @@ class Inputs:
         self._unsubscribe(slot)
         settings = self._settings
         slot.type_name, slot.source, slot.skipped_type, slot.error = type_name, source, None, False
-        slot.policies, slot.depth, slot.output_qos = policies, settings.queue_depth, settings.output_qos
+        slot.policies, slot.depth, slot.output_qos = (
+            policies,
+            settings.queue_depth,
+            settings.output_qos,
+        )
         self._build_outputs(slot)
         events = SubscriptionEventCallbacks(
             incompatible_qos=lambda event: self._incompatible(slot, event),
@@ -309,7 +316,7 @@ class Inputs:
         slot.noted, slot.problem, slot.status = set(), '', WAITING
 
     def _build_outputs(self, slot: InputSlot) -> None:
-        """(Re)make the slot's outputs and converter for the settings; keep the publishers that stay."""
+        """Make the slot's outputs and converter for the settings, keeping publishers that stay."""
         self._changed = True
         settings, source = self._settings, slot.source
         slot.kinds, note = output_kinds(settings, source, self._has_interfaces)
@@ -368,12 +375,12 @@ class Inputs:
             self._graves.append((generation, self._retired))
             self._retired = []
 
-    def bury(self, everything: bool = False) -> None:
-        """Destroy the entities the hot loop no longer uses (``everything``: the loop has ended)."""
+    def bury(self) -> None:
+        """Destroy the entities that the hot loop no longer uses."""
         adopted = self._hot_loop.adopted
         keep = []
         for generation, entities in self._graves:
-            if not everything and generation > adopted:
+            if generation > adopted:
                 keep.append((generation, entities))
                 continue
             for entity in entities:
@@ -391,7 +398,7 @@ class Inputs:
         return cdr.encode_header(sec, nanosec, '')
 
     def _incompatible(self, slot: InputSlot, event: Any) -> None:
-        """Report a publisher whose QoS cannot reach the slot's subscription (hot loop's thread)."""
+        """Report a publisher whose QoS cannot reach the slot's subscription (hot loop thread)."""
         if slot.policies is None:
             return
         text = qos.incompatibility(slot.policies, event.last_policy_kind)
@@ -399,7 +406,10 @@ class Inputs:
         self._warn_once(slot, 'incompatible qos', text)
 
     def _wrong_type(self, slot: InputSlot) -> None:
-        text = f'a publisher offers another type than {slot.type_name}: nothing it publishes is received'
+        text = (
+            f'a publisher offers another type than {slot.type_name}: '
+            'nothing it publishes is received'
+        )
         slot.problem = text
         self._warn_once(slot, 'incompatible type', text)
 

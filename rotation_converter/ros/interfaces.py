@@ -20,7 +20,7 @@ INTERFACES_HINT = (
 
 
 def load_interfaces() -> tuple[dict[str, Any], Any, Optional[ImportError]]:
-    """Return ({type name: class} of our messages, Convert, None), or ({}, None, the ImportError)."""
+    """Return ({type name: class} of our messages, Convert, None), or ({}, None, ImportError)."""
     try:
         from rotation_converter_interfaces.msg import AxisAngleStamped, EulerWithCovarianceStamped
         from rotation_converter_interfaces.srv import Convert

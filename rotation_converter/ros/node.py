@@ -1,4 +1,4 @@
-"""The rotation_converter node: orientations in, Euler angles and axis-angle out, a Convert service.
+"""The rotation_converter node: orientations in, Euler angles and axis-angle out, a service.
 
 Inputs: ``pose`` (PoseStamped), ``quaternion`` (QuaternionStamped),
 ``vector`` (Vector3Stamped holding a rotation vector or Euler angles, per
@@ -26,13 +26,13 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from .. import qos
-from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 from . import diagnostics, settings
 from .convert_service import convert_callback
 from .hot_loop import HotLoop
 from .inputs import check_entries, DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
 from .interfaces import CONVERT_SERVICE, INTERFACES_HINT, load_interfaces
+from .. import qos
+from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 
 __all__ = ['NODE_NAME', 'RotationConverter']
 
@@ -82,7 +82,9 @@ class RotationConverter(Node):
             self.create_service(
                 convert_class,
                 CONVERT_SERVICE,
-                convert_callback(convert_class, lambda: self.settings.euler_axes, self._internal_error),
+                convert_callback(
+                    convert_class, lambda: self.settings.euler_axes, self._internal_error
+                ),
             )
         self.inputs = Inputs(
             self, self.hot_loop, classes, self._has_interfaces, self._internal_error

@@ -14,6 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Sequence
 
+from .settings import Settings
 from .. import cdr
 from ..core import (
     euler_covariance,
@@ -25,7 +26,6 @@ from ..core import (
     rotvec_to_quat,
 )
 from ..vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
-from .settings import Settings
 
 __all__ = [
     'COVARIANCE_ENTRIES',
@@ -133,7 +133,7 @@ def build_output_set(
     create_publisher: Callable[[OutputKind, str], Any],
     previous: Optional[OutputSet] = None,
 ) -> tuple[OutputSet, list[Any]]:
-    """Return the OutputSet of ``kinds`` under ``prefix``, and the publishers of ``previous`` it drops.
+    """Return the OutputSet of ``kinds`` under ``prefix``, and what ``previous`` had that it drops.
 
     Publishers of ``previous`` whose kind stays are kept (subscribers stay
     connected); ``create_publisher(kind, topic)`` makes the others.

@@ -236,7 +236,7 @@ def check(name: str, value: Any) -> Optional[str]:
 
 
 def from_values(values: Mapping[str, Any]) -> Settings:
-    """Return the Settings of checked parameter values (a mapping from name; missing: the default)."""
+    """Return the Settings of checked parameter values (by name; a missing one: its default)."""
 
     def value(name: str) -> Any:
         found = values.get(name)
