@@ -193,70 +193,74 @@ class InputConverter:
         covariance: Optional[Sequence[float]],
         output_set: OutputSet,
     ) -> None:
-        try:
-            quat = values if self._vector_quat is None else self._vector_quat(values)
-            if header is None:
-                header = self._now_header()
-            out = [
-                (publisher, write(header, quat, covariance))
-                for publisher, write in output_set.outputs
-            ]
-        except CONVERSION_ERRORS as error:  # ConversionError names the numbers; math errors do not
-            self._reject(self._problem(error, values))
-            return
-        except Exception as error:
-            self._reject(f'internal error: {error!r}')
-            self._internal_error(f'converting a message on {self.topic}', error)
-            return
-        self._publish(out)
+        self._deliver(self._value_outputs, (header, values, covariance, output_set), values)
+
+    def _value_outputs(
+        self,
+        header: Optional[bytes],
+        values: Sequence[float],
+        covariance: Optional[Sequence[float]],
+        output_set: OutputSet,
+    ) -> list[tuple[Any, bytes]]:
+        quat = values if self._vector_quat is None else self._vector_quat(values)
+        if header is None:
+            header = self._now_header()
+        return [
+            (publisher, write(header, quat, covariance)) for publisher, write in output_set.outputs
+        ]
 
     def _convert_path(self, msg: Any) -> None:
-        """Convert every value a field path names: one output set, or (with [*]) one per element.
+        self._deliver(self._path_outputs, (msg,), None)
+
+    def _path_outputs(self, msg: Any) -> list[tuple[Any, bytes]]:
+        """Make the outputs of every value a field path names: one set, or one per [*] element.
 
         An element is keyed by its child_frame_id when it has one, else by its
         indices (only its first occurrence in a message is converted); each
         takes its own header when it has one, else the message's, else the
         clock's.
         """
-        path = self.source.path
         elementwise = self._elements is not None
+        out: list[tuple[Any, bytes]] = []
+        seen: set[ElementKey] = set()
+        now_header = None
+        for indices, value, owner in resolve_field_path(msg, self.source.path):
+            output_set = self._main
+            if elementwise:
+                child = element_child_frame(msg, owner)
+                key = indices if child is None else child
+                if key in seen:
+                    continue
+                seen.add(key)
+                output_set = self._elements.get(key, indices, child)
+                if output_set is None:
+                    self._note(
+                        'too many elements',
+                        f'more than {MAX_ELEMENT_OUTPUTS} elements: only the first '
+                        f'{MAX_ELEMENT_OUTPUTS} to appear get outputs',
+                    )
+                    continue
+            header = element_header(msg, owner)
+            if header is None:
+                serialized = now_header = now_header or self._now_header()
+            else:
+                serialized = _serialized_header(header)
+            quat = (value.x, value.y, value.z, value.w)
+            out.extend(
+                (publisher, write(serialized, quat, None))
+                for publisher, write in output_set.outputs
+            )
+        return out
+
+    def _deliver(self, make: Callable[..., list], arguments: tuple, values: Any) -> None:
+        """Make every output of a message, then publish them; or reject the message, saying why."""
         try:
-            out: list[tuple[Any, bytes]] = []
-            seen: set[ElementKey] = set()
-            now_header = None
-            for indices, value, owner in resolve_field_path(msg, path):
-                output_set = self._main
-                if elementwise:
-                    child = element_child_frame(msg, owner)
-                    key = indices if child is None else child
-                    if key in seen:
-                        continue
-                    seen.add(key)
-                    output_set = self._elements.get(key, indices, child)
-                    if output_set is None:
-                        self._note(
-                            'too many elements',
-                            f'more than {MAX_ELEMENT_OUTPUTS} elements: only the first '
-                            f'{MAX_ELEMENT_OUTPUTS} to appear get outputs',
-                        )
-                        continue
-                header = element_header(msg, owner)
-                if header is None:
-                    serialized = now_header = now_header or self._now_header()
-                else:
-                    serialized = _serialized_header(header)
-                quat = (value.x, value.y, value.z, value.w)
-                out.extend(
-                    (publisher, write(serialized, quat, None))
-                    for publisher, write in output_set.outputs
-                )
-        except FieldPathError as error:  # e.g. poses[2] of a message with two poses
+            out = make(*arguments)
+        except (ConversionError, FieldPathError) as error:  # they name the numbers, or the path
             self._reject(str(error))
             return
-        except CONVERSION_ERRORS as error:
-            self._reject(
-                f'a quaternion at {format_field_path(path)} could not be converted: {error}'
-            )
+        except CONVERSION_ERRORS as error:  # math errors of hostile numbers: name them
+            self._reject(f'{self._numbers(values)} could not be converted: {error}')
             return
         except Exception as error:
             self._reject(f'internal error: {error!r}')
@@ -274,15 +278,12 @@ class InputConverter:
 
     # ------------------------------------------------------------------ problems
 
-    def _problem(self, error: BaseException, values: Sequence[float]) -> str:
-        if isinstance(error, ConversionError):
-            return str(error)
-        what = (
-            f'{self.source.path_text or "vector"} (x, y, z)'
-            if self._vector_quat is not None
-            else 'quaternion (x, y, z, w)'
-        )
-        return f'{what} = {tuple(values)} could not be converted: {error}'
+    def _numbers(self, values: Optional[Sequence[float]]) -> str:
+        if values is None:
+            return f'a quaternion at {format_field_path(self.source.path)}'
+        if self._vector_quat is not None:
+            return f'{self.source.path_text or "vector"} (x, y, z) = {tuple(values)}'
+        return f'quaternion (x, y, z, w) = {tuple(values)}'
 
     def _reject(self, problem: str) -> None:
         counters = self.counters
