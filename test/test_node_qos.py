@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from node_helpers import NODE_EXECUTABLE, NODE_NAME, Probe, reliable, start_node
+from node_helpers import NODE_NAME, Probe, reliable, start_node
 
 from rotation_converter import core
 
@@ -207,7 +207,10 @@ def test_subscriptions_handed_over_while_messages_flow_and_sigint_exits_cleanly(
         process.close()
 
 
-def test_the_executor_option_is_gone(start_process):
-    process = start_process([NODE_EXECUTABLE, '--executor', 'events'], name='node_executor')
-    code = process.popen.wait(timeout=30)
-    assert code == 2 and 'unrecognized arguments: --executor' in process.output()
+def test_the_executor_option_is_gone():
+    process = start_node(args=('--executor', 'events'), name='node_executor')
+    try:
+        code = process.popen.wait(timeout=30)
+        assert code == 2 and 'unrecognized arguments: --executor' in process.output()
+    finally:
+        process.close()

@@ -13,36 +13,22 @@ it.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional, Sequence
+from typing import Any, Optional
 
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.subscription import Subscription
 
 from .converter import Counters, ElementOutputs, InputConverter
 from .diagnostics import InputReport
+from .discovery import input_policies, rotation_source_for
 from .hot_loop import HotEntry, HotLoop
 from .outputs import build_output_set, output_kinds, OutputSet, vector_to_quaternion
 from .settings import Settings
 from .. import cdr, messages, qos
-from ..fieldpaths import (
-    check_quaternion_path,
-    FIELD_SEPARATOR,
-    FieldPath,
-    FieldPathError,
-    format_field_path,
-    has_every,
-    message_class,
-    rclpy_field_lister,
-)
-from ..vocabulary import (
-    NoQuaternionField,
-    OutputKind,
-    rotation_source,
-    RotationSource,
-    SeveralQuaternionFields,
-)
+from ..fieldpaths import FieldPath, FieldPathError, format_field_path, has_every, message_class
+from ..vocabulary import OutputKind, RotationSource
 
-__all__ = ['DEFAULT_INPUTS', 'DISCOVERY_PERIOD_S', 'InputSlot', 'Inputs', 'check_entries']
+__all__ = ['DEFAULT_INPUTS', 'DISCOVERY_PERIOD_S', 'InputSlot', 'Inputs']
 
 # The default inputs and their fixed types; ``inputs`` adds topics of discovered types.
 DEFAULT_INPUTS: dict[str, str] = {
@@ -94,37 +80,6 @@ class InputSlot:
         if self.elements is not None:
             return self.elements.sets()
         return [self.main] if self.main is not None else []
-
-
-def check_entries(node: Any, entries: Sequence[Any]) -> Optional[str]:
-    """Say why parsed ``inputs`` entries are refused on this node, or return None.
-
-    A topic name must be valid and given once (after resolution); a field
-    path is checked against the topic's type when the graph knows it.
-    """
-    seen: set[str] = set()
-    types: Optional[dict[str, list[str]]] = None
-    for entry in entries:
-        try:
-            resolved = node.resolve_topic_name(entry.topic)
-        except Exception as error:  # rclpy raises several exception types for bad names
-            return f'input {entry.topic!r} is not a valid topic name: {error}'
-        if resolved in seen:
-            return (
-                f'input {entry.text!r}: topic {resolved} is given twice (one field path per topic)'
-            )
-        seen.add(resolved)
-        if entry.path is None:
-            continue
-        if types is None:
-            types = dict(node.get_topic_names_and_types())
-        known = types.get(resolved, [])
-        if len(known) == 1:
-            try:
-                check_quaternion_path(known[0], entry.path, rclpy_field_lister)
-            except (FieldPathError, ImportError) as error:
-                return f'input {entry.text!r}: {error}'
-    return None
 
 
 class Inputs:
@@ -185,13 +140,15 @@ class Inputs:
             source = slot.source
             if type_name != slot.type_name:
                 try:
-                    source = self._source(slot, type_name)
+                    source = rotation_source_for(slot.topic, type_name, slot.requested_path)
                 except (FieldPathError, ImportError) as error:
                     self._unsubscribe(slot)
                     slot.skipped_type = type_name
                     self._report_once(slot, 'type:' + type_name, f'{error}: skipped')
                     continue
-            policies = self._policies(slot, type_name)
+            policies = input_policies(
+                self._node, self._settings.qos, slot.topic, type_name, slot.policies
+            )
             if policies is None:
                 continue
             wanted = (type_name, policies, self._settings.queue_depth, self._settings.output_qos)
@@ -224,42 +181,6 @@ class Inputs:
         for topic, (name, fixed_type, path) in wanted.items():
             if topic not in self.slots:
                 self.slots[topic] = InputSlot(name, topic, fixed_type, path)
-
-    def _source(self, slot: InputSlot, type_name: str) -> RotationSource:
-        """Where the type keeps its rotation (vocabulary.rotation_source), in the node's words."""
-        try:
-            message_class(type_name)
-            return rotation_source(type_name, rclpy_field_lister, slot.requested_path)
-        except ImportError as error:
-            raise ImportError(
-                f'unsupported type {type_name}: its Python classes are not installed ({error})'
-            ) from None
-        except NoQuaternionField:
-            raise FieldPathError(
-                f'unsupported type {type_name}: it has no geometry_msgs/Quaternion field; '
-                'supported are types with one (or a field path, '
-                f'{slot.topic}{FIELD_SEPARATOR}PATH in inputs), and '
-                f'{", ".join(messages.SUPPORTED_TYPES)}'
-            ) from None
-        except SeveralQuaternionFields as error:
-            raise FieldPathError(
-                f'{type_name} has {len(error.paths)} geometry_msgs/Quaternion fields; choose one '
-                f'in inputs as {slot.topic}{FIELD_SEPARATOR}PATH, PATH one of: '
-                f'{", ".join(error.paths)}'
-            ) from None
-
-    def _policies(self, slot: InputSlot, type_name: str) -> Optional[qos.QosPolicies]:
-        """Return the slot's QoS policies now, or None while qos=auto has nothing to match."""
-        if self._settings.qos != qos.QOS_AUTO:
-            return qos.policies_for(self._settings.qos)
-        profiles = [
-            info.qos_profile
-            for info in self._node.get_publishers_info_by_topic(slot.topic)
-            if messages.canonical_type_name(info.topic_type) == type_name
-        ]
-        if not profiles:
-            return slot.policies  # keep the current subscription (None: none yet)
-        return qos.matching_policies(profiles)
 
     # ------------------------------------------------------------------ subscriptions
 
@@ -467,7 +388,7 @@ class Inputs:
             if slot.fixed_type is not None:
                 what = slot.fixed_type
                 try:
-                    source = self._source(slot, slot.fixed_type)
+                    source = rotation_source_for(slot.topic, slot.fixed_type, slot.requested_path)
                 except (FieldPathError, ImportError) as error:
                     lines.append(f'{slot.topic} ({what}): {error}')
                     continue

@@ -30,6 +30,7 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     argv = list(sys.argv[1:] if args is None else args)
     parser = argparse.ArgumentParser(
         prog=PROG,
+        usage=f'{PROG} [-h] [--ros-args ...]',
         description='Convert orientations on ROS 2 topics to Euler angles, axis-angle and more.',
         epilog='Parameters, topics and the service: docs/node.md.',
     )

@@ -28,8 +28,9 @@ from rclpy.parameter import Parameter
 
 from . import diagnostics, settings
 from .convert_service import convert_callback
+from .discovery import check_entries
 from .hot_loop import HotLoop
-from .inputs import check_entries, DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
+from .inputs import DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
 from .interfaces import CONVERT_SERVICE, INTERFACES_HINT, load_interfaces
 from .. import qos
 from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
