@@ -17,8 +17,9 @@ import numpy as np
 
 from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
-from ..vocabulary import REPRESENTATIONS as TARGETS
-from ..vocabulary import VECTOR_INPUTS
+# The shared names, under the names the bag tool's modules import from here.
+from ..vocabulary import REPRESENTATIONS as TARGETS  # noqa: F401
+from ..vocabulary import VECTOR_INPUTS  # noqa: F401
 from .reading import QUATERNION, Rows, SeriesKey
 
 QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')

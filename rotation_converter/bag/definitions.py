@@ -5,7 +5,8 @@ from __future__ import annotations
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from ..vocabulary import (
+# The output types, under the names bag_output imports from here.
+from ..vocabulary import (  # noqa: F401
     AXIS_ANGLE_STAMPED_TYPE,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
     VECTOR3_STAMPED_TYPE,
