@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from conftest import REPO_ROOT
-from node_helpers import NODE_EXECUTABLE, Probe, start_node
+from node_helpers import Probe, start_node
 
 from rotation_converter import core
 
@@ -107,7 +107,7 @@ def test_descriptors_describe_and_constrain(setup):
     assert (depth_range.from_value, depth_range.to_value) == (1, 10000)
 
 
-def test_params_file_is_loaded(start_process, rclpy, tmp_path):
+def test_params_file_is_loaded(rclpy, tmp_path):
     """--params-file: the shipped file, then one with other values, on nodes in their own namespaces."""
     custom = tmp_path / 'custom.yaml'
     custom.write_text(
@@ -121,6 +121,7 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
                         'inputs': ['imu/data'],
                         'outputs': ['euler', 'quaternion'],
                         'qos': 'reliable',
+                        'output_qos': 'best_effort',
                         'queue_depth': 42,
                     }
                 }
@@ -128,12 +129,17 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
         )
     )
     probe = Probe(rclpy, 'test_params_file')
+    nodes = []
     try:
         for namespace, path in (('/shipped', PARAMS_FILE), ('/custom', str(custom))):
-            node = start_process(
-                [NODE_EXECUTABLE, '--ros-args', '-r', f'__ns:={namespace}', '--params-file', path],
+            node = start_node(
+                '-r',
+                f'__ns:={namespace}',
+                '--params-file',
+                path,
                 name=f'params{namespace.replace("/", "_")}',
             )
+            nodes.append(node)
             probe.node_process = node
             with open(path) as f:
                 expected = yaml.safe_load(f)['/**']['ros__parameters']
@@ -145,6 +151,8 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
                 assert values[name][1] == value, (namespace, name)
     finally:
         probe.close()
+        for node in nodes:
+            node.close()
 
 
 def test_euler_axes_and_degrees_change_live(setup):
