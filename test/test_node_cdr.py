@@ -32,7 +32,7 @@ def message_class(type_name):
 
 
 def padding(raw):
-    """Byte offsets that are padding in a stamped output: after the header, after EulerWithCovariance's bool."""
+    """Return the padding offsets of a stamped output after its header."""
     (length,) = struct.unpack_from('<I', raw, 12)
     header_end = 16 + length
     pads = set(range(header_end, 4 + cdr.align(header_end - 4, ALIGN)))
@@ -170,7 +170,7 @@ def test_writers_refuse_what_the_core_refuses():
 
 
 def standard_message(type_name, rng, index):
-    """A random message of a standard type with a random frame (and child frame, covariance)."""
+    """Make a random message of a standard type with a random frame (child frame, covariance)."""
     msg = message_class(type_name)()
     layout = messages.layout_for(type_name)
     target = layout.get_value(msg)
@@ -214,7 +214,7 @@ def test_reader_reads_what_rclpy_deserializes_for_every_standard_type():
 
 
 def hostile_variants(raw):
-    """(what, bytes) of every kind of bad bytes made from a good stamped message."""
+    """Yield (what, bytes) of every kind of bad bytes made from a good stamped message."""
     yield from ((f'truncated to {n}', raw[:n]) for n in range(len(raw)))
     yield 'trailing bytes', raw + b'\x00' * 8
     yield 'big endian header bytes', b'\x00\x00' + raw[2:]

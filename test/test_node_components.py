@@ -1,4 +1,4 @@
-"""The node's pure components, in-process: the parameter table, output kinds, /diagnostics, vocabulary.
+"""The node's pure components, in-process: parameter table, output kinds, diagnostics, vocabulary.
 
 The parameter table (rotation_converter.ros.settings) is the one place that
 defines the parameters: config/rotation_converter.yaml and the table in

@@ -315,7 +315,7 @@ def test_qos_and_queue_depth_change_live(setup):
 
 
 def test_degrees_covers_every_angle(setup):
-    """degrees: Euler angles, the axis-angle angle, rotation vectors, out and in (the vector input)."""
+    """Check degrees: Euler angles, axis-angle angles, rotation vectors, out and in (vector input)."""
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
     from rotation_converter_interfaces.msg import AxisAngleStamped
 

@@ -1,4 +1,4 @@
-"""The node's raw path, end to end: hostile bytes never crash it and count as rejected; outputs are rclpy's bytes.
+"""The node's raw path, end to end: hostile bytes are rejected; outputs are rclpy's bytes.
 
 One node subprocess.  The test publishes serialized messages as bytes:
 good ones with empty, long and non-ASCII frame ids, and hostile ones
@@ -37,7 +37,7 @@ def pose(q, frame, sec=11, nanosec=12):
 
 
 def hostile(raw):
-    """(what, bytes) of bad bytes made from a good serialized PoseStamped.
+    """Yield (what, bytes) of bad bytes made from a good serialized PoseStamped.
 
     Not an empty payload: with it, Fast DDS stops delivering anything more
     from that publisher.
@@ -179,7 +179,7 @@ def test_hostile_bytes_are_rejected_and_good_ones_converted(sent):
 
 
 def test_outputs_are_the_bytes_rclpy_would_serialize(sent):
-    """The output bytes are what serialize_message gives for the message they hold, padding aside."""
+    """Check that outputs are serialize_message's bytes of the message they hold, padding aside."""
     from geometry_msgs.msg import Vector3Stamped
 
     _probe, _node, _payloads, good, euler, raw_euler, _diagnostics = sent
