@@ -14,8 +14,9 @@ import sys
 from typing import NoReturn, Optional, Sequence
 
 from .core import AXES_STRINGS, ConversionError, convert, euler_angle_names, Representations
-from .core.represent import REPRESENTATION_SIZES, REPRESENTATIONS
+from .core.represent import REPRESENTATION_SIZES
 from .entry_points import FRONT_ENDS, run_front_end
+from .vocabulary import REPRESENTATIONS
 
 __all__ = ['format_representations', 'main', 'run_convert']
 
@@ -41,7 +42,7 @@ def _convert_parser() -> argparse.ArgumentParser:
         prog=f'{PROG} convert',
         description='Convert one rotation to other representations (no ROS needed).',
         epilog='Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; '
-        'matrix is 9 numbers, row-major; angles are radians unless --degrees.',
+        'matrix is 9 numbers, row-major; every angle (rotation vectors too) is radians unless --degrees.',
     )
     parser.add_argument(
         '--from',
@@ -61,7 +62,12 @@ def _convert_parser() -> argparse.ArgumentParser:
         help='Euler convention for input and output (default sxyz = roll, pitch, yaw; one of '
         f"{', '.join(AXES_STRINGS)}, scipy's xyz/XYZ spellings, or rpy)",
     )
-    parser.add_argument('--degrees', action='store_true', help='Euler angles and angle in degrees')
+    parser.add_argument(
+        '--degrees',
+        action='store_true',
+        help='every angle in degrees, in and out: Euler angles, the axis-angle angle and the '
+        'rotation vector',
+    )
     parser.add_argument(
         '--normalize', action='store_true', help='accept a quaternion whose norm is far from 1'
     )

@@ -18,7 +18,7 @@ PROG = 'rotation_converter'
 EXIT_USAGE = 2
 # Sub-command -> module whose main(argv) -> int runs it (imported on demand).
 FRONT_ENDS = {
-    'node': 'rotation_converter.node',
+    'node': 'rotation_converter.ros.main',
     'bag': 'rotation_converter.bag',
     'fleet': 'rotation_converter.fleet',
     'demo': 'rotation_converter.demo',

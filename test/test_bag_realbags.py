@@ -272,7 +272,10 @@ def test_out_bag_is_the_input_whole_plus_the_converted_topics(run):
         )
         rotvec = Rotation.from_quat([s[4] for s in samples]).as_rotvec()
         angle = np.linalg.norm(rotvec, axis=1)
-        np.testing.assert_allclose([m.angle for _t, m in axis_angle], angle, atol=AXIS_ANGLE_ATOL)
+        # The run asked for --degrees, which covers every angle, the axis-angle angle too.
+        np.testing.assert_allclose(
+            [m.angle for _t, m in axis_angle], np.degrees(angle), atol=np.degrees(AXIS_ANGLE_ATOL)
+        )
         turned = angle > TINY_ANGLE
         axes = np.array([(m.axis.x, m.axis.y, m.axis.z) for _t, m in axis_angle])
         np.testing.assert_allclose(

@@ -10,7 +10,7 @@ import os
 import pytest
 import yaml
 
-from node_helpers import installed_params_file, node_command, Probe, start_node
+from node_helpers import installed_params_file, Probe, start_node
 
 from rotation_converter import core
 
@@ -106,7 +106,7 @@ def test_descriptors_describe_and_constrain(setup):
     assert (depth_range.from_value, depth_range.to_value) == (1, 10000)
 
 
-def test_params_file_is_loaded(start_process, rclpy, tmp_path):
+def test_params_file_is_loaded(rclpy, tmp_path):
     """--params-file: the shipped file, then one with other values, on nodes in their own namespaces."""
     custom = tmp_path / 'custom.yaml'
     custom.write_text(
@@ -120,6 +120,7 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
                         'inputs': ['imu/data'],
                         'outputs': ['euler', 'quaternion'],
                         'qos': 'reliable',
+                        'output_qos': 'best_effort',
                         'queue_depth': 42,
                     }
                 }
@@ -127,12 +128,17 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
         )
     )
     probe = Probe(rclpy, 'test_params_file')
+    nodes = []
     try:
         for namespace, path in (('/shipped', PARAMS_FILE), ('/custom', str(custom))):
-            node = start_process(
-                [*node_command(), '--ros-args', '-r', f'__ns:={namespace}', '--params-file', path],
+            node = start_node(
+                '-r',
+                f'__ns:={namespace}',
+                '--params-file',
+                path,
                 name=f'params{namespace.replace("/", "_")}',
             )
+            nodes.append(node)
             probe.node_process = node
             with open(path) as f:
                 expected = yaml.safe_load(f)['/**']['ros__parameters']
@@ -144,6 +150,8 @@ def test_params_file_is_loaded(start_process, rclpy, tmp_path):
                 assert values[name][1] == value, (namespace, name)
     finally:
         probe.close()
+        for node in nodes:
+            node.close()
 
 
 def test_euler_axes_and_degrees_change_live(setup):
@@ -303,3 +311,42 @@ def test_qos_and_queue_depth_change_live(setup):
         [pose], [setup[3]]
     )  # the module's reliable /pose/euler subscription reconnects
     assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+
+
+def test_degrees_covers_every_angle(setup):
+    """Check degrees: Euler angles, axis-angle angles, rotation vectors, out and in (vector input)."""
+    from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
+    from rotation_converter_interfaces.msg import AxisAngleStamped
+
+    probe, _, pose, _ = setup
+    axis_angle = probe.collect(AxisAngleStamped, '/pose/axis_angle')
+    rotvec = probe.collect(Vector3Stamped, '/pose/rotation_vector')
+    vector = probe.publisher(Vector3Stamped, 'vector')
+    quaternion = probe.collect(QuaternionStamped, '/vector/quaternion')
+    set_ok(probe, 'outputs', ['euler', 'axis_angle', 'rotation_vector'])
+    set_ok(probe, 'degrees', True)
+    try:
+        probe.wait_connected([pose, vector], [axis_angle, rotvec, quaternion])
+        assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'sxyz', True)))
+        axis_angle.wait_count(probe, 1)
+        rotvec.wait_count(probe, 1)
+        axis, angle = core.quat_to_axis_angle(QUAT, True)
+        a = axis_angle[-1]
+        assert [a.axis.x, a.axis.y, a.axis.z, a.angle] == pytest.approx(list(axis) + [angle])
+        assert angle > 3.2  # degrees, not radians
+        v = rotvec[-1].vector
+        assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT, True)))
+        msg = Vector3Stamped()
+        msg.vector.x, msg.vector.y, msg.vector.z = (
+            30.0,
+            -45.0,
+            60.0,
+        )  # a rotation vector in degrees
+        vector.publish(msg)
+        q = quaternion.wait_count(probe, 1)[-1].quaternion
+        assert [q.x, q.y, q.z, q.w] == pytest.approx(
+            list(core.rotvec_to_quat((30.0, -45.0, 60.0), True)), abs=TOLERANCE
+        )
+    finally:
+        set_ok(probe, 'degrees', False)
+        set_ok(probe, 'outputs', ['euler', 'axis_angle'])

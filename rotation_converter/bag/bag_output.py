@@ -19,8 +19,8 @@ also get ``/euler_covariance`` (EulerWithCovarianceStamped, in the units of
 the angles squared, NaN when not available).  The new messages keep the
 source's header (stamp and frame_id; the receive time and '' for unstamped
 types; ``seq`` 0 in ROS 1) and its receive time.  Euler angles follow --axes
-and --degrees (stored in a ROS 2 bag's custom data); AxisAngleStamped is
-always radians, as its definition says.
+and --degrees (stored in a ROS 2 bag's custom data), and so do the axis-angle
+angles (every angle follows --degrees).
 """
 
 from __future__ import annotations
@@ -49,6 +49,9 @@ from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
+from .. import core, messages
+from ..fieldpaths import element_topic
+from ..vocabulary import OUTPUT_KINDS
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
@@ -59,8 +62,6 @@ from .definitions import (
 )
 from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
-from .. import core, messages
-from ..fieldpaths import element_topic
 
 __all__ = [
     'BAG_VERSION',
@@ -74,9 +75,9 @@ __all__ = [
 STORAGES = ('sqlite3', 'mcap')
 BAG_VERSION = 9
 ROS1_SUFFIX = '.bag'
-EULER_SUFFIX = 'euler'
-AXIS_ANGLE_SUFFIX = 'axis_angle'
-EULER_COVARIANCE_SUFFIX = 'euler_covariance'
+EULER_SUFFIX = OUTPUT_KINDS['euler'].name
+AXIS_ANGLE_SUFFIX = OUTPUT_KINDS['axis_angle'].name
+EULER_COVARIANCE_SUFFIX = OUTPUT_KINDS['euler_covariance'].name
 COVARIANCE_ENTRIES = 9  # float64[9], row-major 3x3
 CUSTOM_DATA_PREFIX = 'rotation_converter.'
 NO_SCHEMA_ENCODING = ''  # an MCAP schema with no definition (rosbags reads it back as none)

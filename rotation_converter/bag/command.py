@@ -78,7 +78,8 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--degrees',
         action='store_true',
-        help='angles in degrees (output, and Vector3 input with --vector-input)',
+        help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in the '
+        'output and in Vector3 input with --vector-input',
     )
     parser.add_argument(
         '--vector-input',
