@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import sys
 from importlib import import_module
+from importlib.util import find_spec
 from typing import Optional, Sequence
 
-__all__ = ['FRONT_ENDS', 'bag_main', 'missing_dependency_message', 'node_main', 'run_front_end']
+__all__ = [
+    'FRONT_ENDS', 'bag_main', 'missing_dependency_message', 'missing_module_message', 'node_main',
+    'run_front_end',
+]
 
 PROG = 'rotation_converter'
 EXIT_USAGE = 2
@@ -34,6 +38,7 @@ _FIXES = {
     'tqdm': "pip install 'tqdm==4.70.*'",
     'dask': "pip install 'dask[distributed]==2026.8.*'",
     'distributed': "pip install 'dask[distributed]==2026.8.*'",
+    'matplotlib': "apt install python3-matplotlib, or pip install matplotlib (for --plot only)",
     'rotation_converter_interfaces': (
         'build rotation_converter_interfaces in your workspace (colcon build) and source '
         'install/setup.bash'
@@ -52,6 +57,16 @@ def missing_dependency_message(command: str, module: Optional[str]) -> Optional[
     else:
         return None
     return f'{PROG} {command}: error: needs the Python module {top!r}, which is not installed: {fix}'
+
+
+def missing_module_message(command: str, module: str) -> Optional[str]:
+    """Return the one-line error for ``command`` if ``module`` cannot be imported, else None.
+
+    For optional modules, checked before any work starts (``--plot`` and matplotlib).
+    """
+    if find_spec(module) is not None:
+        return None
+    return missing_dependency_message(command, module)
 
 
 def run_front_end(command: str, argv: Sequence[str]) -> int:

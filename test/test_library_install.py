@@ -71,3 +71,43 @@ def test_front_ends_name_what_is_missing(library_venv, command, missing):
     assert result.returncode == 2, result.stdout + result.stderr
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and f"'{missing}'" in lines[0] and 'install' in lines[0], lines
+
+
+@pytest.fixture(scope='module')
+def bag_venv(tmp_path_factory):
+    """The library plus what the bag tool needs (pins of requirements/dev.txt), no matplotlib."""
+    venv = tmp_path_factory.mktemp('bag') / 'venv'
+    subprocess.run([sys.executable, '-m', 'venv', str(venv)], check=True)
+    with open(os.path.join(REPO_ROOT, 'requirements', 'dev.txt'), encoding='utf-8') as f:
+        pins = [line.strip() for line in f
+                if line.split('==')[0].strip().lower() in BAG_TOOL_PACKAGES]
+    assert len(pins) == len(BAG_TOOL_PACKAGES), pins
+    result = subprocess.run(
+        [str(venv / 'bin' / 'python'), '-m', 'pip', 'install', '-q', REPO_ROOT, *pins],
+        capture_output=True, text=True, timeout=PIP_TIMEOUT_S)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return venv
+
+
+BAG_TOOL_PACKAGES = ('rosbags', 'pyarrow', 'tqdm')
+
+
+def test_plot_without_matplotlib_is_refused_before_reading(bag_venv, tmp_path):
+    csv = tmp_path / 'out.csv'
+    result = _run(bag_venv, 'rotation_converter_bag', str(tmp_path / 'no_such_bag'), '--csv',
+                  str(csv), '--plot', str(tmp_path / 'out.png'))
+    assert result.returncode == 2, result.stdout + result.stderr
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and "'matplotlib'" in lines[0] and 'install' in lines[0], lines
+    assert not csv.exists()
+
+
+def test_the_ros_install_list_has_the_pins_of_the_development_environment():
+    def pins(name):
+        with open(os.path.join(REPO_ROOT, 'requirements', name), encoding='utf-8') as f:
+            return dict(line.strip().split('==') for line in f
+                        if line.strip() and not line.startswith('#'))
+
+    ros_install, dev = pins('ros-install.txt'), pins('dev.txt')
+    assert ros_install and all(dev.get(name) == version for name, version in ros_install.items()), (
+        {name: (version, dev.get(name)) for name, version in ros_install.items()})

@@ -13,6 +13,7 @@ import sys
 from typing import NoReturn, Optional, Sequence
 
 from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
+from ..entry_points import missing_module_message
 from .bag_output import STORAGES
 from .conversion import TARGETS, VECTOR_INPUTS, Options
 from .errors import BagError
@@ -159,6 +160,10 @@ def conversion_options(args: argparse.Namespace) -> Options:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``rotation_converter bag`` and ``rotation_converter_bag``."""
     args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
+    missing = args.plot is not None and missing_module_message('bag', 'matplotlib')
+    if missing:
+        print(missing, file=sys.stderr)
+        return EXIT_BAD_INPUT
     options = conversion_options(args)
     progress = MessageProgress(sys.stderr)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
