@@ -1,4 +1,19 @@
-"""Benchmark of the bag tool against rosbags alone, on generated Imu bags (not a test; `make bench` runs it).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Benchmark of the bag tool against rosbags alone, on generated Imu bags (not a test; `make bench` runs it).
 
 For each size and storage: (a) rosbags reads and deserializes every message,
 (b) `rotation_converter bag BAG --csv FILE` converts the same bag.  Each runs
@@ -20,18 +35,18 @@ from __future__ import annotations
 
 import argparse
 import os
+from pathlib import Path
 import shutil
 import statistics
 import struct
 import subprocess
 import sys
 import time
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import get_typestore, Stores
 
 OUT = Path(__file__).resolve().parent / 'out'
 # The bag tool needs no DDS, but nothing started from here may reach the network.

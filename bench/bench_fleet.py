@@ -1,4 +1,19 @@
-"""Benchmark of Parquet/CSV output and of the fleet command (not a test; `make bench` runs it).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Benchmark of Parquet/CSV output and of the fleet command (not a test; `make bench` runs it).
 
 Ratios within one run, in alternating rounds (the order rotates every round),
 medians and every round printed; each measurement is a whole process (wall
@@ -129,7 +144,7 @@ def _rounds(cases: dict, rounds: int) -> dict[str, list[tuple[float, float]]]:
     names = list(cases)
     results: dict[str, list[tuple[float, float]]] = {name: [] for name in names}
     for index in range(rounds):
-        order = names[index % len(names) :] + names[: index % len(names)]
+        order = names[index % len(names):] + names[: index % len(names)]
         for name in order:
             results[name].append(cases[name]())
             print(

@@ -1,4 +1,19 @@
-"""Benchmark: the node against a stock identity relay, in alternating rounds (not a test).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Benchmark: the node against a stock identity relay, in alternating rounds (not a test).
 
 Systems under test (SUT), each in its own process:
 
@@ -77,8 +92,8 @@ def reliable_profile():
 
 def run_relay(raw):
     """Run an identity relay: stock (SingleThreadedExecutor) or raw on the node's hot loop."""
-    import rclpy
     from geometry_msgs.msg import PoseStamped
+    import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     rclpy.init()
@@ -126,7 +141,8 @@ def percentile(values, fraction):
 
 
 class Driver:
-    """Publishes poses (serialized, stamped with the wall clock) and receives the SUT's outputs.
+    """
+    Publishes poses (serialized, stamped with the wall clock) and receives the SUT's outputs.
 
     ``hot``: outputs are taken raw by a HotLoop on a thread of its own;
     else by a SingleThreadedExecutor spun by the measuring loop.
@@ -136,7 +152,6 @@ class Driver:
         from geometry_msgs.msg import PoseStamped, Vector3Stamped
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.serialization import serialize_message
-
         from rotation_converter_interfaces.msg import AxisAngleStamped
 
         self.rclpy = rclpy

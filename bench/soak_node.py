@@ -1,4 +1,19 @@
-"""Soak: the node for minutes at 1 kHz, every input type, hostile messages mixed in (not a test).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Soak: the node for minutes at 1 kHz, every input type, hostile messages mixed in (not a test).
 
 The node runs with every output and one input of every supported kind (the
 default pose, quaternion and vector; Pose, PoseWithCovariance[Stamped],
@@ -212,7 +227,8 @@ def core_accepts(type_name, topic, msg):
 
 
 def hostile_bytes(raw, rng, stamped):
-    """Bad or unusual bytes made from a good serialized message, and what they are.
+    """
+    Bad or unusual bytes made from a good serialized message, and what they are.
 
     Bytes longer than a message can be are for types with strings only: the
     publisher's middleware refuses them for fixed-size types.  Truncated
@@ -258,7 +274,6 @@ class Tally:
 
 def make_pool(topic, type_name, rng):
     from rclpy.serialization import deserialize_message, serialize_message
-
     from rotation_converter import messages
 
     cls = message_class(type_name)
@@ -341,11 +356,10 @@ def run(options):
 
 
 def _drive(options, node, log, pools):
-    import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
+    import rclpy
     from rclpy.executors import SingleThreadedExecutor
-
     from rotation_converter import qos
     from rotation_converter.ros.hot_loop import HotEntry, HotLoop
 

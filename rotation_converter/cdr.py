@@ -1,4 +1,19 @@
-"""Serialized ROS 2 messages (CDR): where a rotation sits in the bytes; the outputs' bytes.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Serialized ROS 2 messages (CDR): where a rotation sits in the bytes; the outputs' bytes.
 
 Shared by the bag tool (bag/cdr.py decodes whole chunks with numpy on top of
 this) and the node's hot loop (one message at a time).  Nothing here imports
@@ -72,7 +87,8 @@ class CdrError(ValueError):
 
 @dataclass(frozen=True)
 class CdrLayout:
-    """Where a type's rotation sits in its CDR bytes.
+    """
+    Where a type's rotation sits in its CDR bytes.
 
     ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
     string (child_frame_id) follows it; ``skip``: float64 values between those
@@ -176,7 +192,8 @@ def string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
 def scan(
     raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
 ) -> tuple[int, int, Optional[tuple[int, int]], tuple, Optional[list[float]], int]:
-    """Walk one message of ``layout`` starting at ``position``.
+    """
+    Walk one message of ``layout`` starting at ``position``.
 
     Returns (header start, header end, (child frame start, end) or None,
     rotation values, rotational covariance block (9 floats, row-major, as
@@ -229,7 +246,8 @@ def decode_one(
 
 
 class RawReader:
-    """Reads one complete little-endian message of a standard type for the node's hot loop.
+    """
+    Reads one complete little-endian message of a standard type for the node's hot loop.
 
     ``read(raw)`` gives (header bytes or None, rotation values, covariance
     block or None).  The header bytes are the payload's std_msgs/Header as it
@@ -319,7 +337,8 @@ def encode_axis_angle_stamped(header: bytes, axis: Sequence[float], angle: float
 
 
 def euler_with_covariance_middle(axes: str, degrees: bool) -> bytes:
-    """Serialize what EulerWithCovarianceStamped holds between angles and covariance.
+    """
+    Serialize what EulerWithCovarianceStamped holds between angles and covariance.
 
     That is axes, degrees and the padding before the covariance.
 
@@ -334,7 +353,8 @@ def euler_with_covariance_middle(axes: str, degrees: bool) -> bytes:
 def encode_euler_with_covariance_stamped(
     header: bytes, angles: Sequence[float], middle: bytes, covariance: Sequence[float]
 ) -> bytes:
-    """Serialize a rotation_converter_interfaces/EulerWithCovarianceStamped.
+    """
+    Serialize a rotation_converter_interfaces/EulerWithCovarianceStamped.
 
     Of a serialized header, the angles, ``middle`` (euler_with_covariance_middle)
     and covariance[9], row-major.

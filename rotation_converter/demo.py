@@ -1,4 +1,19 @@
-"""``rotation_converter demo``: the node with its defaults, a synthetic turning pose, live output.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``rotation_converter demo``: the node with its defaults, a synthetic turning pose, live output.
 
 One process, three nodes on one executor: the rotation_converter node (its
 hot loop on a thread of its own, as when it runs alone), a source publishing
@@ -66,8 +81,8 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
     """Run the demo; ``argv`` may end with ``--ros-args ...`` for all three nodes."""
-    import rclpy
     from geometry_msgs.msg import PoseStamped, Vector3Stamped
+    import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.utilities import remove_ros_args
 

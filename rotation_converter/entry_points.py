@@ -1,4 +1,19 @@
-"""Start the front ends that need ROS or rosbags, or say in one line what is missing.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Start the front ends that need ROS or rosbags, or say in one line what is missing.
 
 ``rotation_converter {node,bag,fleet,demo}``, ``rotation_converter_node`` and
 ``rotation_converter_bag`` all come through here, so that a missing rclpy,
@@ -8,9 +23,9 @@ status 2 instead of a traceback.
 
 from __future__ import annotations
 
-import sys
 from importlib import import_module
 from importlib.util import find_spec
+import sys
 from typing import Optional, Sequence
 
 __all__ = [
@@ -60,7 +75,8 @@ def missing_dependency_message(command: str, module: Optional[str]) -> Optional[
 
 
 def missing_module_message(command: str, module: str) -> Optional[str]:
-    """Return the one-line error for ``command`` if ``module`` cannot be imported, else None.
+    """
+    Return the one-line error for ``command`` if ``module`` cannot be imported, else None.
 
     For optional modules, checked before any work starts (``--plot`` and matplotlib).
     """

@@ -1,4 +1,19 @@
-"""Orientation fields anywhere in a message: field paths and type introspection.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Orientation fields anywhere in a message: field paths and type introspection.
 
 A field path names a field inside a message: ``base.orientation``,
 ``poses[2].orientation``, ``pose[*].orientation`` (``[*]``: every element).
@@ -11,9 +26,9 @@ rclpy or rosbags at import time.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from importlib import import_module
+import re
 from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
 from .messages import canonical_type_name
@@ -80,7 +95,8 @@ def has_every(path: FieldPath) -> bool:
 
 
 def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, ...], Any, Any]]:
-    """Yield (element indices of the [*] steps, value, innermost element) for every value the path names.
+    """
+    Yield (element indices of the [*] steps, value, innermost element) for every value the path names.
 
     The innermost element is the array element the value sits in (the message
     itself when the path has no index), so a caller can take its header or
@@ -152,7 +168,8 @@ def choose_quaternion_path(
 
 
 def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLister) -> None:
-    """Raise FieldPathError unless ``path`` leads, in the type's definition, to a geometry_msgs/Quaternion.
+    """
+    Raise FieldPathError unless ``path`` leads, in the type's definition, to a geometry_msgs/Quaternion.
 
     Every step must be a message-typed field; arrays and sequences need an
     [index] or [*], other fields must not have one.
@@ -202,7 +219,8 @@ def element_series_name(topic: str, indices: Sequence[int]) -> str:
 
 
 def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str] = None) -> str:
-    """The topic prefix of one element's outputs: '<topic>/<child_frame>' (made a valid ROS name), else '<topic>/element_<i>'.
+    """
+    The topic prefix of one element's outputs: '<topic>/<child_frame>' (made a valid ROS name), else '<topic>/element_<i>'.
 
     Shared by the node and the bag tool, so an element has the same topic names live and in a converted bag.
     """

@@ -1,4 +1,19 @@
-"""ROS messages to and from plain numbers: the one place that knows message layouts.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+ROS messages to and from plain numbers: the one place that knows message layouts.
 
 Works on rclpy message objects and on rosbags' deserialized messages alike,
 because both expose the same field names as attributes.  Nothing here imports
@@ -35,7 +50,8 @@ def _getter(path: str) -> Callable[[Any], Any]:
 
 @dataclass(frozen=True)
 class Layout:
-    """Where a message type keeps its rotation, header, child frame and covariance.
+    """
+    Where a message type keeps its rotation, header, child frame and covariance.
 
     Paths are dotted attribute paths ('' is the message itself).  ``covariance``
     names a 6x6 pose covariance (rows/columns 3..5 are the rotation) when

@@ -1,4 +1,19 @@
-"""Progress bars of the bag and fleet commands (tqdm), drawn only when stderr is a terminal.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Progress bars of the bag and fleet commands (tqdm), drawn only when stderr is a terminal.
 
 ``MessageProgress``: messages read of one recording (done/total, rate, time
 left).  ``FleetProgress``: bags done of a fleet, with the messages read and
@@ -71,7 +86,8 @@ class MessageProgress:
 
 
 class FleetProgress:
-    """Bags done of a fleet (time left from their rate), with the messages read and their rate.
+    """
+    Bags done of a fleet (time left from their rate), with the messages read and their rate.
 
     ``start(bags)`` once the number of bags is known, ``bag_done`` per bag,
     ``finish()`` at the end.

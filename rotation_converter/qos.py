@@ -1,4 +1,19 @@
-"""QoS of the node's subscriptions and publishers: the one place that chooses them.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+QoS of the node's subscriptions and publishers: the one place that chooses them.
 
 ``qos`` (the input subscriptions): ``auto`` matches the publishers found in
 the graph (reliable only when every publisher is reliable, transient local
@@ -136,7 +151,8 @@ def describe(policies: QosPolicies) -> str:
 
 
 def incompatibility(policies: QosPolicies, policy_kind: object) -> str:
-    """Say what an incompatible-QoS event on a subscription with ``policies`` means.
+    """
+    Say what an incompatible-QoS event on a subscription with ``policies`` means.
 
     ``policy_kind`` is the event's last_policy_kind (rmw_qos_policy_kind_t).
     """

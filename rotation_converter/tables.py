@@ -1,4 +1,19 @@
-"""Arrow tables of converted orientations: the bag and fleet tools' columns, as CSV and Parquet.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Arrow tables of converted orientations: the bag and fleet tools' columns, as CSV and Parquet.
 
 ROS-free (numpy and pyarrow only).  One row per sample; columns, in order:
 
@@ -62,7 +77,8 @@ DICTIONARY_COLUMNS = ['topic', 'frame_id']
 
 @dataclass(frozen=True)
 class Layout:
-    """The columns of one output: value columns (then std columns), gimbal_lock or not, metadata.
+    """
+    The columns of one output: value columns (then std columns), gimbal_lock or not, metadata.
 
     ``with_topic``: whether the ``topic`` column is written (a fleet
     dataset's partition files leave it to the folder name).
@@ -104,7 +120,8 @@ class Layout:
 
 @dataclass(frozen=True)
 class Block:
-    """Rows of one or more series, as numpy arrays of one length N.
+    """
+    Rows of one or more series, as numpy arrays of one length N.
 
     ``topics``: series names (object array of str, or one str for every row);
     ``stamped``: whether each row has a header stamp (bool (N,), or one

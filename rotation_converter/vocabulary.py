@@ -1,4 +1,19 @@
-"""The words the node, the bag tool and the command line share, each defined once.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The words the node, the bag tool and the command line share, each defined once.
 
 Representation names, the kinds of output topics, what a Vector3 input may
 hold, ``TOPIC:PATH`` entries, the rule for where a message type keeps its
@@ -75,7 +90,8 @@ def angle_unit(degrees: bool) -> str:
 
 @dataclass(frozen=True)
 class OutputKind:
-    """One kind of output topic, ``<input>/<name>`` of message type ``type_name``.
+    """
+    One kind of output topic, ``<input>/<name>`` of message type ``type_name``.
 
     ``needs_interfaces``: the type is one of rotation_converter_interfaces;
     ``needs_covariance``: only inputs with a rotational covariance have it.
@@ -122,7 +138,8 @@ OUTPUT_KINDS: dict[str, OutputKind] = {
 
 
 def split_topic_path(text: str, require_path: bool = False) -> tuple[str, Optional[str]]:
-    """Split 'topic' or 'topic:field.path' into (topic, path text or None).
+    """
+    Split 'topic' or 'topic:field.path' into (topic, path text or None).
 
     Raises FieldPathError naming the text when a side is empty, or when
     ``require_path`` and there is no path.
@@ -168,7 +185,8 @@ class SeveralQuaternionFields(FieldPathError):
 
 @dataclass(frozen=True)
 class RotationSource:
-    """Where a message type keeps the rotation to convert.
+    """
+    Where a message type keeps the rotation to convert.
 
     ``kind``: QUATERNION or VECTOR; ``path``: the field path to it ('' is the
     message itself); ``layout``: the standard layout when the path is the
@@ -190,7 +208,8 @@ class RotationSource:
 
 
 def covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Layout]:
-    """Return the layout whose covariance belongs to the rotation at ``path``, or None.
+    """
+    Return the layout whose covariance belongs to the rotation at ``path``, or None.
 
     Only a standard type at its standard path has one (Imu, Odometry,
     PoseWithCovariance[Stamped]): elsewhere nothing says which covariance
@@ -209,7 +228,8 @@ def _parsed(text: str) -> FieldPath:
 def rotation_source(
     type_name: str, list_fields: FieldLister, requested: Optional[FieldPath] = None
 ) -> RotationSource:
-    """Apply the rule for where a type's rotation is.
+    """
+    Apply the rule for where a type's rotation is.
 
     The requested field path when there is one (it must lead to a
     geometry_msgs/Quaternion); else the standard place of a standard type

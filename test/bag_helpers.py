@@ -1,16 +1,29 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Shared by the bag tests: custom types, message builders, running the command, hashes, the real bags."""
 
 import csv
 import hashlib
 import os
-import subprocess
 from pathlib import Path
-
-import pytest
+import subprocess
 
 from conftest import installed_command
+import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 # Custom types the package has never heard of: nested, in arrays, one with a single quaternion, one with several.
 CUSTOM = {

@@ -1,4 +1,19 @@
-"""Shared test setup: DDS isolation and helpers for integration tests.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Shared test setup: DDS isolation and helpers for integration tests.
 
 At import time (before any test, so every subprocess inherits it):
 
@@ -61,7 +76,8 @@ def pytest_report_header(config):
 
 
 class ManagedProcess:
-    """A subprocess whose output goes to a file and that ``stop()`` always ends.
+    """
+    A subprocess whose output goes to a file and that ``stop()`` always ends.
 
     ``stop()`` sends SIGINT to the process group (rclpy shuts down cleanly on
     it), waits, then SIGKILLs the group.
@@ -138,7 +154,8 @@ _MODULE_ARGS = {
 
 
 def installed_command(executable):
-    """The argv prefix that runs one of this package's executables, found as ``ros2 run`` finds it.
+    """
+    The argv prefix that runs one of this package's executables, found as ``ros2 run`` finds it.
 
     With ROS (ament_index_python importable): ``<prefix>/lib/rotation_converter/<executable>``,
     where ``<prefix>`` is the package's prefix in the ament index, i.e. the install space of a
@@ -157,7 +174,8 @@ def installed_command(executable):
 
 
 def in_development_environment():
-    """Whether the tests run in the development .venv of ``make setup``, not an install space.
+    """
+    Whether the tests run in the development .venv of ``make setup``, not an install space.
 
     There the ament index has rotation_converter in the interpreter's own prefix (.venv, where the
     Makefile installed it editable); in a colcon workspace its prefix is install/rotation_converter.
@@ -182,7 +200,8 @@ def wait_for(predicate, timeout, interval=0.05):
 
 @pytest.fixture
 def start_process():
-    """Start subprocesses that are terminated at teardown, whatever happens.
+    """
+    Start subprocesses that are terminated at teardown, whatever happens.
 
     ``start_process(args, env=None, cwd=None, name=None) -> ManagedProcess``;
     the environment is os.environ (with the DDS isolation above) plus ``env``.
@@ -201,7 +220,8 @@ def start_process():
 
 @pytest.fixture(scope='session')
 def rclpy():
-    """rclpy, initialised once for the test process (try_shutdown at the end).
+    """
+    rclpy, initialised once for the test process (try_shutdown at the end).
 
     A missing rclpy fails the test (with a hint) rather than skipping it: in
     .venv it is always there, so a skip would only hide a broken setup.

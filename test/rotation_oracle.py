@@ -1,11 +1,24 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Test helpers: scipy as the independent oracle, and a rotation-space error metric."""
 
 import warnings
 
 import numpy as np
-from scipy.spatial.transform import Rotation
-
 import rotation_converter.core as rc
+from scipy.spatial.transform import Rotation
 
 # 24 axes strings -> scipy's spelling (lowercase extrinsic, uppercase intrinsic).
 SCIPY_SEQ = {name: (name[1:] if name[0] == 's' else name[1:].upper()) for name in rc.AXES_STRINGS}

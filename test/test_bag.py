@@ -1,4 +1,19 @@
-"""Tests of the bag tool on real bags written with rosbags (sqlite3, mcap, ROS 1): CSV, output bag, plot, errors.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Tests of the bag tool on real bags written with rosbags (sqlite3, mcap, ROS 1): CSV, output bag, plot, errors.
 
 Every expected value comes from the core on the quaternions the test wrote;
 the command runs as a subprocess, as a user runs it.
@@ -6,35 +21,32 @@ the command runs as a subprocess, as a user runs it.
 
 import math
 import os
+from pathlib import Path
 import signal
 import subprocess
 import time
-from pathlib import Path
 
-import numpy as np
-import pytest
-
-from conftest import installed_command
 from bag_helpers import (
-    STORE,
-    T,
     header,
     one_line_error,
     pose,
     quat,
     read_csv,
     run_bag,
+    STORE,
+    T,
     vec,
     write_bag,
 )
+from conftest import installed_command
+import numpy as np
+import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import Writer
-from rosbags.typesys import Stores, get_typestore
-
+from rosbags.typesys import get_typestore, Stores
 from rotation_converter import core
-from rotation_converter.bag import BagError, convert_bag, read_orientations
-from rotation_converter.bag import cdr
+from rotation_converter.bag import BagError, cdr, convert_bag, read_orientations
 from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE
 
 REPO = Path(__file__).resolve().parents[1]

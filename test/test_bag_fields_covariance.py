@@ -1,34 +1,46 @@
-"""Bag tool, issue 6: orientation covariance to Euler std/covariance, and orientations found in any message type.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Bag tool, issue 6: orientation covariance to Euler std/covariance, and orientations found in any message type.
 
 Real bags written with rosbags' Writer (custom types registered in the bag),
 the command run as a subprocess; expected values come from the core.
 """
 
 import math
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
-
-import numpy as np
-import pytest
 
 from bag_helpers import (
-    STORE,
-    T,
     header,
     one_line_error,
     pose,
     quat,
     read_csv,
     run_bag,
+    STORE,
+    T,
     vec,
     write_bag,
 )
+import numpy as np
+import pytest
 from rosbags.highlevel import AnyReader
-
 from rotation_converter import core, messages
-from rotation_converter.bag import BagError, read_orientations
-from rotation_converter.bag import cdr, reading
+from rotation_converter.bag import BagError, cdr, read_orientations, reading
 from rotation_converter.bag.definitions import (
     EULER_WITH_COVARIANCE_STAMPED_MSG,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,

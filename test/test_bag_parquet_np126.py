@@ -1,4 +1,19 @@
-"""The Arrow tables of the bag and fleet tools (rotation_converter.tables), numpy 1.26 and 2.x.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The Arrow tables of the bag and fleet tools (rotation_converter.tables), numpy 1.26 and 2.x.
 
 No rosbags needed: the Makefile runs this file in .venv-np126 too.  Stamps
 must be exact (int64 nanoseconds in Parquet, ``sec.nnnnnnnnn`` text in CSV),
@@ -12,7 +27,6 @@ import io
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-
 from rotation_converter import __version__
 from rotation_converter.tables import (
     Block,
@@ -77,7 +91,7 @@ def test_csv_reads_back_exactly():
         topic, header, receive, frame, *values, locked = row
         assert topic == block.topics[i] and frame == block.frame_ids[i]
         assert header == (
-            '' if not stamped[i] else exact_seconds(block.header_ns[i : i + 1])[0].as_py()
+            '' if not stamped[i] else exact_seconds(block.header_ns[i:i + 1])[0].as_py()
         )
         whole, fraction = receive.split('.')
         assert int(whole) * 10**9 + int(fraction) == block.receive_ns[i] and len(fraction) == 9

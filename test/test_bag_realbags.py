@@ -1,4 +1,19 @@
-"""The bag tool on real recordings that other projects made (../shared/realbags, see its README).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The bag tool on real recordings that other projects made (../shared/realbags, see its README).
 
 Every output of the command (CSV, --out-bag, --plot) is compared with a
 reference computed here with rosbags' own deserializer and scipy's
@@ -14,10 +29,6 @@ from dataclasses import dataclass
 from pathlib import Path
 import shutil
 
-import numpy as np
-import pytest
-from scipy.spatial.transform import Rotation
-
 from bag_helpers import (
     listing,
     one_line_error,
@@ -27,13 +38,15 @@ from bag_helpers import (
     run_bag,
     tree_hashes,
 )
+import numpy as np
+import pytest
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import MessageDefinition, MessageDefinitionFormat
-from rosbags.typesys import Stores, get_typestore
-
+from rosbags.typesys import get_typestore, Stores
 from rotation_converter import core
 from rotation_converter.bag import convert_bag, read_orientations, UnreadMessagesWarning
 from rotation_converter.bag.plot import PLOT_MAX_SERIES, PlotOutput
+from scipy.spatial.transform import Rotation
 
 REALBAGS = require_realbags()
 

@@ -1,4 +1,19 @@
-"""The bag tool never writes over or into its input, and its outputs appear together or not at all.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The bag tool never writes over or into its input, and its outputs appear together or not at all.
 
 Every misuse runs the command as a user does (a subprocess) on real bag
 files written with rosbags (ROS 2 sqlite3 and mcap folders, a ROS 1 .bag),
@@ -11,11 +26,7 @@ import os
 import shutil
 import signal
 
-import numpy as np
-import pytest
-
 from bag_helpers import (
-    T,
     header,
     listing,
     one_line_error,
@@ -23,12 +34,14 @@ from bag_helpers import (
     read_csv,
     run_bag,
     run_bag_limited,
+    T,
     tree_hashes,
     write_bag,
 )
+import numpy as np
+import pytest
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.typesys import Stores, get_typestore
-
+from rosbags.typesys import get_typestore, Stores
 from rotation_converter.bag.atomic import AtomicFile, publish_all
 from rotation_converter.bag.errors import BagError
 

@@ -1,13 +1,26 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Field paths and quaternion discovery, on real rclpy message classes and a real rosbags typestore."""
 
-import pytest
 from geometry_msgs.msg import Pose, PoseArray
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-
+import pytest
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from rotation_converter.fieldpaths import (
+    choose_quaternion_path,
     FieldPathError,
     FieldStep,
-    choose_quaternion_path,
     find_quaternion_paths,
     format_field_path,
     parse_field_path,

@@ -1,4 +1,19 @@
-"""The fleet command on a generated fleet in mixed storages (sqlite3, mcap, ROS 1), one corrupt.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The fleet command on a generated fleet in mixed storages (sqlite3, mcap, ROS 1), one corrupt.
 
 The dataset must hold, for every readable bag, exactly the rows of the bag
 command's --parquet (and --csv) output; the corrupt bag fails alone with
@@ -24,7 +39,6 @@ from fleet_helpers import (
 )
 import pyarrow.dataset as ds
 import pytest
-
 from rotation_converter.bag import Options
 from rotation_converter.fleet import convert_fleet, escape, FleetOptions, read_dataset, unescape
 
@@ -65,7 +79,7 @@ def test_layout_is_hive_with_reversible_names(converted):
     for part in parts:
         topic, bag, name = part.split('/')
         assert topic.startswith('topic=') and bag.startswith('bag=') and name == 'part-0.parquet'
-        found.add((unescape(topic[len('topic=') :]), unescape(bag[len('bag=') :])))
+        found.add((unescape(topic[len('topic='):]), unescape(bag[len('bag='):])))
     expected = {('/imu', name) for name in FLEET_BAGS}
     expected |= {(t, n) for n, s in FLEET_BAGS.items() if s != 'ros1' for t in ('/pose', '/tf')}
     assert found == expected
@@ -181,9 +195,9 @@ def test_csv_format_rows_are_the_bag_commands(converted, fleet, tmp_path):
         assert got[0] == lines[0].replace('topic,', '', 1)
         plain_prefix, quoted_prefix = f'{topic},', f'"{topic}",'
         expected = [
-            line[len(plain_prefix) :]
+            line[len(plain_prefix):]
             if line.startswith(plain_prefix)
-            else line[len(quoted_prefix) :]
+            else line[len(quoted_prefix):]
             for line in lines[1:]
             if line.startswith((plain_prefix, quoted_prefix))
         ]

@@ -1,4 +1,19 @@
-"""The fleet command on a real Dask cluster: a scheduler and two worker processes on 127.0.0.1.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The fleet command on a real Dask cluster: a scheduler and two worker processes on 127.0.0.1.
 
 One worker is killed (SIGKILL) while it converts a bag: Dask runs that task
 again on the other worker, no partial file is visible, and the dataset

@@ -1,4 +1,19 @@
-"""The node's bytes, in-process: every output encoder against rclpy's serializer, the raw reader.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's bytes, in-process: every output encoder against rclpy's serializer, the raw reader.
 
 Outputs: for random values and frame ids (empty, long, non-ASCII, every
 length mod 8) each encoder's bytes are rclpy's serialize_message of the same
@@ -14,7 +29,6 @@ import struct
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-
 from rotation_converter import cdr, core, messages
 from rotation_converter.ros import outputs, settings
 from rotation_converter.vocabulary import OUTPUT_KINDS

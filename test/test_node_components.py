@@ -1,4 +1,19 @@
-"""The node's pure components, in-process: parameter table, output kinds, diagnostics, vocabulary.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's pure components, in-process: parameter table, output kinds, diagnostics, vocabulary.
 
 The parameter table (rotation_converter.ros.settings) is the one place that
 defines the parameters: config/rotation_converter.yaml and the table in
@@ -8,11 +23,8 @@ docs/node.md must say the same names, types and defaults.
 import os
 import re
 
-import pytest
-import yaml
-
 from conftest import REPO_ROOT
-
+import pytest
 from rotation_converter import messages, qos
 from rotation_converter.fieldpaths import FieldPathError, parse_field_path, rclpy_field_lister
 from rotation_converter.ros import diagnostics, outputs, settings
@@ -24,6 +36,7 @@ from rotation_converter.vocabulary import (
     SeveralQuaternionFields,
     VECTOR,
 )
+import yaml
 
 PARAMS_FILE = os.path.join(REPO_ROOT, 'config', 'rotation_converter.yaml')
 NODE_DOC = os.path.join(REPO_ROOT, 'docs', 'node.md')

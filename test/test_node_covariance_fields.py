@@ -1,4 +1,19 @@
-"""euler_covariance and orientation fields anywhere (issue 6, node part).
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+euler_covariance and orientation fields anywhere (issue 6, node part).
 
 One node subprocess for the module with ``outputs: [euler, euler_covariance]``
 and inputs of every kind: Odometry and Imu with covariances (checked against
@@ -10,11 +25,9 @@ several quaternions (reported once, skipped) and refused field paths.
 
 import math
 
+from node_helpers import Probe, start_node
 import numpy as np
 import pytest
-
-from node_helpers import Probe, start_node
-
 from rotation_converter import core, messages
 
 OUTPUTS = ['euler', 'euler_covariance']

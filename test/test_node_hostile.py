@@ -1,4 +1,19 @@
-"""Hostile input: thousands of bad and good messages on every input; the node survives and counts right.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Hostile input: thousands of bad and good messages on every input; the node survives and counts right.
 
 Bad: NaN, Inf, zero and far-from-unit quaternions, huge values and random
 bit patterns read as floats.  Whether a message is good is what the core says
@@ -9,11 +24,9 @@ converted (with the core's values), every bad one dropped, and the counts on
 
 import math
 
+from node_helpers import NODE_NAME, Probe, reliable, start_node
 import numpy as np
 import pytest
-
-from node_helpers import NODE_NAME, Probe, reliable, start_node
-
 from rotation_converter import core, messages
 
 MESSAGES_PER_INPUT = 1000

@@ -1,4 +1,19 @@
-"""Without rotation_converter_interfaces the node still converts to the standard-typed outputs.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Without rotation_converter_interfaces the node still converts to the standard-typed outputs.
 
 The node runs from its entry point with a sitecustomize (on PYTHONPATH) whose
 meta-path finder makes ``rotation_converter_interfaces`` unimportable, as on a
@@ -7,10 +22,8 @@ machine where that package was never built.
 
 import os
 
-import pytest
-
 from node_helpers import Probe, start_node
-
+import pytest
 from rotation_converter import core
 
 BLOCKER = '''

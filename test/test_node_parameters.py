@@ -1,4 +1,19 @@
-"""Parameters: descriptors, the shipped params file, live changes (valid and refused) and their effect.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Parameters: descriptors, the shipped params file, live changes (valid and refused) and their effect.
 
 Live changes go through /rotation_converter/set_parameters (rcl_interfaces
 SetParameters), which is what `ros2 param set` calls.  One node subprocess
@@ -7,12 +22,10 @@ for the module; each test puts back what it changed.
 
 import os
 
-import pytest
-import yaml
-
 from node_helpers import installed_params_file, Probe, start_node
-
+import pytest
 from rotation_converter import core
+import yaml
 
 PARAMS_FILE = installed_params_file()
 # Parameters every rclpy node has; not the node's own.

@@ -1,4 +1,19 @@
-"""QoS that just works, startup logs, SIGINT, and subscriptions handed over while messages flow.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+QoS that just works, startup logs, SIGINT, and subscriptions handed over while messages flow.
 
 * A best-effort IMU publisher (as IMU drivers are) and a default (reliable)
   subscriber on the output exchange messages: outputs are reliable by
@@ -13,10 +28,8 @@
 import signal
 import time
 
-import pytest
-
 from node_helpers import NODE_NAME, Probe, reliable, start_node
-
+import pytest
 from rotation_converter import core
 
 QUAT = (0.1, -0.3, 0.5, 0.8062257748298549)

@@ -1,4 +1,19 @@
-"""The node's raw path, end to end: hostile bytes are rejected; outputs are rclpy's bytes.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's raw path, end to end: hostile bytes are rejected; outputs are rclpy's bytes.
 
 One node subprocess.  The test publishes serialized messages as bytes:
 good ones with empty, long and non-ASCII frame ids, and hostile ones
@@ -12,12 +27,10 @@ serializes for the expected message, padding aside.
 
 import struct
 
+from node_helpers import NODE_NAME, Probe, reliable, start_node
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-
-from node_helpers import NODE_NAME, Probe, reliable, start_node
-
 from rotation_converter import core
 
 DEPTH = 1000
@@ -37,7 +50,8 @@ def pose(q, frame, sec=11, nanosec=12):
 
 
 def hostile(raw):
-    """Yield (what, bytes) of bad bytes made from a good serialized PoseStamped.
+    """
+    Yield (what, bytes) of bad bytes made from a good serialized PoseStamped.
 
     Not an empty payload: with it, Fast DDS stops delivering anything more
     from that publisher.

@@ -1,13 +1,26 @@
-"""Remapping and a namespace: outputs follow the input's resolved name; the service and parameters move.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Remapping and a namespace: outputs follow the input's resolved name; the service and parameters move.
 
 One node in namespace /robot with remapped inputs (as `ros2 run rotation_converter
 rotation_converter_node --ros-args -r __ns:=/robot -r pose:=/elsewhere/pose ...`).
 """
 
-import pytest
-
 from node_helpers import Probe, start_node
-
+import pytest
 from rotation_converter import core
 
 ROS_ARGS = [

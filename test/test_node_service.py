@@ -1,4 +1,19 @@
-"""The ~/convert service (rotation_converter_interfaces/srv/Convert) against the core.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ~/convert service (rotation_converter_interfaces/srv/Convert) against the core.
 
 One node subprocess for the module.  Also the rclpy equivalent of the
 README's `ros2 service call /rotation_converter/convert ...` example.
@@ -7,11 +22,9 @@ README's `ros2 service call /rotation_converter/convert ...` example.
 import itertools
 import math
 
+from node_helpers import Probe, start_node
 import numpy as np
 import pytest
-
-from node_helpers import Probe, start_node
-
 from rotation_converter import core, messages
 
 SERVICE = '/rotation_converter/convert'
@@ -96,7 +109,8 @@ def core_values(result):
 
 
 def test_readme_example_yaw_90_degrees(service):
-    """`ros2 service call /rotation_converter/convert rotation_converter_interfaces/srv/Convert
+    """
+    `ros2 service call /rotation_converter/convert rotation_converter_interfaces/srv/Convert
     "{representation: quaternion, quaternion: {z: 0.7071068, w: 0.7071068}, degrees: true}"`."""
     probe, client, Convert = service
     request = Convert.Request(representation='quaternion', degrees=True)
@@ -136,7 +150,7 @@ def test_every_representation_pair_conventions_and_degrees(service):
     for start in range(0, len(pending), SERVICE_BATCH):
         futures = [
             client.call_async(request)
-            for _, request, _, _ in pending[start : start + SERVICE_BATCH]
+            for _, request, _, _ in pending[start:start + SERVICE_BATCH]
         ]
         probe.spin_until(lambda: all(f.done() for f in futures), what=f'{len(futures)} answers')
         responses += [f.result() for f in futures]

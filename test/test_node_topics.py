@@ -1,4 +1,19 @@
-"""Every input type in, every output out: values against the core, headers and types.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every input type in, every output out: values against the core, headers and types.
 
 One node subprocess for the module (its installed entry point), with every
 output enabled and one extra input per supported type through ``inputs``.
@@ -7,11 +22,9 @@ output enabled and one extra input per supported type through ``inputs``.
 import math
 import time
 
+from node_helpers import NODE_NAME, Probe, start_node
 import numpy as np
 import pytest
-
-from node_helpers import NODE_NAME, Probe, start_node
-
 from rotation_converter import core, messages
 
 EXTRA_INPUTS = {

@@ -1,4 +1,19 @@
-"""The development environment works: interfaces, DDS across processes, ROS-free import.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The development environment works: interfaces, DDS across processes, ROS-free import.
 
 Real checks, no mocks: they run in .venv (make test) and need the ROS wheels
 and rotation_converter_interfaces installed there.
@@ -10,9 +25,8 @@ import sys
 import textwrap
 import uuid
 
-import pytest
-
 from conftest import in_development_environment, REPO_ROOT, wait_for
+import pytest
 
 
 def _udp_sockets_of(pid):
@@ -32,7 +46,7 @@ def _udp_sockets_of(pid):
         except OSError:
             continue
         if target.startswith('socket:['):
-            held.add(target[len('socket:[') : -1])
+            held.add(target[len('socket:['):-1])
     return held & inodes
 
 
@@ -47,7 +61,8 @@ def test_ament_index_finds_both_packages():
 @pytest.mark.skipif(not in_development_environment(),
                     reason='checks make setup\'s editable install; this run tests an installed build')
 def test_console_scripts_in_the_environment_bin():
-    """pip install -e . (PEP 660, thanks to pyproject.toml) puts the entry points
+    """
+    pip install -e . (PEP 660, thanks to pyproject.toml) puts the entry points
     in <venv>/bin, not in setup.cfg's lib/rotation_converter (colcon's place)."""
     import importlib.metadata
     import sysconfig

@@ -1,4 +1,19 @@
-"""Write a synthetic recorded IMU bag with an orientation covariance, for the README's uncertainty picture.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Write a synthetic recorded IMU bag with an orientation covariance, for the README's uncertainty picture.
 
 A vehicle weaving left and right (yaw +-60 degrees over a minute, small roll
 and pitch), as an attitude filter without a magnetometer reports it: roll and
@@ -21,8 +36,7 @@ from pathlib import Path
 
 import numpy as np
 from rosbags.rosbag2 import Writer
-from rosbags.typesys import Stores, get_typestore
-
+from rosbags.typesys import get_typestore, Stores
 from rotation_converter import core
 
 TOPIC = '/imu'

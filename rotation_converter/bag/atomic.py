@@ -1,4 +1,19 @@
-"""Outputs that appear together, and only when every one of them is complete.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Outputs that appear together, and only when every one of them is complete.
 
 Each output is written under its own hidden temporary name next to its final
 path (``.NAME.PID.RANDOM.tmp``, created exclusively, so two outputs never
@@ -157,7 +172,8 @@ class AtomicFile:
 
 
 class AtomicDirectory:
-    """An output (a bag folder or file) built as ``.NAME.PID.RANDOM.tmp/NAME``, then moved to NAME.
+    """
+    An output (a bag folder or file) built as ``.NAME.PID.RANDOM.tmp/NAME``, then moved to NAME.
 
     Building it inside a staging folder keeps its own name, so the files that
     a bag writer names after its folder are named after NAME.  An existing
@@ -216,7 +232,8 @@ class AtomicDirectory:
 
 @contextmanager
 def _signals_deferred() -> Iterator[None]:
-    """Hold off Ctrl-C and SIGTERM while outputs are renamed (main thread only).
+    """
+    Hold off Ctrl-C and SIGTERM while outputs are renamed (main thread only).
 
     The renames finish together.
 

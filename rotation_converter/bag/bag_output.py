@@ -1,4 +1,19 @@
-"""The --out-bag bag: every message of the input as it is, plus the converted topics.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The --out-bag bag: every message of the input as it is, plus the converted topics.
 
 The converted topics are ``<series>/euler``, ``/axis_angle`` (and ``/euler_covariance``).
 
@@ -150,7 +165,8 @@ class _McapCopier(McapWriter):
 
 
 def _definition(source: Connection, typestore: Typestore) -> tuple[MessageDefinition, str]:
-    """Return the definition and hash of a copy: its own, else those it was read with, else none.
+    """
+    Return the definition and hash of a copy: its own, else those it was read with, else none.
 
     A bag that stores no definitions (ROS 2 Humble) is read with ROS 2
     Jazzy's; once the new topics bring definitions into the output bag,
@@ -168,7 +184,8 @@ def _definition(source: Connection, typestore: Typestore) -> tuple[MessageDefini
 
 
 class _CopyingWriter(Writer):
-    """rosbags' rosbag2 Writer that can also add a connection as an input has it.
+    """
+    rosbags' rosbag2 Writer that can also add a connection as an input has it.
 
     ``add_connection`` needs a definition and a hash (or a typestore that
     knows the type); ``add_copy`` takes them from the input connection (see

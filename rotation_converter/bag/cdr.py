@@ -1,4 +1,19 @@
-"""Orientation fields straight from serialized ROS 2 messages (CDR), without deserializing them.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Orientation fields straight from serialized ROS 2 messages (CDR), without deserializing them.
 
 Only the header stamp, frame ids and the quaternion or vector are read; the
 rest of each message is skipped.  The byte layouts and the walk through one
@@ -9,27 +24,21 @@ deserializer.
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
+import struct
 from typing import Optional, Sequence
 
 import numpy as np
 
 from .. import messages
-from ..cdr import (
-    align as _align,
-    CDR_LAYOUTS,
-    CdrError,
-    CdrLayout,
-    decode_one as _decode_one,
-    ENCAPSULATION_HEADER_SIZE,
-    endianness as _endianness,
-    FLOAT64_SIZE,
-    HEADER_STRING_LENGTH_OFFSET,
-    HEADER_STRING_OFFSET,
-    string_at as _string_at,
-    TRANSFORM_STAMPED_TYPE,
-)
+from ..cdr import align as _align
+from ..cdr import CDR_LAYOUTS, CdrError, CdrLayout
+from ..cdr import decode_one as _decode_one
+from ..cdr import ENCAPSULATION_HEADER_SIZE
+from ..cdr import endianness as _endianness
+from ..cdr import FLOAT64_SIZE, HEADER_STRING_LENGTH_OFFSET, HEADER_STRING_OFFSET
+from ..cdr import string_at as _string_at
+from ..cdr import TRANSFORM_STAMPED_TYPE
 
 TF_MESSAGE_TYPE = 'tf2_msgs/msg/TFMessage'
 ROTATION_BLOCK_ENTRIES = 9  # a 3x3 rotation covariance, row-major
@@ -46,7 +55,8 @@ FAST_PATHS: dict[tuple[str, str], str] = {
 
 @dataclass(frozen=True)
 class DecodedRows:
-    """Rotations read from a list of messages; one row per value (per transform for TFMessage).
+    """
+    Rotations read from a list of messages; one row per value (per transform for TFMessage).
 
     ``message_index`` maps each row to its message in the input list;
     ``element_index`` (rows, k) holds the indices of the path's [*] steps (k = 0
@@ -102,7 +112,7 @@ def _decode_uniform(
         _text, position = _string_at(first, position, order)
     for length_at in string_spans:
         column = ENCAPSULATION_HEADER_SIZE + length_at
-        if (table[:, column : column + 4] != table[0, column : column + 4]).any():
+        if (table[:, column:column + 4] != table[0, column:column + 4]).any():
             return None
     with_covariance = covariance and layout.covariance_size > 0
     *_fields, end = _decode_one(first, layout, order, covariance=with_covariance)
@@ -113,13 +123,13 @@ def _decode_uniform(
     )
     f64 = np.dtype(order + 'f8')
     values = np.ascontiguousarray(
-        table[:, value_start : value_start + FLOAT64_SIZE * layout.width]
+        table[:, value_start:value_start + FLOAT64_SIZE * layout.width]
     ).view(f64)
     block = None
     if with_covariance:
         covariance_start = value_start + FLOAT64_SIZE * layout.width
         stored = np.ascontiguousarray(
-            table[:, covariance_start : covariance_start + FLOAT64_SIZE * layout.covariance_size]
+            table[:, covariance_start:covariance_start + FLOAT64_SIZE * layout.covariance_size]
         ).view(f64)
         block = stored[:, list(messages.rotation_block_indices(layout.covariance_size))].astype(
             np.float64
@@ -131,17 +141,17 @@ def _decode_uniform(
     nanosec = np.zeros(rows, dtype=np.int64)
     if layout.header:
         stamp = np.ascontiguousarray(
-            table[:, ENCAPSULATION_HEADER_SIZE : ENCAPSULATION_HEADER_SIZE + 8]
+            table[:, ENCAPSULATION_HEADER_SIZE:ENCAPSULATION_HEADER_SIZE + 8]
         )
         sec = stamp[:, :4].copy().view(order + 'i4')[:, 0].astype(np.int64)
         nanosec = stamp[:, 4:].copy().view(order + 'u4')[:, 0].astype(np.int64)
         start = ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
         length = int(struct.unpack_from(order + 'I', first, start - 4)[0])
-        frame_ids = _strings(table[:, start : start + max(length - 1, 0)])
+        frame_ids = _strings(table[:, start:start + max(length - 1, 0)])
     if layout.child_frame:
         length_at = ENCAPSULATION_HEADER_SIZE + string_spans[-1]
         length = int(struct.unpack_from(order + 'I', first, length_at)[0])
-        child_frames = _strings(table[:, length_at + 4 : length_at + 4 + max(length - 1, 0)])
+        child_frames = _strings(table[:, length_at + 4:length_at + 4 + max(length - 1, 0)])
     return DecodedRows(
         np.arange(rows),
         sec,
@@ -163,7 +173,8 @@ def has_fast_decoder(type_name: str, path: str) -> bool:
 def decode(
     raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False
 ) -> DecodedRows:
-    """Header stamps, frame ids, rotations (and rotation covariances) of serialized messages of one type.
+    """
+    Header stamps, frame ids, rotations (and rotation covariances) of serialized messages of one type.
 
     ``path`` is the rotation's field path (default: the type's standard one);
     (type, path) must be in FAST_PATHS.

@@ -1,4 +1,19 @@
-"""``rotation_converter bag INPUT [INPUT ...]``: orientations in recorded bags to CSV, bag topics and a plot.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``rotation_converter bag INPUT [INPUT ...]``: orientations in recorded bags to CSV, bag topics and a plot.
 
 Errors: one line on stderr naming the file and the problem, exit status 2,
 before anything is written when an output is (or lies inside) an input bag.
@@ -14,11 +29,11 @@ from typing import NoReturn, Optional, Sequence
 
 from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
 from ..entry_points import missing_module_message
+from ..progress import MessageProgress
 from .bag_output import STORAGES
-from .conversion import TARGETS, VECTOR_INPUTS, Options
+from .conversion import Options, TARGETS, VECTOR_INPUTS
 from .errors import BagError
 from .pipeline import convert_bag
-from ..progress import MessageProgress
 
 PROG = 'rotation_converter bag'
 EXIT_BAD_INPUT = 2

@@ -1,4 +1,19 @@
-"""Chunk conversion: raw rotations of a series to the requested representation, through the core only.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Chunk conversion: raw rotations of a series to the requested representation, through the core only.
 
 One numpy call per chunk and representation; invalid samples (NaN, Inf,
 zero or non-unit quaternions) come out as NaN rows and are counted.  With
@@ -32,7 +47,8 @@ EULER_ANGLES = 3
 
 @dataclass(frozen=True)
 class Options:
-    """How to convert: target representation, Euler axes, units, continuity and input interpretation.
+    """
+    How to convert: target representation, Euler axes, units, continuity and input interpretation.
 
     ``degrees`` applies to Euler angles, angles and rotation vectors, in and
     out (as in ``rotation_converter convert``); ``vector_input`` says what
@@ -73,7 +89,8 @@ def value_columns(options: Options) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Converted:
-    """One chunk of one series after conversion.
+    """
+    One chunk of one series after conversion.
 
     ``euler`` and ``gimbal_lock`` are set for Euler output or when asked for;
     ``axis`` and ``angle`` (for AxisAngleStamped, in the units of ``degrees``) only when asked for;

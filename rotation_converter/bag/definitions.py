@@ -1,8 +1,22 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
 """Message definitions the bag tool needs at run time without ROS: rosbags typestores."""
 
 from __future__ import annotations
 
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from rosbags.typesys.store import Typestore
 
 # The output types, under the names bag_output imports from here.
@@ -37,7 +51,8 @@ def reference_typestore() -> Typestore:
 
 
 def output_typestore(ros1: bool = False) -> Typestore:
-    """Return Jazzy's (``ros1``: Noetic's) types, AxisAngleStamped and EulerWithCovarianceStamped.
+    """
+    Return Jazzy's (``ros1``: Noetic's) types, AxisAngleStamped and EulerWithCovarianceStamped.
 
     Everything the output bag's new topics use; in ROS 1 the header has a ``seq``.
     """

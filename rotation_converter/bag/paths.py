@@ -1,4 +1,19 @@
-"""Checks of the command's paths before anything is written: never write over or into an input bag.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Checks of the command's paths before anything is written: never write over or into an input bag.
 
 Every path is resolved first: symbolic links, ``..``, and (by comparing
 device and inode numbers of what exists) hard links and the case of a name

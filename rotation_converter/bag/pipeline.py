@@ -1,4 +1,19 @@
-"""One pass over the bag: read chunks, convert them through the core, feed every output; the Python API.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One pass over the bag: read chunks, convert them through the core, feed every output; the Python API.
 
 ``convert_bag`` is what the command runs; ``read_orientations`` returns the
 converted series as numpy arrays for post-processing in Python.
@@ -6,42 +21,42 @@ converted series as numpy arrays for post-processing in Python.
 
 from __future__ import annotations
 
-import time
-import warnings
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
+import time
 from typing import Any, Mapping, Optional, Union
+import warnings
 
 import numpy as np
 
 from .. import core
 from .atomic import publish_all
-from .bag_output import STORAGES, BagOutput, check_out_bag, input_storage
+from .bag_output import BagOutput, check_out_bag, input_storage, STORAGES
 from .conversion import (
-    TARGETS,
-    VECTOR_INPUTS,
     Converted,
     Converter,
     Options,
     std_columns,
+    TARGETS,
     value_columns,
+    VECTOR_INPUTS,
 )
 from .errors import BagError
-from .paths import NamedPath, check_paths
+from .paths import check_paths, NamedPath
 from .plot import PlotOutput
 from .reading import (
     CHUNK_MESSAGES,
-    NANOSECONDS_PER_SECOND,
-    UNREAD,
-    SeriesKey,
-    Skipped,
     iter_chunks,
+    NANOSECONDS_PER_SECOND,
     open_inputs,
     parse_fields,
     select_topics,
+    SeriesKey,
+    Skipped,
+    UNREAD,
     unread_topics,
 )
 from .table_output import CsvOutput, ParquetOutput, table_layout
@@ -67,7 +82,8 @@ FieldsArg = Union[Sequence[str], Mapping[str, str], None]  # 'TOPIC:PATH' string
 
 @dataclass(frozen=True)
 class Series:
-    """One converted series (a topic, or one element of a [*] path: per child frame, or per index), as numpy arrays.
+    """
+    One converted series (a topic, or one element of a [*] path: per child frame, or per index), as numpy arrays.
 
     ``receive_ns``: bag receive time; ``stamp_ns``: header stamp (the receive
     time for unstamped types, see ``stamped``), both int64 nanoseconds.
@@ -127,7 +143,8 @@ class Series:
 
 @dataclass
 class Summary:
-    """What a run did: series, counts, time taken, files written, what was not converted and why.
+    """
+    What a run did: series, counts, time taken, files written, what was not converted and why.
 
     ``not_converted``: topics left out of the default selection and topics
     whose messages could not (all) be read, each with its reason;
@@ -241,7 +258,8 @@ def convert_bag(
     chunk_messages: int = CHUNK_MESSAGES,
     allow_empty: bool = False,
 ) -> Summary:
-    """Convert every selected series of the inputs (one recording) and write the outputs asked for.
+    """
+    Convert every selected series of the inputs (one recording) and write the outputs asked for.
 
     ``fields``: field paths of the rotation per topic ('TOPIC:PATH' strings
     or {topic: path}); other topics are introspected.  Raises BagError for bad
@@ -418,7 +436,8 @@ def read_orientations(
     covariance: bool = False,
     covariance_interpretation: str = 'fixed_axes',
 ) -> dict[SeriesKey, Series]:
-    """Converted series of a bag (or the parts of one recording): {series key: Series}.
+    """
+    Converted series of a bag (or the parts of one recording): {series key: Series}.
 
     Keys: the topic; for a [*] field path (TFMessage, ``fields``), (topic,
     child_frame) or '<topic>[<i>]' per element.  Same conventions as the

@@ -1,4 +1,19 @@
-"""Reading bags in chunks: open the inputs, pick the orientation fields, decode their rotations.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Reading bags in chunks: open the inputs, pick the orientation fields, decode their rotations.
 
 Every input error becomes a BagError naming the file.  A topic is converted
 through a field path to a geometry_msgs/Quaternion (or a Vector3 with
@@ -24,17 +39,18 @@ import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 
+from . import cdr
 from .. import messages
 from ..fieldpaths import (
-    QUATERNION_TYPE,
-    FieldPath,
-    FieldPathError,
     element_child_frame,
     element_header,
     element_series_name,
+    FieldPath,
+    FieldPathError,
     format_field_path,
     has_every,
     parse_field_path,
+    QUATERNION_TYPE,
     resolve_field_path,
     typestore_field_lister,
 )
@@ -42,13 +58,12 @@ from ..vocabulary import (
     FIELD_SEPARATOR,
     NoQuaternionField,
     QUATERNION,
-    RotationSource,
     rotation_source,
+    RotationSource,
     SeveralQuaternionFields,
     split_topic_path,
     VECTOR,
 )
-from . import cdr
 from .definitions import reference_typestore
 from .errors import BagError
 
@@ -68,7 +83,8 @@ UNREAD = 'messages that could not be read'
 
 @dataclass(frozen=True)
 class TopicSource:
-    """A selected topic: its type, the field path to its rotation, what the rotation is, and how it is read.
+    """
+    A selected topic: its type, the field path to its rotation, what the rotation is, and how it is read.
 
     ``kind``: QUATERNION or VECTOR; ``covariance``: the standard layout whose
     rotational covariance goes with this path (Imu, Odometry,
@@ -96,7 +112,8 @@ class TopicSource:
 
 @dataclass(frozen=True)
 class Rows:
-    """One chunk of one series: receive times, header stamps (ns), frame ids, raw rotations (and covariances).
+    """
+    One chunk of one series: receive times, header stamps (ns), frame ids, raw rotations (and covariances).
 
     ``child_frame``/``element``: what names an element-wise series (child
     frame, or the [*] indices); ``stamped``: the values have a header (else
@@ -264,7 +281,8 @@ def select_topics(
     fields: Optional[Mapping[str, FieldPath]] = None,
     allow_none: bool = False,
 ) -> Selection:
-    """The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
+    """
+    The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
 
     Asked-for topics that do not exist, carry no orientation or carry several
     (without --field) are a BagError; in the default selection, the others are
@@ -408,7 +426,8 @@ def _per_topic(pending: dict, raw: Optional[list]) -> dict[str, int]:
 def unread_topics(
     reader: AnyReader, paths: Sequence[Path], read: Mapping[str, int], topics: Iterable[str]
 ) -> list[Skipped]:
-    """Find topics of which fewer messages came than the bag counts (a metadata.yaml that lies).
+    """
+    Find topics of which fewer messages came than the bag counts (a metadata.yaml that lies).
 
     rosbags yields no message of a topic whose type, serialization format or
     QoS in a bag folder's metadata.yaml differ from its storage file's; such
@@ -520,7 +539,8 @@ def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedR
 def decode_messages(
     msgs: Sequence[Any], source: TopicSource, covariance: bool = False
 ) -> cdr.DecodedRows:
-    """The generic path: every value the source's field path names in deserialized messages, one row each.
+    """
+    The generic path: every value the source's field path names in deserialized messages, one row each.
 
     A fixed index past an array's end gives a NaN row (a bad sample); the
     element's own header is used when it has one, else the message's.

@@ -1,4 +1,19 @@
-"""The --csv and --parquet outputs: chunks of converted series to rotation_converter.tables.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The --csv and --parquet outputs: chunks of converted series to rotation_converter.tables.
 
 One row per sample, the rows of a chunk merged in receive-time order;
 columns and their text or types as rotation_converter.tables says.  Each
@@ -14,11 +29,11 @@ from typing import Any, Optional
 
 import numpy as np
 
+from .. import core
+from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 from .atomic import AtomicFile
 from .conversion import Converted, Options, std_columns, value_columns
 from .errors import BagError
-from .. import core
-from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
 

@@ -1,4 +1,19 @@
-"""``rotation_converter fleet SOURCE... --out DIR``: a fleet's bags to one Hive dataset.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``rotation_converter fleet SOURCE... --out DIR``: a fleet's bags to one Hive dataset.
 
 Exit status: 0 when every bag converted (or was complete already), 1 when
 any bag failed (each is listed in the summary with its reason), 2 for a
@@ -14,8 +29,6 @@ import signal
 import sys
 from typing import Optional, Sequence
 
-from .engine import convert_fleet
-from .task import FleetOptions, FORMATS
 from ..bag.command import (
     _on_sigterm,
     _OneLineParser,
@@ -25,6 +38,8 @@ from ..bag.command import (
 )
 from ..bag.errors import BagError
 from ..progress import FleetProgress
+from .engine import convert_fleet
+from .task import FleetOptions, FORMATS
 
 __all__ = ['build_parser', 'main']
 

@@ -1,4 +1,19 @@
-"""The fleet dataset on disk: Hive partitions, the manifest of finished bags, cleanup, reading.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The fleet dataset on disk: Hive partitions, the manifest of finished bags, cleanup, reading.
 
 Layout of DIR::
 
@@ -26,9 +41,9 @@ from pathlib import Path
 import shutil
 from typing import Any, Optional, Union
 
-from .discovery import BagSource, escape, METADATA_FILE
 from ..bag.atomic import AtomicFile, publish_all, TEMPORARY_SUFFIX
 from ..bag.errors import BagError
+from .discovery import BagSource, escape, METADATA_FILE
 
 __all__ = [
     'MANIFEST_DIR',
@@ -192,7 +207,8 @@ def records(out: Path) -> list[dict[str, Any]]:
 
 
 def read_dataset(out: PathArg, *, as_arrow: bool = False) -> Any:
-    """Read a fleet dataset as one table with ``topic`` and ``bag`` columns.
+    """
+    Read a fleet dataset as one table with ``topic`` and ``bag`` columns.
 
     Only the partitions of finished bags (those in the manifest) are read.
     Returns a pandas DataFrame when pandas is installed, else a polars

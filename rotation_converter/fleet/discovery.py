@@ -1,4 +1,19 @@
-"""Finding the recordings of a fleet: every bag under the SOURCEs, each with a stable, unique name.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Finding the recordings of a fleet: every bag under the SOURCEs, each with a stable, unique name.
 
 A SOURCE is a bag (a folder with metadata.yaml, a .db3, .mcap or ROS 1 .bag
 file) or a folder searched recursively for bags: a folder holding a
@@ -97,7 +112,8 @@ def _bags_of(source: Path, skip: Optional[Path]) -> list[Path]:
 
 
 def find_bags(sources: Sequence[Path], out: Optional[Path] = None) -> list[BagSource]:
-    """Find and name every bag of the SOURCEs; BagError for a missing SOURCE, no bag, a name clash.
+    """
+    Find and name every bag of the SOURCEs; BagError for a missing SOURCE, no bag, a name clash.
 
     The same bag reached twice (a SOURCE and a folder holding it) and two
     bags with one name are errors naming both paths.

@@ -1,4 +1,19 @@
-"""``convert_fleet``: every bag of a fleet as one Dask task, on a local cluster or an existing one.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``convert_fleet``: every bag of a fleet as one Dask task, on a local cluster or an existing one.
 
 Embedded (default): a LocalCluster of ``jobs`` worker processes (one thread
 each) on 127.0.0.1, no dashboard, started for the run and stopped after it.
@@ -20,13 +35,11 @@ import secrets
 import time
 from typing import Any, Optional, Union
 
-from .dataset import (
-    check_out,
-    input_files,
-    load_record,
-    MANIFEST_DIR,
-    sweep_temporaries,
-)
+from ..bag.conversion import Options
+from ..bag.errors import BagError
+from ..bag.pipeline import check_options
+from ..bag.reading import parse_fields
+from .dataset import check_out, input_files, load_record, MANIFEST_DIR, sweep_temporaries
 from .discovery import BagSource, find_bags, METADATA_FILE
 from .task import (
     bag_record,
@@ -39,10 +52,6 @@ from .task import (
     FleetOptions,
     FORMATS,
 )
-from ..bag.conversion import Options
-from ..bag.errors import BagError
-from ..bag.pipeline import check_options
-from ..bag.reading import parse_fields
 
 __all__ = ['FleetSummary', 'convert_fleet']
 
@@ -208,7 +217,8 @@ def convert_fleet(
     force: bool = False,
     progress: Any = None,
 ) -> FleetSummary:
-    """Convert every bag of ``sources`` into the Hive dataset ``out``; say what became of each.
+    """
+    Convert every bag of ``sources`` into the Hive dataset ``out``; say what became of each.
 
     ``sources``: bags or folders searched for bags (see discovery).
     ``options``: FleetOptions (or the bag tool's Options); ``jobs``: worker

@@ -1,4 +1,19 @@
-"""One bag of a fleet, converted where a Dask worker runs it: the task, its options and its result.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One bag of a fleet, converted where a Dask worker runs it: the task, its options and its result.
 
 ``convert_one`` converts one recording with the bag tool's pipeline
 (convert_bag: the same series, values and columns as the ``bag`` command)
@@ -16,8 +31,6 @@ import resource
 import time
 from typing import Any, Optional
 
-from .dataset import input_files, partition_path, remove_bag, write_record
-from .discovery import BagSource
 from .. import __version__
 from ..bag.atomic import AtomicFile, publish_all
 from ..bag.conversion import Converted, Options
@@ -25,6 +38,8 @@ from ..bag.errors import BagError
 from ..bag.pipeline import convert_bag, not_converted_text
 from ..bag.table_output import block_of, table_layout
 from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
+from .dataset import input_files, partition_path, remove_bag, write_record
+from .discovery import BagSource
 
 __all__ = ['FORMATS', 'BagJob', 'BagResult', 'FleetOptions', 'convert_one']
 
@@ -36,7 +51,8 @@ KIB = 1024  # ru_maxrss is in KiB on Linux
 
 @dataclass(frozen=True)
 class FleetOptions:
-    """What to convert and how: the bag command's conversion options, topics, field paths, format.
+    """
+    What to convert and how: the bag command's conversion options, topics, field paths, format.
 
     ``topics``: the topics to convert (default: every topic with an
     orientation); ``fields``: 'TOPIC:PATH' field paths; ``format``: parquet
@@ -68,7 +84,8 @@ class BagJob:
 
 @dataclass(frozen=True)
 class BagResult:
-    """What became of one bag: converted, complete (done by an earlier run), or failed (why).
+    """
+    What became of one bag: converted, complete (done by an earlier run), or failed (why).
 
     ``peak_rss``: peak resident memory (bytes) of the worker process that
     converted it, so far.

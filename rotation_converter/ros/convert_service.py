@@ -1,4 +1,19 @@
-"""The ~/convert service (rotation_converter_interfaces/srv/Convert): one rotation, all its forms.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ~/convert service (rotation_converter_interfaces/srv/Convert): one rotation, all its forms.
 
 The request's ``degrees`` covers every angle of request and response (the
 degrees rule, rotation_converter.vocabulary); an empty ``euler_axes`` means
@@ -10,9 +25,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from .converter import CONVERSION_ERRORS
 from .. import messages
 from ..core import convert
+from .converter import CONVERSION_ERRORS
 
 __all__ = ['convert_callback']
 

@@ -1,4 +1,19 @@
-"""One input's messages to its outputs: read the rotation, convert, publish the outputs' bytes.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+One input's messages to its outputs: read the rotation, convert, publish the outputs' bytes.
 
 Every message arrives as CDR bytes (the hot loop takes raw).  A standard type
 at its standard place is read from the bytes (cdr.RawReader: little-endian
@@ -19,7 +34,6 @@ from typing import Any, Callable, Optional, Sequence
 
 from rclpy.serialization import deserialize_message
 
-from .outputs import OutputSet
 from .. import cdr, messages
 from ..core import ConversionError
 from ..fieldpaths import (
@@ -31,6 +45,7 @@ from ..fieldpaths import (
     resolve_field_path,
 )
 from ..vocabulary import RotationSource, VECTOR
+from .outputs import OutputSet
 
 __all__ = [
     'CONVERSION_ERRORS',
@@ -63,7 +78,8 @@ class Counters:
 
 
 class ElementOutputs:
-    """The output sets of the elements of a [*] path, made when an element first appears.
+    """
+    The output sets of the elements of a [*] path, made when an element first appears.
 
     ``make(key, prefix)`` returns a new OutputSet; the hot loop's thread calls
     ``get`` and the node's thread ``rebuild``, under one lock.
@@ -100,7 +116,8 @@ class ElementOutputs:
 
 
 class InputConverter:
-    """Converts one input's messages (CDR bytes, ``on_raw``) and publishes the outputs.
+    """
+    Converts one input's messages (CDR bytes, ``on_raw``) and publishes the outputs.
 
     ``main``: the input's OutputSet (None for a [*] path, whose elements are
     in ``elements``); ``covariance``: an output needs the rotational
@@ -213,7 +230,8 @@ class InputConverter:
         self._deliver(self._path_outputs, (msg,), None)
 
     def _path_outputs(self, msg: Any) -> list[tuple[Any, bytes]]:
-        """Make the outputs of every value a field path names: one set, or one per [*] element.
+        """
+        Make the outputs of every value a field path names: one set, or one per [*] element.
 
         An element is keyed by its child_frame_id when it has one, else by its
         indices (only its first occurrence in a message is converted); each

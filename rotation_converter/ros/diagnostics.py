@@ -1,4 +1,19 @@
-"""The node's /diagnostics: a pure function from what the node reports to a DiagnosticArray.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's /diagnostics: a pure function from what the node reports to a DiagnosticArray.
 
 One status for the node (OK, or WARN without rotation_converter_interfaces or
 after an internal error) and one per input: ERROR when its type cannot be
@@ -35,7 +50,8 @@ class NodeReport:
 
 @dataclass(frozen=True)
 class InputReport:
-    """One input as /diagnostics shows it (counts since the node started).
+    """
+    One input as /diagnostics shows it (counts since the node started).
 
     ``error``: its type cannot be converted (the status says why);
     ``problem``: a publisher the subscription cannot hear (incompatible QoS or
@@ -72,7 +88,8 @@ def diagnostic_array(
     period_s: float,
     stamp: Any,
 ) -> DiagnosticArray:
-    """Build the DiagnosticArray of one report.
+    """
+    Build the DiagnosticArray of one report.
 
     ``previous``: counts() of the last report ({} for the first), ``period_s``:
     seconds since it (for rate_hz), ``stamp``: the header stamp

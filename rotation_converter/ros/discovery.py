@@ -1,4 +1,19 @@
-"""Where an input's rotation is and which QoS reaches its publishers, in the node's words.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Where an input's rotation is and which QoS reaches its publishers, in the node's words.
 
 Pure decisions over the graph and the vocabulary, for inputs.py: whether
 ``inputs`` entries fit this node (names resolved in its namespace, field
@@ -31,7 +46,8 @@ __all__ = ['check_entries', 'input_policies', 'rotation_source_for']
 
 
 def check_entries(node: Any, entries: Sequence[Any]) -> Optional[str]:
-    """Say why parsed ``inputs`` entries are refused on this node, or return None.
+    """
+    Say why parsed ``inputs`` entries are refused on this node, or return None.
 
     A topic name must be valid and given once (after resolution); a field
     path is checked against the topic's type when the graph knows it.
@@ -64,7 +80,8 @@ def check_entries(node: Any, entries: Sequence[Any]) -> Optional[str]:
 def rotation_source_for(
     topic: str, type_name: str, requested_path: Optional[FieldPath]
 ) -> RotationSource:
-    """Return where the type keeps its rotation (vocabulary.rotation_source), in the node's words.
+    """
+    Return where the type keeps its rotation (vocabulary.rotation_source), in the node's words.
 
     Raises ImportError (the type's Python classes are not installed) or
     FieldPathError saying what is supported, or which paths to choose from.
@@ -97,7 +114,8 @@ def input_policies(
     type_name: str,
     current: Optional[qos.QosPolicies],
 ) -> Optional[qos.QosPolicies]:
-    """Return the QoS policies for an input now (``choice``: the qos parameter).
+    """
+    Return the QoS policies for an input now (``choice``: the qos parameter).
 
     With ``auto``: those matching the topic's publishers of the type; while
     there are none, ``current`` (keep the subscription; None: none yet).

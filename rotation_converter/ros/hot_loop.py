@@ -1,4 +1,19 @@
-"""The hot loop: input subscriptions in their own small wait set, drained, on their own thread.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The hot loop: input subscriptions in their own small wait set, drained, on their own thread.
 
 A stock rclpy executor rebuilds its wait set from every entity of its nodes
 for each message and wakes once per message; here the input subscriptions
@@ -72,7 +87,8 @@ class HotEntry:
 
 
 class HotLoop:
-    """Waits on its subscriptions and their event handlers and calls their callbacks (see module).
+    """
+    Waits on its subscriptions and their event handlers and calls their callbacks (see module).
 
     ``on_error(what, error)`` is told of an exception a callback let through
     (the loop goes on).

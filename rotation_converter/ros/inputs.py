@@ -1,4 +1,19 @@
-"""The node's input topics: which there are, what each carries, its subscription and outputs.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's input topics: which there are, what each carries, its subscription and outputs.
 
 An input is subscribed when its type is known (fixed for the default inputs,
 from the graph for the others) and, with ``qos: auto``, when a publisher
@@ -18,15 +33,15 @@ from typing import Any, Optional
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.subscription import Subscription
 
+from .. import cdr, messages, qos
+from ..fieldpaths import FieldPath, FieldPathError, format_field_path, has_every, message_class
+from ..vocabulary import OutputKind, RotationSource
 from .converter import Counters, ElementOutputs, InputConverter
 from .diagnostics import InputReport
 from .discovery import input_policies, rotation_source_for
 from .hot_loop import HotEntry, HotLoop
 from .outputs import build_output_set, output_kinds, OutputSet, vector_to_quaternion
 from .settings import Settings
-from .. import cdr, messages, qos
-from ..fieldpaths import FieldPath, FieldPathError, format_field_path, has_every, message_class
-from ..vocabulary import OutputKind, RotationSource
 
 __all__ = ['DEFAULT_INPUTS', 'DISCOVERY_PERIOD_S', 'InputSlot', 'Inputs']
 
@@ -46,7 +61,8 @@ RESUBSCRIBING = {'qos', 'output_qos', 'queue_depth'}
 
 @dataclass
 class InputSlot:
-    """One input topic: what it carries, its subscription and outputs, counts and reports.
+    """
+    One input topic: what it carries, its subscription and outputs, counts and reports.
 
     ``name``: as given (relative names resolve in the namespace); ``topic``:
     resolved (remapped); ``fixed_type``: the default inputs' type;
@@ -159,7 +175,8 @@ class Inputs:
         self.bury()
 
     def _sync_slots(self) -> None:
-        """Make the slots the default inputs plus ``inputs`` (by resolved name); drop the others.
+        """
+        Make the slots the default inputs plus ``inputs`` (by resolved name); drop the others.
 
         An ``inputs`` entry with a field path on a default input's topic applies
         the path to that input; a slot whose path changed is made anew.

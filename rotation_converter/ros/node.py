@@ -1,4 +1,19 @@
-"""The rotation_converter node: orientations in, Euler angles and axis-angle out, a service.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The rotation_converter node: orientations in, Euler angles and axis-angle out, a service.
 
 Inputs: ``pose`` (PoseStamped), ``quaternion`` (QuaternionStamped),
 ``vector`` (Vector3Stamped holding a rotation vector or Euler angles, per
@@ -27,13 +42,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from . import diagnostics, settings
+from .. import qos
+from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 from .convert_service import convert_callback
 from .discovery import check_entries
 from .hot_loop import HotLoop
 from .inputs import DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
 from .interfaces import CONVERT_SERVICE, INTERFACES_HINT, load_interfaces
-from .. import qos
-from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 
 __all__ = ['NODE_NAME', 'RotationConverter']
 
@@ -44,7 +59,8 @@ ERROR_THROTTLE_S = 2.0
 
 
 class RotationConverter(Node):
-    """Converts the orientation of each input topic to the requested outputs (see the module).
+    """
+    Converts the orientation of each input topic to the requested outputs (see the module).
 
     The input messages are taken by ``hot_loop``, which must run on a thread
     of its own (hot_loop.running); everything else runs on the executor the

@@ -1,4 +1,19 @@
-"""What each input publishes, and the writers that make the outputs' bytes.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+What each input publishes, and the writers that make the outputs' bytes.
 
 ``output_kinds`` and ``writer`` are pure functions of a Settings value: the
 kinds an input gets, and for each kind a function of (serialized header,
@@ -14,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Sequence
 
-from .settings import Settings
 from .. import cdr
 from ..core import (
     euler_covariance,
@@ -26,6 +40,7 @@ from ..core import (
     rotvec_to_quat,
 )
 from ..vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
+from .settings import Settings
 
 __all__ = [
     'COVARIANCE_ENTRIES',
@@ -46,7 +61,8 @@ QUATERNION_OUTPUT = 'quaternion'
 def output_kinds(
     settings: Settings, source: RotationSource, has_interfaces: bool
 ) -> tuple[list[OutputKind], Optional[str]]:
-    """Return the kinds of output an input of ``source`` publishes, and a note on what it lacks.
+    """
+    Return the kinds of output an input of ``source`` publishes, and a note on what it lacks.
 
     A vector input also publishes the quaternion and never what it holds;
     kinds of rotation_converter_interfaces need it installed; euler_covariance
@@ -115,7 +131,8 @@ def writer(kind: str, settings: Settings) -> Writer:
 
 @dataclass(frozen=True)
 class OutputSet:
-    """The outputs ``<prefix>/<kind>`` of one input (or one element of a [*] path).
+    """
+    The outputs ``<prefix>/<kind>`` of one input (or one element of a [*] path).
 
     ``publishers``: {kind name: publisher}; ``outputs``: (publisher, writer)
     pairs in the order of the kinds.
@@ -133,7 +150,8 @@ def build_output_set(
     create_publisher: Callable[[OutputKind, str], Any],
     previous: Optional[OutputSet] = None,
 ) -> tuple[OutputSet, list[Any]]:
-    """Return the OutputSet of ``kinds`` under ``prefix``, and what ``previous`` had that it drops.
+    """
+    Return the OutputSet of ``kinds`` under ``prefix``, and what ``previous`` had that it drops.
 
     Publishers of ``previous`` whose kind stays are kept (subscribers stay
     connected); ``create_publisher(kind, topic)`` makes the others.

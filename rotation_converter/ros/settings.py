@@ -1,4 +1,19 @@
-"""The node's parameters: one table, declared, checked and read into a frozen Settings here.
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node's parameters: one table, declared, checked and read into a frozen Settings here.
 
 Every parameter is a row of PARAMETERS (name, type, default, description,
 allowed values, check); config/rotation_converter.yaml and the parameter
@@ -16,8 +31,14 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.parameter import Parameter
 
 from .. import messages, qos
-from ..core import ALIASES, AXES_STRINGS, ConversionError, DEFAULT_AXES, euler_convention
-from ..core import INTERPRETATIONS
+from ..core import (
+    ALIASES,
+    AXES_STRINGS,
+    ConversionError,
+    DEFAULT_AXES,
+    euler_convention,
+    INTERPRETATIONS,
+)
 from ..fieldpaths import FieldPath, FieldPathError
 from ..vocabulary import FIELD_SEPARATOR, OUTPUT_KINDS, parse_topic_path, VECTOR_INPUTS
 
@@ -117,7 +138,8 @@ def _check_inputs(value: Any) -> Optional[str]:
 
 @dataclass(frozen=True)
 class ParameterSpec:
-    """One parameter: its name, type (as docs/node.md names it), default, texts and check.
+    """
+    One parameter: its name, type (as docs/node.md names it), default, texts and check.
 
     ``applies``: what a change re-creates: 'subscriptions' (and publishers),
     'outputs' (publishers and writers), or 'next message' (writers only).
@@ -266,7 +288,8 @@ def _descriptor(spec: ParameterSpec) -> ParameterDescriptor:
 
 
 def declare(node: Any) -> None:
-    """Declare every parameter on ``node`` with its descriptor.
+    """
+    Declare every parameter on ``node`` with its descriptor.
 
     rclpy cannot declare an empty array as a default: a string array is
     declared by type, then set to [] when unset, so that get_parameters
@@ -289,7 +312,8 @@ def read(node: Any) -> Settings:
 
 
 def empty_arrays_as_strings(parameters: list[Parameter]) -> list[Parameter]:
-    """Take an empty array of any type as the empty string array, for inputs and outputs.
+    """
+    Take an empty array of any type as the empty string array, for inputs and outputs.
 
     A client cannot tell the type of an empty list (``ros2 param set ... inputs "[]"``).
     """
