@@ -56,7 +56,8 @@ def _convert_parser() -> argparse.ArgumentParser:
         prog=f'{PROG} convert',
         description='Convert one rotation to other representations (no ROS needed).',
         epilog='Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; '
-        'matrix is 9 numbers, row-major; every angle (rotation vectors too) is radians unless --degrees.',
+        'matrix is 9 numbers, row-major; every angle (rotation vectors too) is radians unless '
+        '--degrees.',
     )
     parser.add_argument(
         '--from',

@@ -67,7 +67,7 @@ def format_line(euler: Optional[Any], axis_angle: Optional[Any]) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog='rotation_converter demo', description=__doc__.splitlines()[0]
+        prog='rotation_converter demo', description=__doc__.strip().splitlines()[0]
     )
     parser.add_argument(
         '--duration',

@@ -43,7 +43,7 @@ FRONT_ENDS = {
     'demo': 'rotation_converter.demo',
 }
 _ROS_FIX = (
-    'source your ROS 2 Jazzy setup (source /opt/ros/jazzy/setup.bash, then your workspace\'s '
+    "source your ROS 2 Jazzy setup (source /opt/ros/jazzy/setup.bash, then your workspace's "
     'install/setup.bash), or use the development environment (make run / make shell)'
 )
 # Top-level module that may be missing -> how to get it.
@@ -53,7 +53,7 @@ _FIXES = {
     'tqdm': "pip install 'tqdm==4.70.*'",
     'dask': "pip install 'dask[distributed]==2026.8.*'",
     'distributed': "pip install 'dask[distributed]==2026.8.*'",
-    'matplotlib': "apt install python3-matplotlib, or pip install matplotlib (for --plot only)",
+    'matplotlib': 'apt install python3-matplotlib, or pip install matplotlib (for --plot only)',
     'rotation_converter_interfaces': (
         'build rotation_converter_interfaces in your workspace (colcon build) and source '
         'install/setup.bash'
@@ -63,7 +63,7 @@ _ROS_MODULES = ('rclpy', 'rcl_interfaces', 'ament_index_python', 'rosidl_runtime
 
 
 def missing_dependency_message(command: str, module: Optional[str]) -> Optional[str]:
-    """The one-line error for ``command`` when importing ``module`` failed, or None if unknown."""
+    """Return ``command``'s one-line error when importing ``module`` failed; None if unknown."""
     top = (module or '').split('.')[0]
     if top in _FIXES:
         fix = _FIXES[top]
@@ -71,7 +71,10 @@ def missing_dependency_message(command: str, module: Optional[str]) -> Optional[
         fix = _ROS_FIX
     else:
         return None
-    return f'{PROG} {command}: error: needs the Python module {top!r}, which is not installed: {fix}'
+    return (
+        f'{PROG} {command}: error: needs the Python module {top!r}, which is not installed: '
+        f'{fix}'
+    )
 
 
 def missing_module_message(command: str, module: str) -> Optional[str]:

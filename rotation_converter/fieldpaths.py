@@ -37,12 +37,14 @@ QUATERNION_TYPE = 'geometry_msgs/msg/Quaternion'
 HEADER_FIELD = 'header'
 CHILD_FRAME_FIELD = 'child_frame_id'
 EVERY = '*'
-# Separates topic and field path where both are given in one string: '/robot_state:base.orientation'.
+# Separates topic and field path where both are given in one string:
+# '/robot_state:base.orientation'.
 FIELD_SEPARATOR = ':'
 # An element's topic without a child frame: '<topic>/element_<i>' ('<i>_<j>' for two [*] steps).
 ELEMENT_PREFIX = 'element_'
 _NOT_IN_NAME = re.compile(r'[^A-Za-z0-9_/]')
-# Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search stops.
+# Deeper than this, a definition is taken to be recursive (ROS messages are not) and the search
+# stops.
 MAX_FIELD_DEPTH = 16
 
 _STEP = re.compile(r'([A-Za-z][A-Za-z0-9_]*)(?:\[(\*|\d+)\])?$')
@@ -75,7 +77,8 @@ def parse_field_path(text: str) -> FieldPath:
         match = _STEP.match(part)
         if not match:
             raise FieldPathError(
-                f'field path {text!r}: {part!r} is not a field name with an optional [index] or [*]'
+                f'field path {text!r}: {part!r} is not a field name with an optional [index] '
+                'or [*]'
             )
         name, index = match.groups()
         steps.append(
@@ -85,7 +88,7 @@ def parse_field_path(text: str) -> FieldPath:
 
 
 def format_field_path(path: FieldPath) -> str:
-    """The text form of a parsed field path."""
+    """Return the text form of a parsed field path."""
     return '.'.join(map(str, path))
 
 
@@ -96,7 +99,7 @@ def has_every(path: FieldPath) -> bool:
 
 def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, ...], Any, Any]]:
     """
-    Yield (element indices of the [*] steps, value, innermost element) for every value the path names.
+    Yield (indices of the [*] steps, value, innermost element) for every value the path names.
 
     The innermost element is the array element the value sits in (the message
     itself when the path has no index), so a caller can take its header or
@@ -124,7 +127,8 @@ def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, .
                 element = value[step.index]
             except (IndexError, TypeError):
                 raise FieldPathError(
-                    f'field path {format_field_path(path)!r}: {step.name} has no element {step.index}'
+                    f'field path {format_field_path(path)!r}: '
+                    f'{step.name} has no element {step.index}'
                 ) from None
             yield from walk(element, rest, indices, element)
 
@@ -132,7 +136,7 @@ def resolve_field_path(msg: Any, path: FieldPath) -> Iterator[tuple[tuple[int, .
 
 
 def find_quaternion_paths(type_name: str, list_fields: FieldLister) -> list[str]:
-    """Paths of every geometry_msgs/Quaternion field of a message type, nested and in arrays ([*])."""
+    """Find every geometry_msgs/Quaternion field of a message type, nested and in arrays ([*])."""
     found: list[str] = []
 
     def search(name: str, prefix: str, depth: int) -> None:
@@ -154,7 +158,11 @@ def find_quaternion_paths(type_name: str, list_fields: FieldLister) -> list[str]
 def choose_quaternion_path(
     type_name: str, list_fields: FieldLister, requested: Optional[str] = None
 ) -> FieldPath:
-    """The one quaternion path to use: ``requested``, or the type's only one; else a clear error listing the choices."""
+    """
+    Choose the one quaternion path to use: ``requested``, or the type's only one.
+
+    Else a clear error listing the choices.
+    """
     if requested:
         return parse_field_path(requested)
     paths = find_quaternion_paths(type_name, list_fields)
@@ -163,16 +171,18 @@ def choose_quaternion_path(
     if not paths:
         raise FieldPathError(f'{type_name} has no geometry_msgs/Quaternion field')
     raise FieldPathError(
-        f'{type_name} has {len(paths)} geometry_msgs/Quaternion fields; name one: {", ".join(paths)}'
+        f'{type_name} has {len(paths)} geometry_msgs/Quaternion fields; '
+        f'name one: {", ".join(paths)}'
     )
 
 
 def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLister) -> None:
     """
-    Raise FieldPathError unless ``path`` leads, in the type's definition, to a geometry_msgs/Quaternion.
+    Raise FieldPathError unless ``path`` leads to a geometry_msgs/Quaternion.
 
-    Every step must be a message-typed field; arrays and sequences need an
-    [index] or [*], other fields must not have one.
+    The type's definition decides: every step must be a message-typed field;
+    arrays and sequences need an [index] or [*], other fields must not have
+    one.
     """
     current = canonical_type_name(type_name)
     where = format_field_path(path) or '(the message itself)'
@@ -183,12 +193,14 @@ def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLis
         if step.name not in fields:
             known = ', '.join(sorted(fields)) or 'none'
             raise FieldPathError(
-                f'field path {where!r}: {current} has no message field {step.name!r} (its message fields: {known})'
+                f'field path {where!r}: {current} has no message field {step.name!r} '
+                f'(its message fields: {known})'
             )
         field_type, is_array = fields[step.name]
         if is_array and step.index is None:
             raise FieldPathError(
-                f'field path {where!r}: {step.name} is an array: say {step.name}[N] or {step.name}[*]'
+                f'field path {where!r}: {step.name} is an array: '
+                f'say {step.name}[N] or {step.name}[*]'
             )
         if not is_array and step.index is not None:
             raise FieldPathError(
@@ -200,7 +212,11 @@ def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLis
 
 
 def element_header(msg: Any, owner: Any) -> Optional[Any]:
-    """The header of a value: its array element's own header when it has one, else the message's (None: unstamped)."""
+    """
+    Return the header of a value (None: unstamped).
+
+    Its array element's own header when it has one, else the message's.
+    """
     if owner is not msg:
         header = getattr(owner, HEADER_FIELD, None)
         if header is not None:
@@ -209,20 +225,26 @@ def element_header(msg: Any, owner: Any) -> Optional[Any]:
 
 
 def element_child_frame(msg: Any, owner: Any) -> Optional[str]:
-    """The child_frame_id of a value's array element (TransformStamped, Odometry, ...), or None."""
+    """
+    Return the child_frame_id of a value's array element, or None.
+
+    Elements that have one: TransformStamped, Odometry, ...
+    """
     return None if owner is msg else getattr(owner, CHILD_FRAME_FIELD, None)
 
 
 def element_series_name(topic: str, indices: Sequence[int]) -> str:
-    """The name of an element's series when it has no child frame: '/poses' and (2,) -> '/poses[2]'."""
+    """Name an element's series when it has no child frame: '/poses' and (2,) -> '/poses[2]'."""
     return topic + ''.join(f'[{index}]' for index in indices)
 
 
 def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str] = None) -> str:
     """
-    The topic prefix of one element's outputs: '<topic>/<child_frame>' (made a valid ROS name), else '<topic>/element_<i>'.
+    Return the topic prefix of one element's outputs.
 
-    Shared by the node and the bag tool, so an element has the same topic names live and in a converted bag.
+    '<topic>/<child_frame>' (made a valid ROS name), else '<topic>/element_<i>'.
+    Shared by the node and the bag tool, so an element has the same topic
+    names live and in a converted bag.
     """
     base = topic.rstrip('/')
     if child_frame is None:
@@ -236,7 +258,7 @@ _ARRAY_SUFFIX = re.compile(r'^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[
 
 
 def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
-    """Message-typed fields of a generated Python message class (what the node sees), by type name."""
+    """List the message-typed fields of a generated message class (what the node sees), by type."""
     cls = message_class(type_name)
     fields = []
     for field_name, field_type in cls.get_fields_and_field_types().items():
@@ -248,7 +270,7 @@ def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
 
 
 def message_class(type_name: str) -> Any:
-    """The generated Python class of 'pkg/msg/Name' (or 'pkg/Name'); ImportError if it is not installed."""
+    """Return the generated class of 'pkg/msg/Name' (or 'pkg/Name'); ImportError if absent."""
     package, _, name = canonical_type_name(type_name).split('/')
     try:
         return getattr(import_module(f'{package}.msg'), name)
@@ -257,7 +279,7 @@ def message_class(type_name: str) -> Any:
 
 
 def typestore_field_lister(typestore: Any) -> FieldLister:
-    """A field lister over a rosbags typestore's definitions (what the bag tool sees)."""
+    """Return a field lister over a rosbags typestore's definitions (what the bag tool sees)."""
 
     def list_fields(type_name: str) -> list[tuple[str, str, bool]]:
         _constants, definition = typestore.fielddefs[type_name]

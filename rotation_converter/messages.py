@@ -33,7 +33,8 @@ from .core import Representations
 Quat = tuple[float, float, float, float]
 Vec3 = tuple[float, float, float]
 MessageClasses = Mapping[str, Any]
-# Covariance sizes: a 6x6 pose covariance (x, y, z, then rotation about X, Y, Z) and Imu's 3x3 orientation covariance.
+# Covariance sizes: a 6x6 pose covariance (x, y, z, then rotation about X, Y, Z) and Imu's 3x3
+# orientation covariance.
 POSE_COVARIANCE_SIZE = 36
 ORIENTATION_COVARIANCE_SIZE = 9
 _POSE_COVARIANCE_SIDE = 6
@@ -119,7 +120,8 @@ ORIENTATION_LAYOUTS: dict[str, Layout] = {
         ),
     )
 }
-# Types whose value is a geometry_msgs/Vector3 (a rotation vector or Euler angles, by configuration).
+# Types whose value is a geometry_msgs/Vector3 (a rotation vector or Euler angles, by
+# configuration).
 VECTOR_LAYOUTS: dict[str, Layout] = {
     layout.type_name: layout
     for layout in (
@@ -133,7 +135,11 @@ SUPPORTED_TYPES: tuple[str, ...] = tuple(sorted(ORIENTATION_LAYOUTS)) + tuple(
 
 
 def canonical_type_name(name: str) -> str:
-    """'geometry_msgs/PoseStamped' or 'geometry_msgs/msg/PoseStamped' -> 'geometry_msgs/msg/PoseStamped'."""
+    """
+    Return the full type name: 'geometry_msgs/PoseStamped' -> 'geometry_msgs/msg/PoseStamped'.
+
+    A full name ('geometry_msgs/msg/PoseStamped') is returned as it is.
+    """
     parts = name.split('/')
     if len(parts) == 2:
         return f'{parts[0]}/msg/{parts[1]}'
@@ -141,7 +147,7 @@ def canonical_type_name(name: str) -> str:
 
 
 def layout_for(type_name: str) -> Optional[Layout]:
-    """The layout of a supported type (orientation or vector), or None."""
+    """Return the layout of a supported type (orientation or vector), or None."""
     name = canonical_type_name(type_name)
     return ORIENTATION_LAYOUTS.get(name) or VECTOR_LAYOUTS.get(name)
 
@@ -159,17 +165,21 @@ def vector_of(msg: Any, layout: Layout) -> Vec3:
 
 
 def header_of(msg: Any, layout: Layout) -> Optional[Any]:
-    """The message's std_msgs/Header, or None for an unstamped type."""
+    """Return the message's std_msgs/Header, or None for an unstamped type."""
     return layout.get_header(msg) if layout.get_header is not None else None
 
 
 def child_frame_of(msg: Any, layout: Layout) -> Optional[str]:
-    """The child frame id (TransformStamped, Odometry), or None."""
+    """Return the child frame id (TransformStamped, Odometry), or None."""
     return attrgetter(layout.child_frame)(msg) if layout.child_frame else None
 
 
 def rotation_covariance_of(msg: Any, layout: Layout) -> Optional[list[float]]:
-    """The 3x3 rotation covariance, row-major (9 floats), as the message stores it; None if it has none."""
+    """
+    Return the 3x3 rotation covariance, row-major (9 floats), as the message stores it.
+
+    None if the type has none.
+    """
     if layout.covariance is None:
         return None
     values = list(attrgetter(layout.covariance)(msg))
@@ -177,7 +187,11 @@ def rotation_covariance_of(msg: Any, layout: Layout) -> Optional[list[float]]:
 
 
 def rotation_block_indices(covariance_size: int) -> tuple[int, ...]:
-    """Row-major indices of the 3x3 rotational block in a stored covariance of that size (36: pose, 9: Imu)."""
+    """
+    Row-major indices of the 3x3 rotational block in a stored covariance of that size.
+
+    Sizes: 36 (pose) or 9 (Imu).
+    """
     if covariance_size == POSE_COVARIANCE_SIZE:
         return POSE_ROTATION_BLOCK
     if covariance_size == ORIENTATION_COVARIANCE_SIZE:
@@ -186,13 +200,13 @@ def rotation_block_indices(covariance_size: int) -> tuple[int, ...]:
 
 
 def vector3(classes: MessageClasses, values: Sequence[float]) -> Any:
-    """A geometry_msgs/Vector3 of three numbers."""
+    """Build a geometry_msgs/Vector3 of three numbers."""
     x, y, z = values
     return classes['geometry_msgs/msg/Vector3'](x=float(x), y=float(y), z=float(z))
 
 
 def vector3_stamped(classes: MessageClasses, header: Any, values: Sequence[float]) -> Any:
-    """A geometry_msgs/Vector3Stamped with the given header (kept, not copied)."""
+    """Build a geometry_msgs/Vector3Stamped with the given header (kept, not copied)."""
     return classes['geometry_msgs/msg/Vector3Stamped'](
         header=header, vector=vector3(classes, values)
     )
@@ -201,7 +215,7 @@ def vector3_stamped(classes: MessageClasses, header: Any, values: Sequence[float
 def axis_angle_stamped(
     classes: MessageClasses, header: Any, axis: Sequence[float], angle: float
 ) -> Any:
-    """A rotation_converter_interfaces/AxisAngleStamped (unit axis, angle)."""
+    """Build a rotation_converter_interfaces/AxisAngleStamped (unit axis, angle)."""
     return classes['rotation_converter_interfaces/msg/AxisAngleStamped'](
         header=header, axis=vector3(classes, axis), angle=float(angle)
     )
@@ -215,7 +229,11 @@ def euler_with_covariance_stamped(
     degrees: bool,
     covariance: Any,
 ) -> Any:
-    """A rotation_converter_interfaces/EulerWithCovarianceStamped: angles in the order of axes, covariance[9] row-major."""
+    """
+    Build a rotation_converter_interfaces/EulerWithCovarianceStamped.
+
+    Angles in the order of axes, covariance[9] row-major.
+    """
     return classes['rotation_converter_interfaces/msg/EulerWithCovarianceStamped'](
         header=header,
         angles=vector3(classes, angles),

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Rosbag post-processing: orientations in recorded bags to Euler angles, axis-angle, ... (needs rosbags, not ROS).
+Rosbag post-processing: recorded orientations to Euler angles, axis-angle, ... (rosbags, not ROS).
 
 Command: ``python -m rotation_converter bag INPUT ...`` (see command.py).
 Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series}.

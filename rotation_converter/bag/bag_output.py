@@ -64,9 +64,6 @@ from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
-from .. import core, messages
-from ..fieldpaths import element_topic
-from ..vocabulary import OUTPUT_KINDS
 from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
@@ -77,6 +74,9 @@ from .definitions import (
 )
 from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
+from .. import core, messages
+from ..fieldpaths import element_topic
+from ..vocabulary import OUTPUT_KINDS
 
 __all__ = [
     'BAG_VERSION',

@@ -44,9 +44,11 @@ TF_MESSAGE_TYPE = 'tf2_msgs/msg/TFMessage'
 ROTATION_BLOCK_ENTRIES = 9  # a 3x3 rotation covariance, row-major
 
 
-# TFMessage: a sequence of TransformStamped; the fast decoder reads each element with the TransformStamped layout.
+# TFMessage: a sequence of TransformStamped; the fast decoder reads each element with the
+# TransformStamped layout.
 TF_ROTATION_PATH = 'transforms[*].transform.rotation'
-# The fast decoders, by (type, field path of the rotation): only these pairs are read from the bytes here.
+# The fast decoders, by (type, field path of the rotation): only these pairs are read from the
+# bytes here.
 FAST_PATHS: dict[tuple[str, str], str] = {
     **{(name, messages.layout_for(name).value): name for name in CDR_LAYOUTS},
     (TF_MESSAGE_TYPE, TF_ROTATION_PATH): TF_MESSAGE_TYPE,
@@ -90,7 +92,11 @@ def _strings(rows: np.ndarray) -> np.ndarray:
 def _decode_uniform(
     raws: Sequence[bytes], layout: CdrLayout, covariance: bool
 ) -> Optional[DecodedRows]:
-    """All messages at once as one (N, size) byte array, when they share one size and string lengths; else None."""
+    """
+    Decode all messages at once as one (N, size) byte array; None unless they all match.
+
+    They match when they share one size and one set of string lengths.
+    """
     first = raws[0]
     size = len(first)
     if any(len(raw) != size for raw in raws):
@@ -99,7 +105,8 @@ def _decode_uniform(
     if (table[:, :ENCAPSULATION_HEADER_SIZE] != table[0, :ENCAPSULATION_HEADER_SIZE]).any():
         return None
     order = _endianness(first)
-    # String length fields must match too: equal sizes alone do not fix where frame_id ends and child_frame_id starts.
+    # String length fields must match too: equal sizes alone do not fix where frame_id ends and
+    # child_frame_id starts.
     position = 0
     string_spans = []
     if layout.header:
@@ -174,10 +181,11 @@ def decode(
     raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False
 ) -> DecodedRows:
     """
-    Header stamps, frame ids, rotations (and rotation covariances) of serialized messages of one type.
+    Decode serialized messages of one type: header stamps, frame ids, rotations.
 
-    ``path`` is the rotation's field path (default: the type's standard one);
-    (type, path) must be in FAST_PATHS.
+    With ``covariance``, their rotation covariances too. ``path`` is the
+    rotation's field path (default: the type's standard one); (type, path)
+    must be in FAST_PATHS.
     """
     if path is None:
         path = (
@@ -218,7 +226,11 @@ def decode(
 
 
 def _decode_sequence(raws: Sequence[bytes], layout: CdrLayout, covariance: bool) -> DecodedRows:
-    """A message that is one sequence of ``layout`` elements (TFMessage): one row per element."""
+    """
+    Decode messages that are one sequence of ``layout`` elements (TFMessage).
+
+    One row per element.
+    """
     index, elements, rows = [], [], []
     with_covariance = covariance and layout.covariance_size > 0
     try:

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-``rotation_converter bag INPUT [INPUT ...]``: orientations in recorded bags to CSV, bag topics and a plot.
+``rotation_converter bag INPUT [INPUT ...]``: recorded orientations to CSV, bag topics and a plot.
 
 Errors: one line on stderr naming the file and the problem, exit status 2,
 before anything is written when an output is (or lies inside) an input bag.
@@ -27,13 +27,13 @@ import signal
 import sys
 from typing import NoReturn, Optional, Sequence
 
-from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
-from ..entry_points import missing_module_message
-from ..progress import MessageProgress
 from .bag_output import STORAGES
 from .conversion import Options, TARGETS, VECTOR_INPUTS
 from .errors import BagError
 from .pipeline import convert_bag
+from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
+from ..entry_points import missing_module_message
+from ..progress import MessageProgress
 
 PROG = 'rotation_converter bag'
 EXIT_BAD_INPUT = 2
@@ -49,13 +49,15 @@ class _OneLineParser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The command's options."""
+    """Return the command's argument parser."""
     parser = _OneLineParser(
         prog=PROG,
-        description='Convert the orientations recorded in ROS bags (ROS 2 sqlite3/mcap, ROS 1) to Euler angles, '
-        'axis-angle, ... as CSV, as new topics of a copy of the bag, and as a plot. No ROS needed.',
-        epilog='Several INPUTs are read as one recording (e.g. the parts of a split bag), in receive-time order. '
-        'Invalid samples (NaN, Inf, zero or non-unit quaternions) are counted and written as NaN rows.',
+        description='Convert the orientations recorded in ROS bags (ROS 2 sqlite3/mcap, ROS 1) '
+        'to Euler angles, axis-angle, ... as CSV, as new topics of a copy of the bag, and as a '
+        'plot. No ROS needed.',
+        epilog='Several INPUTs are read as one recording (e.g. the parts of a split bag), in '
+        'receive-time order. Invalid samples (NaN, Inf, zero or non-unit quaternions) are '
+        'counted and written as NaN rows.',
     )
     parser.add_argument(
         'inputs', nargs='+', metavar='INPUT', help='bag folder, .db3, .mcap or ROS 1 .bag file'
@@ -78,8 +80,8 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
         action='append',
         metavar='TOPIC:PATH',
         help="where a topic's orientation is, e.g. /robot_state:base.orientation, "
-        '/poses:poses[2].orientation, /model_states:pose[*].orientation ([*]: one series per element); '
-        'repeatable; other topics are introspected',
+        '/poses:poses[2].orientation, /model_states:pose[*].orientation ([*]: one series per '
+        'element); repeatable; other topics are introspected',
     )
     parser.add_argument(
         '--to', default='euler', choices=TARGETS, help='output representation (default: euler)'
@@ -88,24 +90,27 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
         '--axes',
         default=DEFAULT_AXES,
         metavar='AXES',
-        help=f'Euler convention (default sxyz = roll, pitch, yaw; one of {", ".join(AXES_STRINGS)}, '
+        help='Euler convention (default sxyz = roll, pitch, yaw; one of '
+        f'{", ".join(AXES_STRINGS)}, '
         "scipy's xyz/XYZ spellings, or rpy)",
     )
     parser.add_argument(
         '--degrees',
         action='store_true',
-        help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in the '
-        'output and in Vector3 input with --vector-input',
+        help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in '
+        'the output and in Vector3 input with --vector-input',
     )
     parser.add_argument(
         '--vector-input',
         choices=VECTOR_INPUTS,
-        help='also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler angles (--axes)',
+        help='also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler '
+        'angles (--axes)',
     )
     parser.add_argument(
         '--unwrap',
         action='store_true',
-        help='Euler angles continuous over time (no jumps at +-180 deg); quaternion sign continuity',
+        help='Euler angles continuous over time (no jumps at +-180 deg); quaternion sign '
+        'continuity',
     )
     parser.add_argument(
         '--normalize', action='store_true', help='accept quaternions whose norm is far from 1'
@@ -113,16 +118,17 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--covariance',
         action='store_true',
-        help='propagate the orientation covariance (Imu, Odometry, PoseWithCovariance[Stamped]) to the '
-        'Euler angles: <angle>_std CSV columns, <topic>/euler_covariance in --out-bag, +-1 sigma in --plot',
+        help='propagate the orientation covariance (Imu, Odometry, PoseWithCovariance[Stamped]) '
+        'to the Euler angles: <angle>_std CSV columns, <topic>/euler_covariance in --out-bag, '
+        '+-1 sigma in --plot',
     )
     parser.add_argument(
         '--covariance-interpretation',
         default='fixed_axes',
         choices=INTERPRETATIONS,
-        help="what the message's 3x3 rotation covariance is: rotation about the fixed axes (default, "
-        'the ROS definition), about the body axes, or roll/pitch/yaw (robot_localization); '
-        'see docs/conventions.md',
+        help="what the message's 3x3 rotation covariance is: rotation about the fixed axes "
+        '(default, the ROS definition), about the body axes, or roll/pitch/yaw '
+        '(robot_localization); see docs/conventions.md',
     )
 
 
@@ -132,7 +138,7 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--parquet',
         metavar='FILE',
-        help='write the CSV\'s rows as a Parquet file (exact nanosecond stamps, typed columns)',
+        help="write the CSV's rows as a Parquet file (exact nanosecond stamps, typed columns)",
     )
     parser.add_argument(
         '--out-bag',
@@ -159,7 +165,7 @@ def _on_sigterm(signum: int, frame: object) -> None:
 
 
 def conversion_options(args: argparse.Namespace) -> Options:
-    """The Options of parsed add_conversion_arguments options."""
+    """Return the Options of parsed add_conversion_arguments options."""
     return Options(
         to=args.to,
         axes=args.axes,

@@ -30,12 +30,12 @@ from typing import Optional
 
 import numpy as np
 
+from .reading import QUATERNION, Rows, SeriesKey
 from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
 # The shared names, under the names the bag tool's modules import from here.
 from ..vocabulary import REPRESENTATIONS as TARGETS  # noqa: F401
 from ..vocabulary import VECTOR_INPUTS  # noqa: F401
-from .reading import QUATERNION, Rows, SeriesKey
 
 QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')
 AXIS_ANGLE_COLUMNS = ('axis_x', 'axis_y', 'axis_z', 'angle')
@@ -69,7 +69,11 @@ class Options:
 
 
 def std_columns(options: Options) -> tuple[str, ...]:
-    """Names of the standard-deviation columns: '<angle name>_std' (roll_std, pitch_std, yaw_std for sxyz), or none."""
+    """
+    Names of the standard-deviation columns, or none without ``covariance``.
+
+    '<angle name>_std': roll_std, pitch_std, yaw_std for sxyz.
+    """
     if not options.covariance:
         return ()
     return tuple(name + STD_SUFFIX for name in core.euler_angle_names(options.axes))
@@ -119,7 +123,7 @@ class Converter:
     _last_quat: dict[SeriesKey, np.ndarray] = field(default_factory=dict)
 
     def quaternions(self, rows: Rows) -> np.ndarray:
-        """Canonical unit quaternions (N, 4) of a chunk (NaN rows for invalid samples)."""
+        """Return a chunk as canonical unit quaternions, shape (N, 4); NaN rows where invalid."""
         opts = self.options
         if rows.source.kind == QUATERNION:
             return core.quat_canonical(rows.values, normalize=opts.normalize, invalid='nan')
@@ -130,7 +134,7 @@ class Converter:
     def convert(
         self, rows: Rows, *, want_euler: bool = False, want_axis_angle: bool = False
     ) -> Converted:
-        """Convert one chunk of one series to ``options.to`` (and Euler / axis-angle when wanted)."""
+        """Convert one chunk of one series to ``options.to`` (and Euler/axis-angle when wanted)."""
         opts = self.options
         quat = self.quaternions(rows)
         bad = ~np.isfinite(quat).all(axis=1)
@@ -163,7 +167,11 @@ class Converter:
         return Converted(rows, values, bad, locked, euler, axis, angle, covariance, std)
 
     def euler_covariance(self, rows: Rows, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(covariance (N, 3, 3), standard deviations (N, 3)) of the chunk's Euler angles, in their units (squared)."""
+        """
+        Return (covariance (N, 3, 3), standard deviations (N, 3)) of the chunk's Euler angles.
+
+        In the angles' units (squared for the covariance).
+        """
         opts = self.options
         if rows.covariance is None:
             covariance = np.full((len(quat), EULER_ANGLES, EULER_ANGLES), np.nan)

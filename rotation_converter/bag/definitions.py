@@ -34,12 +34,14 @@ geometry_msgs/Vector3 axis  # unit axis
 float64 angle               # radians in [0, pi], or degrees in [0, 180] where degrees is set
 """
 
-# rotation_converter_interfaces/msg/EulerWithCovarianceStamped.msg, verbatim (a test compares the two).
+# rotation_converter_interfaces/msg/EulerWithCovarianceStamped.msg, verbatim (a test compares the
+# two); a backslash at the end of a line joins it with the next (one line in the file).
 EULER_WITH_COVARIANCE_STAMPED_MSG = """\
 # Euler angles with their 3x3 covariance.
 std_msgs/Header header
 geometry_msgs/Vector3 angles  # angles in the order of axes (x = first, y = second, z = third)
-string axes                   # axis sequence, e.g. "sxyz" (s = static/extrinsic, r = rotating/intrinsic)
+string axes                   # axis sequence, e.g. "sxyz" (s = static/extrinsic, \
+r = rotating/intrinsic)
 bool degrees                  # true: angles in degrees, false: radians
 float64[9] covariance         # row-major, in the units of the angles squared
 """

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-One pass over the bag: read chunks, convert them through the core, feed every output; the Python API.
+One pass over the bag: read chunks, convert them through the core, feed every output; Python API.
 
 ``convert_bag`` is what the command runs; ``read_orientations`` returns the
 converted series as numpy arrays for post-processing in Python.
@@ -32,7 +32,6 @@ import warnings
 
 import numpy as np
 
-from .. import core
 from .atomic import publish_all
 from .bag_output import BagOutput, check_out_bag, input_storage, STORAGES
 from .conversion import (
@@ -60,6 +59,7 @@ from .reading import (
     unread_topics,
 )
 from .table_output import CsvOutput, ParquetOutput, table_layout
+from .. import core
 
 __all__ = [
     'Series',
@@ -83,8 +83,10 @@ FieldsArg = Union[Sequence[str], Mapping[str, str], None]  # 'TOPIC:PATH' string
 @dataclass(frozen=True)
 class Series:
     """
-    One converted series (a topic, or one element of a [*] path: per child frame, or per index), as numpy arrays.
+    One converted series, as numpy arrays.
 
+    A series is a topic, or one element of a [*] path (per child frame, or
+    per index).
     ``receive_ns``: bag receive time; ``stamp_ns``: header stamp (the receive
     time for unstamped types, see ``stamped``), both int64 nanoseconds.
     ``values`` (N, len(columns)) in the requested representation (radians
@@ -118,7 +120,11 @@ class Series:
         return self.stamp_ns / NANOSECONDS_PER_SECOND
 
     def to_dataframe(self) -> Any:
-        """A pandas DataFrame (needs pandas, which is not a dependency): stamps, frame_id, value columns."""
+        """
+        Return a pandas DataFrame: stamps, frame_id, value columns.
+
+        Needs pandas, which is not a dependency.
+        """
         try:
             import pandas
         except ImportError:
@@ -166,7 +172,7 @@ class Summary:
     outputs: list[str] = field(default_factory=list)
 
     def paragraph(self, options: Options) -> str:
-        """The one-paragraph summary the command prints."""
+        """Return the one-paragraph summary the command prints."""
         names = sorted(set(self.topics))
         elements = len(self.series) - len(names)
         units = 'degrees' if options.degrees else 'radians'
@@ -176,7 +182,8 @@ class Summary:
             else options.to
         )
         text = (
-            f'Read {self.messages_read} messages from {", ".join(self.inputs)} in {self.seconds:.2f} s: '
+            f'Read {self.messages_read} messages from {", ".join(self.inputs)} '
+            f'in {self.seconds:.2f} s: '
             + (
                 f'{len(names)} topic{"s" if len(names) != 1 else ""} ({", ".join(names)})'
                 if names
@@ -187,8 +194,10 @@ class Summary:
                 if elements > 0
                 else ''
             )
-            + f'; {self.samples} samples converted to {target} ({units}{", unwrapped" if options.unwrap else ""}), '
-            f'{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, written as NaN rows), '
+            + f'; {self.samples} samples converted to {target} '
+            f'({units}{", unwrapped" if options.unwrap else ""}), '
+            f'{self.rejected} rejected (NaN, Inf, zero or non-unit rotations, '
+            'written as NaN rows), '
             f'{self.gimbal_locks} at gimbal lock'
             + (
                 f', {self.covariances} with an Euler covariance '
@@ -232,7 +241,8 @@ def check_options(options: Options) -> None:
     if options.covariance_interpretation not in core.INTERPRETATIONS:
         raise BagError(
             '--covariance-interpretation',
-            f'expected one of {", ".join(core.INTERPRETATIONS)}, got {options.covariance_interpretation!r}',
+            f'expected one of {", ".join(core.INTERPRETATIONS)}, '
+            f'got {options.covariance_interpretation!r}',
         )
     if options.covariance and options.to != 'euler':
         raise BagError(
@@ -437,7 +447,7 @@ def read_orientations(
     covariance_interpretation: str = 'fixed_axes',
 ) -> dict[SeriesKey, Series]:
     """
-    Converted series of a bag (or the parts of one recording): {series key: Series}.
+    Convert a bag (or the parts of one recording) to {series key: Series}.
 
     Keys: the topic; for a [*] field path (TFMessage, ``fields``), (topic,
     child_frame) or '<topic>[<i>]' per element.  Same conventions as the

@@ -40,6 +40,8 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 
 from . import cdr
+from .definitions import reference_typestore
+from .errors import BagError
 from .. import messages
 from ..fieldpaths import (
     element_child_frame,
@@ -64,13 +66,13 @@ from ..vocabulary import (
     split_topic_path,
     VECTOR,
 )
-from .definitions import reference_typestore
-from .errors import BagError
 
 # Messages read before the chunk is converted and written: bounds memory whatever the bag's length.
 CHUNK_MESSAGES = 65536
 NANOSECONDS_PER_SECOND = 1_000_000_000
-SeriesKey = Any  # topic (str), '<topic>[<i>]' (str) per element without a child frame, or (topic, child_frame)
+# A series' key: the topic (str), '<topic>[<i>]' (str) per element without a child frame, or
+# (topic, child_frame).
+SeriesKey = Any
 QUATERNION_WIDTH = 4
 VECTOR_WIDTH = 3
 # Why a topic of the bag is not converted (Skipped.reason), as the summary says it.
@@ -84,7 +86,7 @@ UNREAD = 'messages that could not be read'
 @dataclass(frozen=True)
 class TopicSource:
     """
-    A selected topic: its type, the field path to its rotation, what the rotation is, and how it is read.
+    A selected topic: its type, the path to its rotation, what the rotation is, how it is read.
 
     ``kind``: QUATERNION or VECTOR; ``covariance``: the standard layout whose
     rotational covariance goes with this path (Imu, Odometry,
@@ -101,7 +103,7 @@ class TopicSource:
 
     @property
     def path_text(self) -> str:
-        """The field path as text ('' for the message itself)."""
+        """Return the field path as text ('' for the message itself)."""
         return format_field_path(self.path)
 
     @property
@@ -113,11 +115,12 @@ class TopicSource:
 @dataclass(frozen=True)
 class Rows:
     """
-    One chunk of one series: receive times, header stamps (ns), frame ids, raw rotations (and covariances).
+    One chunk of one series: receive times, header stamps (ns), frame ids, raw rotations.
 
     ``child_frame``/``element``: what names an element-wise series (child
     frame, or the [*] indices); ``stamped``: the values have a header (else
-    stamp_ns is the receive time); ``covariance`` (N, 9) rad^2 as stored, when asked for and the source has one.
+    stamp_ns is the receive time); ``covariance`` (N, 9) rad^2 as stored,
+    when asked for and the source has one.
     """
 
     key: SeriesKey
@@ -133,7 +136,11 @@ class Rows:
 
     @property
     def label(self) -> str:
-        """The series name in CSV's topic column: the topic, or '<topic>[<i>]' for an element without a child frame."""
+        """
+        Return the series name in CSV's topic column.
+
+        The topic, or '<topic>[<i>]' for an element without a child frame.
+        """
         return self.key if isinstance(self.key, str) else self.key[0]
 
 
@@ -167,7 +174,7 @@ class Selection:
 
 
 def describe_inputs(paths: Sequence[Path]) -> str:
-    """The inputs as they appear in error messages."""
+    """Return the inputs as they appear in error messages."""
     return ', '.join(str(path) for path in paths)
 
 
@@ -177,7 +184,11 @@ def _bag_problem(exc: BaseException) -> str:
 
 
 def open_inputs(paths: Sequence[Path]) -> AnyReader:
-    """An open AnyReader over the inputs, read as one recording; BagError names the first bad input."""
+    """
+    Open an AnyReader over the inputs, read as one recording.
+
+    BagError names the first bad input.
+    """
     for path in paths:
         if not path.exists():
             raise BagError(str(path), 'no such file or directory')
@@ -208,7 +219,11 @@ def topic_types(reader: AnyReader) -> dict[str, str]:
 
 
 def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
-    """--field values ('TOPIC:PATH' strings, or a {topic: path} mapping) -> {topic: parsed path}; BagError if malformed."""
+    """
+    Parse --field values to {topic: parsed path}; BagError if malformed.
+
+    ``fields``: 'TOPIC:PATH' strings, or a {topic: path} mapping.
+    """
     if not fields:
         return {}
     pairs = list(fields.items()) if isinstance(fields, Mapping) else []
@@ -251,7 +266,12 @@ def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
 
 
 def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
-    """Whether cdr.py reads (type, path) and the bag's definition of the type is Jazzy's (CDR, same hash)."""
+    """
+    Whether cdr.py reads (type, path) from the bytes.
+
+    It does when it has a decoder for the pair and the bag's definition of the
+    type is Jazzy's (CDR, same hash).
+    """
     if not reader.is2 or not cdr.has_fast_decoder(type_name, path):
         return False
     try:
@@ -282,7 +302,9 @@ def select_topics(
     allow_none: bool = False,
 ) -> Selection:
     """
-    The topics to convert: those asked for (--topics, --field), or every one whose type has exactly one orientation.
+    Select the topics to convert: those asked for (--topics, --field), else the default selection.
+
+    The default selection is every topic whose type has exactly one orientation.
 
     Asked-for topics that do not exist, carry no orientation or carry several
     (without --field) are a BagError; in the default selection, the others are
@@ -313,29 +335,39 @@ def select_topics(
             rotation = rotation_source(type_name, lister, fields.get(topic))
         except SeveralQuaternionFields as exc:
             problem = (
-                f'topic {topic!r} is {type_name}, which has {len(exc.paths)} geometry_msgs/Quaternion fields; '
-                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, PATH one of: {", ".join(exc.paths)}'
+                f'topic {topic!r} is {type_name}, which has {len(exc.paths)} '
+                'geometry_msgs/Quaternion fields; '
+                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, '
+                f'PATH one of: {", ".join(exc.paths)}'
             )
             if asked:
                 raise BagError(where, problem) from None
             notes.append('left out ' + problem)
-            skipped.append(Skipped(topic, types[topic], SEVERAL_ORIENTATIONS, ', '.join(exc.paths)))
+            skipped.append(
+                Skipped(topic, types[topic], SEVERAL_ORIENTATIONS, ', '.join(exc.paths))
+            )
             continue
-        except FieldPathError as exc:  # a path that does not fit, no quaternion, a missing definition
+        except FieldPathError as exc:
+            # a path that does not fit, no quaternion, a missing definition
             if topic in fields:
                 raise BagError(
                     where,
                     f'--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}',
                 ) from None
             if asked:
-                reason = f'no {QUATERNION_TYPE} field' if isinstance(exc, NoQuaternionField) else exc
+                reason = (
+                    f'no {QUATERNION_TYPE} field' if isinstance(exc, NoQuaternionField) else exc
+                )
                 raise BagError(
                     where,
-                    f'topic {topic!r} is {types[topic]}, which carries no orientation ({reason}; supported: '
-                    'any type with a geometry_msgs/Quaternion field, and Vector3(Stamped) with --vector-input)',
+                    f'topic {topic!r} is {types[topic]}, which carries no orientation '
+                    f'({reason}; supported: any type with a geometry_msgs/Quaternion field, '
+                    'and Vector3(Stamped) with --vector-input)',
                 ) from None
             if isinstance(exc, MissingDefinition):
-                detail = types[topic] + ('' if exc.type_name == type_name else f', which uses {exc.type_name}')
+                detail = types[topic] + (
+                    '' if exc.type_name == type_name else f', which uses {exc.type_name}'
+                )
                 skipped.append(Skipped(topic, types[topic], NO_DEFINITION, detail))
             else:
                 skipped.append(Skipped(topic, types[topic], NO_ORIENTATION))
@@ -344,7 +376,8 @@ def select_topics(
             if asked:
                 raise BagError(
                     where,
-                    f'topic {topic!r} is {types[topic]}: say what its vectors are with --vector-input rotation_vector|euler',
+                    f'topic {topic!r} is {types[topic]}: say what its vectors are with '
+                    '--vector-input rotation_vector|euler',
                 )
             else:
                 skipped.append(Skipped(topic, types[topic], VECTOR_ONLY))
@@ -353,8 +386,8 @@ def select_topics(
     if not sources and not allow_none:
         raise BagError(
             where,
-            'no topic carries an orientation (a geometry_msgs/Quaternion field, or Vector3(Stamped) '
-            'with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
+            'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
+            'Vector3(Stamped) with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
         )
     return Selection(sources, notes, skipped)
 
@@ -489,7 +522,12 @@ def _decode_pending(
 
 
 def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedRows) -> list[Rows]:
-    """Rows per series: the topic; for a [*] path one per child frame, or per element index without one."""
+    """
+    Split a decoded chunk into Rows per series.
+
+    A series is the topic; for a [*] path, one per child frame, or per element
+    index without one.
+    """
     receive_ns = receive[decoded.message_index]
     stamp_ns = (
         decoded.sec * NANOSECONDS_PER_SECOND + decoded.nanosec if decoded.stamped else receive_ns
@@ -540,7 +578,9 @@ def decode_messages(
     msgs: Sequence[Any], source: TopicSource, covariance: bool = False
 ) -> cdr.DecodedRows:
     """
-    The generic path: every value the source's field path names in deserialized messages, one row each.
+    Decode deserialized messages the generic way: every value the source's field path names.
+
+    One row per value.
 
     A fixed index past an array's end gives a NaN row (a bad sample); the
     element's own header is used when it has one, else the message's.

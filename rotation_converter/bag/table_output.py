@@ -29,11 +29,11 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .. import core
-from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 from .atomic import AtomicFile
 from .conversion import Converted, Options, std_columns, value_columns
 from .errors import BagError
+from .. import core
+from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
 

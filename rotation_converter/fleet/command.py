@@ -29,6 +29,8 @@ import signal
 import sys
 from typing import Optional, Sequence
 
+from .engine import convert_fleet
+from .task import FleetOptions, FORMATS
 from ..bag.command import (
     _on_sigterm,
     _OneLineParser,
@@ -38,8 +40,6 @@ from ..bag.command import (
 )
 from ..bag.errors import BagError
 from ..progress import FleetProgress
-from .engine import convert_fleet
-from .task import FleetOptions, FORMATS
 
 __all__ = ['build_parser', 'main']
 
@@ -95,7 +95,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         conversion=conversion_options(args),
         topics=tuple(args.topics) if args.topics else None,
         fields=tuple(args.field) if args.field else None,
-        format=args.format,
+        file_format=args.format,
     )
     # Dask's own log lines (a worker lost, a task retried) would bury the summary.
     logging.getLogger('distributed').setLevel(logging.ERROR)

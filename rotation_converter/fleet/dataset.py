@@ -41,9 +41,9 @@ from pathlib import Path
 import shutil
 from typing import Any, Optional, Union
 
+from .discovery import BagSource, escape, METADATA_FILE
 from ..bag.atomic import AtomicFile, publish_all, TEMPORARY_SUFFIX
 from ..bag.errors import BagError
-from .discovery import BagSource, escape, METADATA_FILE
 
 __all__ = [
     'MANIFEST_DIR',

@@ -35,10 +35,6 @@ import secrets
 import time
 from typing import Any, Optional, Union
 
-from ..bag.conversion import Options
-from ..bag.errors import BagError
-from ..bag.pipeline import check_options
-from ..bag.reading import parse_fields
 from .dataset import check_out, input_files, load_record, MANIFEST_DIR, sweep_temporaries
 from .discovery import BagSource, find_bags, METADATA_FILE
 from .task import (
@@ -52,6 +48,10 @@ from .task import (
     FleetOptions,
     FORMATS,
 )
+from ..bag.conversion import Options
+from ..bag.errors import BagError
+from ..bag.pipeline import check_options
+from ..bag.reading import parse_fields
 
 __all__ = ['FleetSummary', 'convert_fleet']
 
@@ -96,7 +96,7 @@ class FleetSummary:
 
     @property
     def peak_worker_rss(self) -> int:
-        """The largest peak resident memory (bytes) reported by a worker process."""
+        """Return the largest peak resident memory (bytes) reported by a worker process."""
         return max((bag.peak_rss for bag in self.bags), default=0)
 
     def paragraph(self) -> str:
@@ -128,8 +128,10 @@ def _fleet_options(options: Union[FleetOptions, Options, None]) -> FleetOptions:
 def _check(options: FleetOptions, jobs: Optional[int]) -> None:
     check_options(options.conversion)
     parse_fields(options.fields)
-    if options.format not in FORMATS:
-        raise BagError('--format', f'expected one of {", ".join(FORMATS)}, got {options.format!r}')
+    if options.file_format not in FORMATS:
+        raise BagError(
+            '--format', f'expected one of {", ".join(FORMATS)}, got {options.file_format!r}'
+        )
     if jobs is not None and jobs < 1:
         raise BagError('--jobs', f'needs at least one worker, got {jobs}')
 

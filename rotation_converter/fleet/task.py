@@ -31,6 +31,8 @@ import resource
 import time
 from typing import Any, Optional
 
+from .dataset import input_files, partition_path, remove_bag, write_record
+from .discovery import BagSource
 from .. import __version__
 from ..bag.atomic import AtomicFile, publish_all
 from ..bag.conversion import Converted, Options
@@ -38,8 +40,6 @@ from ..bag.errors import BagError
 from ..bag.pipeline import convert_bag, not_converted_text
 from ..bag.table_output import block_of, table_layout
 from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
-from .dataset import input_files, partition_path, remove_bag, write_record
-from .discovery import BagSource
 
 __all__ = ['FORMATS', 'BagJob', 'BagResult', 'FleetOptions', 'convert_one']
 
@@ -55,18 +55,20 @@ class FleetOptions:
     What to convert and how: the bag command's conversion options, topics, field paths, format.
 
     ``topics``: the topics to convert (default: every topic with an
-    orientation); ``fields``: 'TOPIC:PATH' field paths; ``format``: parquet
-    or csv.
+    orientation); ``fields``: 'TOPIC:PATH' field paths; ``file_format``:
+    parquet or csv.
     """
 
     conversion: Options = Options()
     topics: Optional[tuple[str, ...]] = None
     fields: Optional[tuple[str, ...]] = None
-    format: str = 'parquet'
+    file_format: str = 'parquet'
 
     def record(self) -> dict[str, Any]:
         """Return the options as the manifest stores them (JSON)."""
         record = asdict(self)
+        # Stored as 'format', its name in manifests written before, so those bags still match.
+        record['format'] = record.pop('file_format')
         for key in ('topics', 'fields'):
             if record[key] is not None:
                 record[key] = list(record[key])
@@ -202,7 +204,7 @@ def bag_record(job: BagJob, files: list[dict[str, Any]]) -> dict[str, Any]:
         'input': str(job.source.path),
         'files': files,
         'options': job.options.record(),
-        'format': job.options.format,
+        'format': job.options.file_format,
         'version': __version__,
     }
 
@@ -216,7 +218,7 @@ def convert_one(job: BagJob) -> BagResult:
         files = input_files(job.source)
         remove_bag(out, name)
         parts = PartitionSet(
-            out, name, table_layout(options.conversion, with_topic=False), options.format
+            out, name, table_layout(options.conversion, with_topic=False), options.file_format
         )
         try:
             summary = convert_bag(

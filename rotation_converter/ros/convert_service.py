@@ -25,9 +25,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from .converter import CONVERSION_ERRORS
 from .. import messages
 from ..core import convert
-from .converter import CONVERSION_ERRORS
 
 __all__ = ['convert_callback']
 

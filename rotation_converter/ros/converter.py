@@ -34,6 +34,7 @@ from typing import Any, Callable, Optional, Sequence
 
 from rclpy.serialization import deserialize_message
 
+from .outputs import OutputSet
 from .. import cdr, messages
 from ..core import ConversionError
 from ..fieldpaths import (
@@ -45,7 +46,6 @@ from ..fieldpaths import (
     resolve_field_path,
 )
 from ..vocabulary import RotationSource, VECTOR
-from .outputs import OutputSet
 
 __all__ = [
     'CONVERSION_ERRORS',

@@ -42,13 +42,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from . import diagnostics, settings
-from .. import qos
-from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 from .convert_service import convert_callback
 from .discovery import check_entries
 from .hot_loop import HotLoop
 from .inputs import DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
 from .interfaces import CONVERT_SERVICE, INTERFACES_HINT, load_interfaces
+from .. import qos
+from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 
 __all__ = ['NODE_NAME', 'RotationConverter']
 

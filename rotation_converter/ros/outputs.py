@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Sequence
 
+from .settings import Settings
 from .. import cdr
 from ..core import (
     euler_covariance,
@@ -40,7 +41,6 @@ from ..core import (
     rotvec_to_quat,
 )
 from ..vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
-from .settings import Settings
 
 __all__ = [
     'COVARIANCE_ENTRIES',
