@@ -13,7 +13,9 @@
 # limitations under the License.
 
 """
-Benchmark of the bag tool against rosbags alone, on generated Imu bags (not a test; `make bench` runs it).
+Benchmark the bag tool against rosbags alone, on generated Imu bags.
+
+This is not a test; `make bench` runs it.
 
 For each size and storage: (a) rosbags reads and deserializes every message,
 (b) `rotation_converter bag BAG --csv FILE` converts the same bag.  Each runs
@@ -68,7 +70,7 @@ with Reader(sys.argv[1]) as reader:
 
 
 def generate(path: Path, messages: int, storage: str) -> None:
-    """An Imu bag at RATE_HZ with random orientations and a true header stamp per message."""
+    """Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message."""
     store = get_typestore(Stores.ROS2_JAZZY)
     t = store.types
     rng = np.random.default_rng(0)
@@ -108,7 +110,7 @@ def generate(path: Path, messages: int, storage: str) -> None:
 
 
 def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
-    """(wall seconds, peak RSS MiB) of one child process (importing the package from ``source``)."""
+    """Return (wall seconds, peak RSS MiB) of one child process, importing from ``source``."""
     env = dict(os.environ)
     if source is not None:
         env['PYTHONPATH'] = os.pathsep.join(filter(None, [str(source), env.get('PYTHONPATH')]))
@@ -122,7 +124,7 @@ def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, floa
 
 
 def _tool(bag: Path, job: str, out: Path) -> list[str]:
-    """The command line of one job: 'csv' or 'out-bag'."""
+    """Return the command line of one job: 'csv' or 'out-bag'."""
     return [
         sys.executable,
         '-m',
@@ -143,7 +145,7 @@ def _remove(path: Path) -> None:
 
 
 def compare(baseline: Path, sizes: list[int], storages: list[str], rounds: int, keep: bool) -> int:
-    """This version against ``baseline``, alternating, per job: every round, medians, ratio."""
+    """Time this version against ``baseline`` in alternating rounds: each round, medians, ratio."""
     print(f'Python {sys.version.split()[0]}, {os.cpu_count()} CPUs; baseline {baseline}\n')
     print('| storage | messages | job | round | baseline | this | this / baseline |')
     print('| --- | ---: | --- | ---: | ---: | ---: | ---: |')
@@ -184,7 +186,7 @@ def compare(baseline: Path, sizes: list[int], storages: list[str], rounds: int, 
 
 def main() -> int:
     """Generate, measure, print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--sizes', nargs='+', type=int, default=[1_000_000, 5_000_000])
     parser.add_argument(
         '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
@@ -240,12 +242,14 @@ def main() -> int:
         f'\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs; Imu messages of {324} bytes\n'
     )
     print(
-        '| storage | messages | (a) rosbags read + deserialize | (b) bag tool to CSV | (b) / (a) speed | peak RSS (a) | peak RSS (b) |'
+        '| storage | messages | (a) rosbags read + deserialize | (b) bag tool to CSV '
+        '| (b) / (a) speed | peak RSS (a) | peak RSS (b) |'
     )
     print('| --- | ---: | ---: | ---: | ---: | ---: | ---: |')
     for storage, size, (a_s, a_mb), (b_s, b_mb) in rows:
         print(
-            f'| {storage} | {size:,} | {a_s:.1f} s ({size / a_s / 1000:.0f} k/s) | {b_s:.1f} s ({size / b_s / 1000:.0f} k/s) '
+            f'| {storage} | {size:,} | {a_s:.1f} s ({size / a_s / 1000:.0f} k/s) '
+            f'| {b_s:.1f} s ({size / b_s / 1000:.0f} k/s) '
             f'| {a_s / b_s:.1f}x | {a_mb:.0f} MiB | {b_mb:.0f} MiB |'
         )
     return 0

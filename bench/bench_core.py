@@ -41,9 +41,9 @@ from scipy.spatial.transform import Rotation
 import transforms3d.euler as t3_euler
 import transforms3d.quaternions as t3_quat
 
-BATCH_TARGET = 3.0  # scipy time / ours, batch
-SINGLE_TARGET_SCIPY = 5.0  # scipy time / ours, one quat -> euler
-SINGLE_TARGET_T3D = 2.0  # transforms3d time / ours, one quat -> euler
+BATCH_MIN_RATIO = 3.0  # scipy time / ours, batch
+SINGLE_MIN_RATIO_SCIPY = 5.0  # scipy time / ours, one quat -> euler
+SINGLE_MIN_RATIO_T3D = 2.0  # transforms3d time / ours, one quat -> euler
 BATCH_REPEATS = 3  # best of this many calls per batch measurement
 SINGLE_CALLS = 5_000  # calls per single-item measurement
 SINGLE_REPEATS = 3  # best of this many runs of SINGLE_CALLS
@@ -120,19 +120,19 @@ def main() -> int:
         f'numpy {np.__version__}, Python {sys.version.split()[0]}, core from {rc.__file__}\n'
         f'batch of {n:,}; {rounds} alternating rounds, median ratio and every round\n'
     )
-    print('| batch | ours (M/s) | scipy (M/s) | scipy / ours (median) | rounds | target |')
+    print('| batch | ours (M/s) | scipy (M/s) | scipy / ours (median) | rounds | minimum |')
     print('|---|---:|---:|---:|---|---|')
     ok = True
     for name, ours, scipy_call in batch_cases:
         times = rounds_of([ours, scipy_call], 1, BATCH_REPEATS, rounds)
         per_round = ratios(times, 1)
         median = statistics.median(per_round)
-        ok &= median >= BATCH_TARGET
+        ok &= median >= BATCH_MIN_RATIO
         t_ours = statistics.median(t[0] for t in times)
         t_scipy = statistics.median(t[1] for t in times)
         print(
             f'| {name} | {n / t_ours / 1e6:.1f} | {n / t_scipy / 1e6:.1f} | {median:.1f}x '
-            f'| {rounds_text(per_round)} | >= {BATCH_TARGET:g}x |'
+            f'| {rounds_text(per_round)} | >= {BATCH_MIN_RATIO:g}x |'
         )
 
     one = tuple(q[0].tolist())
@@ -176,7 +176,7 @@ def main() -> int:
         scipy_ratios, t3d_ratios = ratios(times, 1), ratios(times, 2)
         scipy_median, t3d_median = statistics.median(scipy_ratios), statistics.median(t3d_ratios)
         if index == 0:
-            ok &= scipy_median >= SINGLE_TARGET_SCIPY and t3d_median >= SINGLE_TARGET_T3D
+            ok &= scipy_median >= SINGLE_MIN_RATIO_SCIPY and t3d_median >= SINGLE_MIN_RATIO_T3D
         t_ours, t_scipy, t_t3d = (statistics.median(t[i] for t in times) for i in range(3))
         print(
             f'| {name} | {t_ours * 1e6:.2f} | {t_scipy * 1e6:.2f} | {t_t3d * 1e6:.2f} '
@@ -207,8 +207,8 @@ def main() -> int:
         f'{t_inline * 1e6:.2f} us per call'
     )
     print(
-        f'\ntargets (batch >= {BATCH_TARGET:g}x scipy; one quat -> euler >= '
-        f'{SINGLE_TARGET_SCIPY:g}x scipy and >= {SINGLE_TARGET_T3D:g}x transforms3d, '
+        f'\nminimum ratios (batch >= {BATCH_MIN_RATIO:g}x scipy; one quat -> euler >= '
+        f'{SINGLE_MIN_RATIO_SCIPY:g}x scipy and >= {SINGLE_MIN_RATIO_T3D:g}x transforms3d, '
         f'medians): {"met" if ok else "NOT met"}'
     )
     return 0

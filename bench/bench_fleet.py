@@ -165,7 +165,7 @@ def _all(samples: list[tuple[float, float]]) -> str:
 
 def main() -> int:
     """Generate the bags (kept in bench/out), measure, print the tables."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--messages', type=int, default=1_000_000)
     parser.add_argument('--bags', type=int, default=8)
     parser.add_argument('--fleet-messages', type=int, default=250_000)

@@ -520,7 +520,7 @@ def report(options, samples, tallies, final, alive):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--duration', type=float, default=600.0, help='seconds (default 600)')
     parser.add_argument('--rate', type=float, default=1000.0, help='messages/s (default 1000)')
     parser.add_argument('--sample', type=float, default=10.0, help='RSS period, s (default 10)')

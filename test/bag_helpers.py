@@ -12,7 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Shared by the bag tests: custom types, message builders, running the command, hashes, the real bags."""
+"""
+Helpers shared by the bag tests.
+
+Custom types, message builders, running the command, hashes, the real bags.
+"""
 
 import csv
 import hashlib
@@ -25,10 +29,14 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
-# Custom types the package has never heard of: nested, in arrays, one with a single quaternion, one with several.
+# Custom types the package has never heard of: nested, in arrays, one with a single quaternion,
+# one with several.
 CUSTOM = {
     'test_msgs/msg/Tool': 'string name\ngeometry_msgs/Pose pose\n',
-    'test_msgs/msg/RobotState': 'std_msgs/Header header\ngeometry_msgs/Pose base\ntest_msgs/Tool[] tools\nfloat64 battery\n',
+    'test_msgs/msg/RobotState': (
+        'std_msgs/Header header\ngeometry_msgs/Pose base\ntest_msgs/Tool[] tools\n'
+        'float64 battery\n'
+    ),
     'test_msgs/msg/Gripper': 'std_msgs/Header header\ntest_msgs/Tool tool\nfloat64 opening\n',
     'test_msgs/msg/ModelStates': 'string[] name\ngeometry_msgs/Pose[] pose\n',
 }
@@ -58,7 +66,11 @@ def pose(q, position=(1.0, 2.0, 3.0)):
 
 
 def write_bag(path, storage, messages):
-    """A ROS 2 bag at ``path`` in ``storage`` ('sqlite3' or 'mcap') of (topic, type, receive ns, message)."""
+    """
+    Write a ROS 2 bag at ``path`` in ``storage`` ('sqlite3' or 'mcap'); return ``path``.
+
+    ``messages`` are (topic, type, receive ns, message) tuples.
+    """
     with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
         connections = {}
         for topic, type_name, receive, msg in messages:
@@ -69,7 +81,7 @@ def write_bag(path, storage, messages):
 
 
 def run_bag(*args, timeout=120):
-    """``rotation_converter_bag ARGS`` (the installed executable) as a subprocess, as a user runs it."""
+    """Run ``rotation_converter_bag ARGS`` (the installed executable) as a user runs it."""
     return subprocess.run(
         [*installed_command('rotation_converter_bag'), *map(str, args)],
         capture_output=True,
@@ -84,7 +96,7 @@ def read_csv(path):
 
 
 def one_line_error(result, *needles):
-    """Assert exit status 2 and one stderr line holding every needle, no traceback; return the line."""
+    """Assert exit status 2 and one stderr line with every needle, no traceback; return it."""
     assert result.returncode == 2, (result.stdout, result.stderr)
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and 'Traceback' not in result.stderr, result.stderr
@@ -94,7 +106,7 @@ def one_line_error(result, *needles):
 
 
 def tree_hashes(*paths):
-    """{path: sha256} of every file under the given files and folders (symbolic links not followed)."""
+    """{path: sha256} of every file under the given files and folders (symlinks not followed)."""
     hashes = {}
     for path in map(Path, paths):
         files = [path] if not path.is_dir() else sorted(p for p in path.rglob('*') if p.is_file())
@@ -109,14 +121,14 @@ def listing(folder):
     return sorted(str(p.relative_to(folder)) for p in folder.rglob('*'))
 
 
-# ---- the real recorded bags (../shared/realbags beside the repository) ----------------------------
+# ---- the real recorded bags (../shared/realbags beside the repository) --------------------------
 
 REPO = Path(__file__).resolve().parents[1]
 REALBAGS = REPO.parent / 'shared' / 'realbags'
 
 
 def require_realbags():
-    """The folder of real bags; skips the calling test module when it is absent (a plain clone)."""
+    """Return the folder of real bags; skip the calling module when absent (a plain clone)."""
     if not (REALBAGS / 'README.md').is_file():
         pytest.skip(
             f'no real bags at {REALBAGS} (shared/realbags beside the repository, as in CI); '
@@ -137,7 +149,11 @@ def readme_hashes(folder):
 
 
 def set_file_size_limit(limit):
-    """A preexec_fn: files of the child process cannot grow past ``limit`` bytes (writes fail with EFBIG)."""
+    """
+    Return a preexec_fn that keeps the files of the child process under ``limit`` bytes.
+
+    Writes past the limit fail with EFBIG.
+    """
 
     def apply():
         import resource

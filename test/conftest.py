@@ -155,7 +155,7 @@ _MODULE_ARGS = {
 
 def installed_command(executable):
     """
-    The argv prefix that runs one of this package's executables, found as ``ros2 run`` finds it.
+    Return the argv prefix that runs one of this package's executables, as ``ros2 run`` finds it.
 
     With ROS (ament_index_python importable): ``<prefix>/lib/rotation_converter/<executable>``,
     where ``<prefix>`` is the package's prefix in the ament index, i.e. the install space of a
@@ -178,7 +178,8 @@ def in_development_environment():
     Whether the tests run in the development .venv of ``make setup``, not an install space.
 
     There the ament index has rotation_converter in the interpreter's own prefix (.venv, where the
-    Makefile installed it editable); in a colcon workspace its prefix is install/rotation_converter.
+    Makefile installed it editable); in a colcon workspace its prefix is
+    install/rotation_converter.
     """
     try:
         from ament_index_python.packages import get_package_prefix

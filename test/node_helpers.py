@@ -31,12 +31,12 @@ ARRIVAL_TIMEOUT_S = 10.0
 
 
 def node_command():
-    """The installed rotation_converter_node, found through the ament index as ros2 run finds it."""
+    """Return the installed rotation_converter_node, found in the ament index as ros2 run does."""
     return installed_command('rotation_converter_node')
 
 
 def installed_params_file():
-    """The parameters file the package installs (share/rotation_converter/config)."""
+    """Return the parameters file the package installs (share/rotation_converter/config)."""
     from ament_index_python.packages import get_package_share_directory
 
     return os.path.join(
@@ -130,7 +130,7 @@ class Probe:
         return future.result()
 
     def set_parameters(self, *parameters, node_name=NODE_NAME):
-        """rclpy's `ros2 param set`: SetParameters on <node>/set_parameters; returns the results."""
+        """Call SetParameters on <node>/set_parameters as `ros2 param set` does; return results."""
         from rcl_interfaces.srv import SetParameters
 
         client = self._client(SetParameters, f'{node_name}/set_parameters')
@@ -151,7 +151,7 @@ class Probe:
         return client.call_async(request)
 
     def get_parameters(self, *names, node_name=NODE_NAME):
-        """rclpy's `ros2 param get`: the values (rclpy.parameter.Parameter objects) by name."""
+        """Get parameters as `ros2 param get` does: rclpy.parameter.Parameter objects by name."""
         from rcl_interfaces.srv import GetParameters
         from rclpy.parameter import Parameter, parameter_value_to_python
 

@@ -33,13 +33,17 @@ def rotation_distance(q1, q2):
 
 
 def random_quats(n, seed):
-    """n unit quaternions drawn uniformly over SO(3), seeded."""
+    """Draw ``n`` unit quaternions uniformly over SO(3), seeded."""
     q = np.random.default_rng(seed).normal(size=(n, 4))
     return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
 def scipy_euler(q, axes):
-    """scipy's Euler angles of quaternions for one of our axes strings (gimbal warnings silenced)."""
+    """
+    Return scipy's Euler angles of quaternions for one of the core's axes strings.
+
+    Scipy's gimbal lock warnings are silenced.
+    """
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
         return Rotation.from_quat(q).as_euler(SCIPY_SEQ[axes])

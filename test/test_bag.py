@@ -13,7 +13,9 @@
 # limitations under the License.
 
 """
-Tests of the bag tool on real bags written with rosbags (sqlite3, mcap, ROS 1): CSV, output bag, plot, errors.
+Test the bag tool on real bags written with rosbags (sqlite3, mcap, ROS 1).
+
+Covered: CSV, output bag, plot, errors.
 
 Every expected value comes from the core on the quaternions the test wrote;
 the command runs as a subprocess, as a user runs it.
@@ -52,8 +54,8 @@ from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGL
 REPO = Path(__file__).resolve().parents[1]
 NAN4 = (math.nan,) * 4
 S2 = math.sqrt(0.5)
-# Known orientations (x, y, z, w): identity, yaw 90, a generic one, pitch +-90 (gimbal lock), 180 degrees
-# about x and z, a negative-w copy, then invalid ones: NaN, zero, norm 2.
+# Known orientations (x, y, z, w): identity, yaw 90, a generic one, pitch +-90 (gimbal lock),
+# 180 degrees about x and z, a negative-w copy, then invalid ones: NaN, zero, norm 2.
 QUATS = [
     (0.0, 0.0, 0.0, 1.0),
     (0.0, 0.0, S2, S2),
@@ -182,7 +184,7 @@ def expected_messages():
 
 
 def write_test_bag(path, storage):
-    """A ROS 2 bag with every test topic, in the given storage ('sqlite3' or 'mcap')."""
+    """Write a ROS 2 bag with every test topic, in the given storage ('sqlite3' or 'mcap')."""
     return write_bag(path, storage, expected_messages())
 
 
@@ -201,7 +203,7 @@ def stamp_text(sec, nanosec):
 
 
 def series_quats(topic, child=None):
-    """The quaternions written on a series, in order."""
+    """Return the quaternions written on a series, in order."""
     rows = []
     for t, _type, _receive, msg in expected_messages():
         if t != topic:
@@ -217,7 +219,7 @@ def series_quats(topic, child=None):
     return np.array([(q.x, q.y, q.z, q.w) for q in rows])
 
 
-# ---- CSV ------------------------------------------------------------------------------------------
+# ---- CSV ----------------------------------------------------------------------------------------
 
 
 def test_csv_euler_values_stamps_and_bad_rows(bag, tmp_path):
@@ -385,7 +387,7 @@ def test_ros1_bag_is_read(tmp_path):
     assert got == {'/imu': len(QUATS), '/imu/euler': len(QUATS), '/imu/axis_angle': len(QUATS)}
 
 
-# ---- output bag -----------------------------------------------------------------------------------
+# ---- output bag ---------------------------------------------------------------------------------
 
 
 def test_out_bag_copies_input_and_adds_converted_topics(bag, tmp_path):
@@ -446,7 +448,7 @@ def test_out_bag_storage_option_and_definition_text(sqlite_bag, tmp_path):
     )
 
 
-# ---- plot -----------------------------------------------------------------------------------------
+# ---- plot ---------------------------------------------------------------------------------------
 
 
 def png_size(path):
@@ -465,7 +467,11 @@ def test_plot_is_a_png_of_sensible_size(sqlite_bag, tmp_path):
 
 
 def test_plot_of_many_topics_and_frames_is_bounded_and_says_what_it_leaves_out(tmp_path):
-    """12 pose topics and a TF topic with 14 child frames: 8 rows, 10 lines a row, a note on the rest."""
+    """
+    Plot 12 pose topics and a TF topic with 14 child frames.
+
+    Expect 8 rows, 10 lines a row, and a note on the rest.
+    """
     from rotation_converter.bag.plot import PLOT_MAX_SERIES, PLOT_MAX_TOPICS, PlotOutput
 
     written = []
@@ -511,7 +517,7 @@ def test_plot_of_many_topics_and_frames_is_bounded_and_says_what_it_leaves_out(t
     assert 'Not drawn' in figure.get_supxlabel()
 
 
-# ---- CDR decoding against rosbags' deserializer ---------------------------------------------------
+# ---- CDR decoding against rosbags' deserializer -------------------------------------------------
 
 
 @pytest.mark.parametrize('little_endian', [True, False])
@@ -600,7 +606,7 @@ def test_cdr_decoder_rejects_truncated_bytes():
         cdr.decode([raw[:30]], 'sensor_msgs/msg/Imu')
 
 
-# ---- bad input: one line, exit 2, no traceback ----------------------------------------------------
+# ---- bad input: one line, exit 2, no traceback --------------------------------------------------
 
 
 def test_bad_inputs(sqlite_bag, tmp_path):
@@ -646,7 +652,7 @@ def test_truncated_bag(storage, tmp_path):
     assert not (tmp_path / 'x.csv').exists()
 
 
-# ---- interrupted runs leave no final file ---------------------------------------------------------
+# ---- interrupted runs leave no final file -------------------------------------------------------
 
 LARGE_MESSAGES = 300_000
 

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Bag tool, issue 6: orientation covariance to Euler std/covariance, and orientations found in any message type.
+Bag tool: orientation covariance to Euler std/covariance; orientations in any message type.
 
 Real bags written with rosbags' Writer (custom types registered in the bag),
 the command run as a subprocess; expected values come from the core.
@@ -80,7 +80,11 @@ def _imu(header, q, cov3):
 
 
 def _pose_covariance(cov3):
-    """A 6x6 pose covariance with the rotational block cov3 and other (translation, cross) entries that must be ignored."""
+    """
+    Return a 6x6 pose covariance whose rotational block is ``cov3``.
+
+    The other (translation, cross) entries hold values that must be ignored.
+    """
     full = np.arange(36.0).reshape(6, 6) * 1e-3
     full[3:, 3:] = cov3
     return full.reshape(36)
@@ -207,14 +211,14 @@ def messages_of_test_bag():
 @pytest.fixture(scope='module', params=['sqlite3', 'mcap'])
 def bag(request, tmp_path_factory):
     return write_bag(
-        tmp_path_factory.mktemp('bags') / f'issue6_{request.param}',
+        tmp_path_factory.mktemp('bags') / f'covariance_{request.param}',
         request.param,
         messages_of_test_bag(),
     )
 
 
 def expected_covariance(topic, axes='sxyz', degrees=True, interpretation='fixed_axes'):
-    """(quaternions, 3x3 covariances) written on a topic, and the core's Euler covariance of them."""
+    """Return the quaternions and 3x3 covariances written on a topic and their Euler covariance."""
     msgs = [m for t, _ty, _r, m in messages_of_test_bag() if t == topic]
     layout = messages.ORIENTATION_LAYOUTS[
         'sensor_msgs/msg/Imu' if topic == '/imu' else 'nav_msgs/msg/Odometry'
@@ -228,7 +232,7 @@ def expected_covariance(topic, axes='sxyz', degrees=True, interpretation='fixed_
     return quats, covs, cov
 
 
-# ---- covariance -------------------------------------------------------------------------------------
+# ---- covariance ---------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize(
@@ -290,7 +294,7 @@ def test_csv_std_columns_match_the_core(bag, tmp_path, axes, interpretation):
 
 
 def test_fixed_axes_std_in_radians_by_hand(bag):
-    """Identity attitude, fixed axes: the Euler covariance is the covariance itself (sxyz, radians)."""
+    """Identity attitude, fixed axes: the Euler covariance is the covariance (sxyz, radians)."""
     series = read_orientations(bag, topics=['/imu'], covariance=True)['/imu']
     np.testing.assert_allclose(series.covariance[0], SPD, atol=1e-15)
     np.testing.assert_allclose(series.std[0], np.sqrt(np.diag(SPD)), atol=1e-15)
@@ -396,7 +400,8 @@ def test_introspection_alone_converts_custom_nested_types_and_tf(bag, tmp_path):
     out = tmp_path / 'all.csv'
     result = run_bag(bag, '--csv', out)
     assert result.returncode == 0, result.stderr
-    # /robot_state has two quaternion fields: left out of the default selection, with a note naming the paths.
+    # /robot_state has two quaternion fields: left out of the default selection, with a note
+    # naming the paths.
     (note,) = result.stderr.strip().splitlines()
     assert (
         'note' in note
@@ -610,7 +615,8 @@ def test_tf_fast_decoder_equals_the_generic_path(bag):
             == [r.key for r in split_generic]
             == [('/tf', 'base_link'), ('/tf', 'camera')]
         )
-    # The generic path is what a bag with another TFMessage definition (or ROS 1) takes; decode() refuses other paths.
+    # The generic path is what a bag with another TFMessage definition (or ROS 1) takes; decode()
+    # refuses other paths.
     with pytest.raises(KeyError):
         cdr.decode(raws, cdr.TF_MESSAGE_TYPE, 'transforms[0].transform.rotation')
 
@@ -633,8 +639,8 @@ def test_plot_with_sigma_band_is_a_png(bag, tmp_path):
     assert 10_000 < len(data) < 5_000_000 and data != without.read_bytes()
 
 
-def test_readme_picture_bag_script(tmp_path):
-    """tools/synthetic_imu_bag.py (the README's uncertainty picture): yaw std grows from 1 deg, resets, has a gap."""
+def test_synthetic_imu_bag_script(tmp_path):
+    """Run tools/synthetic_imu_bag.py: the yaw std grows from 1 deg, resets, and has a gap."""
     path = tmp_path / 'imu'
     script = REPO / 'tools' / 'synthetic_imu_bag.py'
     done = subprocess.run(

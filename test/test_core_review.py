@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Regressions found by an adversarial review of the core: each test names its finding."""
+"""Regression tests for edge cases of the core; each test's name states the behaviour it checks."""
 
 import math
 

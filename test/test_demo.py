@@ -12,7 +12,11 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""`make demo` runs `python -m rotation_converter demo`: it must show converted values within seconds."""
+"""
+`make demo` runs `python -m rotation_converter demo`.
+
+It must show converted values within seconds.
+"""
 
 import math
 import re

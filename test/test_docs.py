@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""docs/conventions.md says what the code does: its table of the 24 axes strings is checked here."""
+"""Check that the table of the 24 axes strings in docs/conventions.md says what the code does."""
 
 import os
 import re
@@ -25,7 +25,8 @@ DOC = os.path.join(
     os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs', 'conventions.md'
 )
 ROW = re.compile(
-    r'^\| `(\w{4})` \| `(\w{3})` \| (\w+) \| ([\w -]+) \| R = (\S+) \| (\S+ \S+) \| ([\w, ]+) \| `(\w{4})`'
+    r'^\| `(\w{4})` \| `(\w{3})` \| (\w+) \| ([\w -]+) \| R = (\S+) '
+    r'\| (\S+ \S+) \| ([\w, ]+) \| `(\w{4})`'
 )
 ELEMENT = re.compile(r'R([xyz])\(a([123])\)')
 

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Field paths and quaternion discovery, on real rclpy message classes and a real rosbags typestore."""
+"""Test field paths and quaternion discovery on real rclpy message classes and rosbags types."""
 
 from geometry_msgs.msg import Pose, PoseArray
 import pytest
@@ -95,7 +95,8 @@ def test_choose_names_the_choices_when_there_are_several(typestore):
     lister = typestore_field_lister(typestore)
     with pytest.raises(
         FieldPathError,
-        match=r'2 geometry_msgs/Quaternion fields; name one: base.orientation, tools\[\*\].orientation',
+        match=r'2 geometry_msgs/Quaternion fields; name one: '
+        r'base.orientation, tools\[\*\].orientation',
     ):
         choose_quaternion_path('test_msgs/msg/RobotState', lister)
     assert (

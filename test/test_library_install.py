@@ -43,8 +43,9 @@ print(float(roll), float(pitch), float(yaw))
 def library_venv(tmp_path_factory):
     venv = tmp_path_factory.mktemp('library') / 'venv'
     subprocess.run([sys.executable, '-m', 'venv', str(venv)], check=True)
-    result = subprocess.run([str(venv / 'bin' / 'python'), '-m', 'pip', 'install', '-q', REPO_ROOT],
-                            capture_output=True, text=True, timeout=PIP_TIMEOUT_S)
+    result = subprocess.run(
+        [str(venv / 'bin' / 'python'), '-m', 'pip', 'install', '-q', REPO_ROOT],
+        capture_output=True, text=True, timeout=PIP_TIMEOUT_S)
     assert result.returncode == 0, result.stdout + result.stderr
     return venv
 
@@ -74,23 +75,27 @@ def test_the_library_and_the_convert_command_work(library_venv):
     assert result.stdout.split()[-4:] == ['0', '0', '0.7071067812', '0.7071067812'], result.stdout
 
 
-@pytest.mark.parametrize('command, missing', [
-    (('rotation_converter', 'node'), 'rclpy'),
-    (('rotation_converter_node',), 'rclpy'),
-    (('rotation_converter', 'bag', 'some.bag'), 'rosbags'),
-    (('rotation_converter_bag', 'some.bag'), 'rosbags'),
-    (('rotation_converter', 'demo'), 'rclpy'),
+ROS_FIX = 'source your ROS 2 Jazzy setup'
+ROSBAGS_FIX = "pip install 'rosbags=="
+
+
+@pytest.mark.parametrize('command, fix', [
+    (('rotation_converter', 'node'), ROS_FIX),
+    (('rotation_converter_node',), ROS_FIX),
+    (('rotation_converter', 'bag', 'some.bag'), ROSBAGS_FIX),
+    (('rotation_converter_bag', 'some.bag'), ROSBAGS_FIX),
+    (('rotation_converter', 'demo'), ROS_FIX),
 ])
-def test_front_ends_name_what_is_missing(library_venv, command, missing):
+def test_front_ends_name_what_is_missing(library_venv, command, fix):
     result = _run(library_venv, *command)
     assert result.returncode == 2, result.stdout + result.stderr
     lines = result.stderr.splitlines()
-    assert len(lines) == 1 and f"'{missing}'" in lines[0] and 'install' in lines[0], lines
+    assert len(lines) == 1 and 'needs the Python module' in lines[0] and fix in lines[0], lines
 
 
 @pytest.fixture(scope='module')
 def bag_venv(tmp_path_factory):
-    """The library plus what the bag tool needs (pins of requirements/dev.txt), no matplotlib."""
+    """Return a venv with the library and the bag tool's needs (dev.txt pins), no matplotlib."""
     venv = tmp_path_factory.mktemp('bag') / 'venv'
     subprocess.run([sys.executable, '-m', 'venv', str(venv)], check=True)
     with open(os.path.join(REPO_ROOT, 'requirements', 'dev.txt'), encoding='utf-8') as f:
@@ -124,5 +129,6 @@ def test_the_ros_install_list_has_the_pins_of_the_development_environment():
                         if line.strip() and not line.startswith('#'))
 
     ros_install, dev = pins('ros-install.txt'), pins('dev.txt')
-    assert ros_install and all(dev.get(name) == version for name, version in ros_install.items()), (
-        {name: (version, dev.get(name)) for name, version in ros_install.items()})
+    assert ros_install and all(
+        dev.get(name) == version for name, version in ros_install.items()
+    ), {name: (version, dev.get(name)) for name, version in ros_install.items()}

@@ -168,20 +168,20 @@ def test_output_kinds_per_input():
 
 
 def report(**changes):
-    values = dict(
-        topic='/pose',
-        type_name='geometry_msgs/msg/PoseStamped',
-        field='',
-        qos='reliable/volatile',
-        outputs=('/pose/euler',),
-        status='converting geometry_msgs/msg/PoseStamped',
-        error=False,
-        problem='',
-        received=100,
-        converted=90,
-        rejected=10,
-        last_problem='NaN',
-    )
+    values = {
+        'topic': '/pose',
+        'type_name': 'geometry_msgs/msg/PoseStamped',
+        'field': '',
+        'qos': 'reliable/volatile',
+        'outputs': ('/pose/euler',),
+        'status': 'converting geometry_msgs/msg/PoseStamped',
+        'error': False,
+        'problem': '',
+        'received': 100,
+        'converted': 90,
+        'rejected': 10,
+        'last_problem': 'NaN',
+    }
     values.update(changes)
     return diagnostics.InputReport(**values)
 

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-euler_covariance and orientation fields anywhere (issue 6, node part).
+Test the node's euler_covariance output and orientation fields anywhere in a message.
 
 One node subprocess for the module with ``outputs: [euler, euler_covariance]``
 and inputs of every kind: Odometry and Imu with covariances (checked against
@@ -44,7 +44,8 @@ QUATS = [
     (0.0, 0.0, 0.0, 1.0),
     (-0.6, 0.2, 0.1, 0.7681145747868608),
 ]
-# A rotational covariance (rad^2) with correlations, and a position block that must not leak into it.
+# A rotational covariance (rad^2) with correlations, and a position block that must not leak
+# into it.
 ROTATION_COVARIANCE = np.array(
     [[0.010, 0.002, 0.000], [0.002, 0.020, -0.001], [0.000, -0.001, 0.030]]
 )
@@ -64,7 +65,8 @@ def setup(rclpy):
     from sensor_msgs.msg import Imu
     from visualization_msgs.msg import InteractiveMarker
 
-    # Quoted: [ and ] are YAML flow syntax, as in `ros2 run ... -p 'inputs:=["/poses:poses[1].orientation"]'`.
+    # Quoted: [ and ] are YAML flow syntax, as in
+    # `ros2 run ... -p 'inputs:=["/poses:poses[1].orientation"]'`.
     quoted = ','.join(f'"{entry}"' for entry in INPUTS)
     node = start_node(
         '-p',
@@ -236,7 +238,10 @@ def test_pose_array_by_introspection_publishes_one_output_set_per_element(setup)
     assert not any(
         name.startswith(f'/{POSES}/') and name.endswith('/euler_covariance') for name in graph
     )
-    needle = f'/{POSES}: geometry_msgs/msg/PoseArray at poses[*].orientation carries no rotational covariance'
+    needle = (
+        f'/{POSES}: geometry_msgs/msg/PoseArray at poses[*].orientation '
+        'carries no rotational covariance'
+    )
     assert node.output().count(needle) == 1, node.output()
 
 
@@ -266,9 +271,9 @@ def test_type_with_several_quaternions_is_reported_once_with_the_paths(setup):
     probe, node, pubs, _ = setup
     pubs[MARKER].publish(InteractiveMarker())
     needle = (
-        f'/{MARKER}: visualization_msgs/msg/InteractiveMarker has 3 geometry_msgs/Quaternion fields; '
-        f'choose one in inputs as /{MARKER}:PATH, PATH one of: pose.orientation, controls[*].orientation, '
-        'controls[*].markers[*].pose.orientation'
+        f'/{MARKER}: visualization_msgs/msg/InteractiveMarker has 3 geometry_msgs/Quaternion '
+        f'fields; choose one in inputs as /{MARKER}:PATH, PATH one of: pose.orientation, '
+        'controls[*].orientation, controls[*].markers[*].pose.orientation'
     )
     probe.spin_until(lambda: needle in node.output(), what='the several-quaternions error')
     probe.spin_for(1.0)  # several discovery periods

@@ -13,7 +13,9 @@
 # limitations under the License.
 
 """
-Hostile input: thousands of bad and good messages on every input; the node survives and counts right.
+Hostile input: thousands of bad and good messages on every input.
+
+The node survives and counts right.
 
 Bad: NaN, Inf, zero and far-from-unit quaternions, huge values and random
 bit patterns read as floats.  Whether a message is good is what the core says
@@ -80,7 +82,7 @@ def hostile_values(rng, size, count):
 
 
 def core_quat(type_name, values):
-    """The canonical quaternion the core gives for the values, or None when it refuses them."""
+    """Return the canonical quaternion the core gives for the values, or None if it refuses."""
     try:
         if type_name in messages.VECTOR_LAYOUTS:
             return core.rotvec_to_quat(values)

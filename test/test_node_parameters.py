@@ -13,14 +13,12 @@
 # limitations under the License.
 
 """
-Parameters: descriptors, the shipped params file, live changes (valid and refused) and their effect.
+Parameters: descriptors, the shipped params file, live changes (valid, refused), their effect.
 
 Live changes go through /rotation_converter/set_parameters (rcl_interfaces
 SetParameters), which is what `ros2 param set` calls.  One node subprocess
 for the module; each test puts back what it changed.
 """
-
-import os
 
 from node_helpers import installed_params_file, Probe, start_node
 import pytest
@@ -120,7 +118,7 @@ def test_descriptors_describe_and_constrain(setup):
 
 
 def test_params_file_is_loaded(rclpy, tmp_path):
-    """--params-file: the shipped file, then one with other values, on nodes in their own namespaces."""
+    """--params-file: the shipped file, then one with other values, on nodes in own namespaces."""
     custom = tmp_path / 'custom.yaml'
     custom.write_text(
         yaml.safe_dump(
@@ -327,7 +325,7 @@ def test_qos_and_queue_depth_change_live(setup):
 
 
 def test_degrees_covers_every_angle(setup):
-    """Check degrees: Euler angles, axis-angle angles, rotation vectors, out and in (vector input)."""
+    """Check degrees: Euler angles, axis-angle angles, rotation vectors, out and in (vectors)."""
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
     from rotation_converter_interfaces.msg import AxisAngleStamped
 

@@ -13,7 +13,9 @@
 # limitations under the License.
 
 """
-Remapping and a namespace: outputs follow the input's resolved name; the service and parameters move.
+Remapping and a namespace: outputs follow the input's resolved name.
+
+The service and the parameters move with the namespace.
 
 One node in namespace /robot with remapped inputs (as `ros2 run rotation_converter
 rotation_converter_node --ros-args -r __ns:=/robot -r pose:=/elsewhere/pose ...`).

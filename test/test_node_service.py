@@ -110,8 +110,11 @@ def core_values(result):
 
 def test_readme_example_yaw_90_degrees(service):
     """
+    Call the service as the README's example does: a 90 degree yaw, answered in degrees.
+
     `ros2 service call /rotation_converter/convert rotation_converter_interfaces/srv/Convert
-    "{representation: quaternion, quaternion: {z: 0.7071068, w: 0.7071068}, degrees: true}"`."""
+    "{representation: quaternion, quaternion: {z: 0.7071068, w: 0.7071068}, degrees: true}"`.
+    """
     probe, client, Convert = service
     request = Convert.Request(representation='quaternion', degrees=True)
     request.quaternion.z, request.quaternion.w = 0.7071068, 0.7071068
@@ -129,7 +132,7 @@ def test_readme_example_yaw_90_degrees(service):
 
 
 def test_every_representation_pair_conventions_and_degrees(service):
-    """Each input representation gives every output as the core does, for several axes and both units."""
+    """Each input representation gives every output as the core does: several axes, both units."""
     probe, client, Convert = service
     rng = np.random.default_rng(4)
     quats = rng.normal(size=(3, 4))
@@ -215,7 +218,12 @@ def test_bad_requests_fail_with_a_message(service, what, representation, values,
 
 
 def test_request_and_response_layout_is_the_contract():
-    """messages.convert_request_values reads the fields the issue lists, in the order the core expects."""
+    """
+    Check the Convert.srv layout.
+
+    messages.convert_request_values reads a request in the order the core expects, the default
+    Euler axes are sxyz, and the response has exactly the fields listed here.
+    """
     from rotation_converter_interfaces.srv import Convert
 
     request = request_for(Convert, 'axis_angle', [0.0, 0.0, 1.0, 0.5], 'rzyx', True)

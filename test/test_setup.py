@@ -30,7 +30,7 @@ import pytest
 
 
 def _udp_sockets_of(pid):
-    """The UDP sockets (IPv4 and IPv6) that process ``pid`` holds open."""
+    """Return the UDP sockets (IPv4 and IPv6) that process ``pid`` holds open."""
     inodes = set()
     for table in ('/proc/net/udp', '/proc/net/udp6'):
         try:
@@ -58,12 +58,17 @@ def test_ament_index_finds_both_packages():
         assert os.path.isfile(os.path.join(share, 'package.xml')), share
 
 
-@pytest.mark.skipif(not in_development_environment(),
-                    reason='checks make setup\'s editable install; this run tests an installed build')
+@pytest.mark.skipif(
+    not in_development_environment(),
+    reason="checks make setup's editable install; this run tests an installed build",
+)
 def test_console_scripts_in_the_environment_bin():
     """
-    pip install -e . (PEP 660, thanks to pyproject.toml) puts the entry points
-    in <venv>/bin, not in setup.cfg's lib/rotation_converter (colcon's place)."""
+    Find the entry points of the editable install in <venv>/bin.
+
+    pip install -e . (PEP 660, thanks to pyproject.toml) puts them there, not in setup.cfg's
+    lib/rotation_converter (colcon's place).
+    """
     import importlib.metadata
     import sysconfig
 

@@ -121,7 +121,11 @@ def test_docs_give_the_commands_tested_here():
 
 
 def test_the_plain_commands_find_both_packages_after_the_link(workspace):
-    """colcon and rosdep crawl src/ but not into a package: the link makes the nested one visible."""
+    """
+    Find both packages as colcon and rosdep do.
+
+    colcon and rosdep crawl src/ but not into a package: the link makes the nested one visible.
+    """
     from catkin_pkg.packages import find_packages
 
     ws, env = workspace
@@ -171,7 +175,7 @@ def test_rosdep_keys_are_ros_packages_or_known_system_keys(workspace):
 
 def test_colcon_test_passes_in_the_workspace(workspace):
     """
-    colcon test and colcon test-result, as the docs say: every test green.
+    Run colcon test and colcon test-result, as the docs say: every test green.
 
     The prefix has nothing of this project, so every executable the tests start comes from the
     workspace's install space (the tests find them through the ament index, as ros2 run does).
@@ -179,7 +183,8 @@ def test_colcon_test_passes_in_the_workspace(workspace):
     ws, env = workspace
     result = subprocess.run(COLCON_TEST, cwd=ws, env=env, capture_output=True, text=True,
                             timeout=WORKSPACE_TIMEOUT_S)
-    assert result.returncode == 0, f'colcon test failed:\n{result.stdout[-20000:]}\n{result.stderr}'
+    assert result.returncode == 0, (
+        f'colcon test failed:\n{result.stdout[-20000:]}\n{result.stderr}')
     summary = subprocess.run(COLCON_TEST_RESULT, cwd=ws, env=env, capture_output=True, text=True)
     assert summary.returncode == 0, (
         f'colcon test-result:\n{summary.stdout[-20000:]}\n{summary.stderr}\n'
@@ -325,7 +330,7 @@ def start_installed_node_and_call_convert(
 
 
 def test_installed_node_serves_convert(workspace, start_process, rclpy):
-    """The README's `ros2 service call` example, answered by the node of the colcon install space."""
+    """Answer the README's `ros2 service call` example with the node of the install space."""
     from rotation_converter_interfaces.srv import Convert
 
     ws, _ = workspace

@@ -12,8 +12,8 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""
-Write a synthetic recorded IMU bag with an orientation covariance, for the README's uncertainty picture.
+r"""
+Write a synthetic recorded IMU bag whose orientation covariance shows a growing yaw uncertainty.
 
 A vehicle weaving left and right (yaw +-60 degrees over a minute, small roll
 and pitch), as an attitude filter without a magnetometer reports it: roll and
@@ -24,7 +24,7 @@ grows from 1 degree with the square root of time) until a heading fix every
 defines it.  Rotation math goes through the core.
 
     python tools/synthetic_imu_bag.py bench/out/imu_yaw_uncertainty
-    python -m rotation_converter bag bench/out/imu_yaw_uncertainty --covariance --degrees \\
+    python -m rotation_converter bag bench/out/imu_yaw_uncertainty --covariance --degrees \
         --plot docs/imu_yaw_uncertainty.png
 """
 
@@ -68,7 +68,11 @@ def attitude(t: np.ndarray) -> np.ndarray:
 
 
 def covariances(t: np.ndarray) -> np.ndarray:
-    """(N, 9) orientation covariances (rad^2, row-major, fixed axes), with the 'no estimate' marker in its window."""
+    """
+    Return (N, 9) orientation covariances at times t (rad^2, row-major, fixed axes).
+
+    Inside NO_ESTIMATE_S the first element is the 'no estimate' marker and the rest are zero.
+    """
     since_fix = np.mod(t, HEADING_FIX_PERIOD_S)
     yaw_var = math.radians(1.0) ** 2 * (
         YAW_STD_AFTER_FIX_DEG**2 + YAW_STD_GROWTH_DEG2_PER_S * since_fix
@@ -118,7 +122,7 @@ def write(path: Path, seconds: float) -> int:
 
 def main() -> None:
     """Command line: the output bag folder (must not exist) and the duration."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('output', type=Path, help='bag folder to create')
     parser.add_argument(
         '--seconds', type=float, default=DEFAULT_SECONDS, help='recording length (default 60)'
