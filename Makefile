@@ -5,7 +5,8 @@
 #   make demo    set up, then run the demo (DURATION=10 passes --duration 10)
 #   make run     set up, then run the node alone
 #   make shell   a shell with the same environment as make run (to reach the node)
-#   make bench   set up, then run every bench/*.py
+#   make bench   set up, then run every bench/*.py but the soak
+#   make soak    set up, then run the node's 10-minute soak
 #   make clean   remove the environments and build products
 #
 # Setup is idempotent: stamp files in .stamps/ record each finished step, and a
@@ -63,7 +64,7 @@ EXECUTABLES := rotation_converter rotation_converter_node rotation_converter_bag
 SETUP_STAMPS := $(STAMPS)/venv $(STAMPS)/interfaces $(STAMPS)/editable
 INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/null)
 
-.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 demo run shell bench clean
+.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 demo run shell bench soak clean
 
 setup: $(SETUP_STAMPS)
 
@@ -183,9 +184,14 @@ shell: setup
 bench: setup
 	@set -e; found=0; for f in bench/*.py; do \
 	  [ -e "$$f" ] || continue; found=1; \
+	  [ "$$f" = bench/soak_node.py ] && continue; \
 	  echo "== bench: $$f"; $(VENV)/bin/python "$$f"; \
 	done; \
 	[ $$found = 1 ] || echo "== bench: no bench/*.py yet"
+
+# The node's 10-minute soak at 1 kHz (not part of make bench).
+soak: setup
+	$(VENV)/bin/python bench/soak_node.py
 
 clean:
 	rm -rf $(VENV) $(VENV_NP126) $(VENV_ROS) $(STAMPS) $(BUILD) install log bench/out
