@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 import signal
 import sys
-from typing import NoReturn, Optional, Sequence
+from typing import Any, Callable, NoReturn, Optional, Sequence, TypeVar
 
 from .bag_output import STORAGES
 from .conversion import Options, TARGETS, VECTOR_INPUTS
@@ -39,6 +39,7 @@ PROG = 'rotation_converter bag'
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143
+Result = TypeVar('Result')
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -164,6 +165,32 @@ def _on_sigterm(signum: int, frame: object) -> None:
     raise _Terminated()
 
 
+def run_until_stopped(
+    prog: str, work: Callable[[], Result], progress: Any, kept: str
+) -> tuple[Optional[Result], int]:
+    """
+    Run ``work()`` with SIGTERM raised like Ctrl-C; return ``(result, 0)`` or ``(None, status)``.
+
+    A BagError, Ctrl-C or SIGTERM prints its one line on stderr (``kept`` says what the user
+    still has) and gives exit status 2, 130 or 143.
+    """
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return work(), 0
+    except BagError as exc:
+        progress.finish()
+        print(f'{prog}: error: {exc}', file=sys.stderr)
+        return None, EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f'\n{prog}: interrupted; {kept}', file=sys.stderr)
+        return None, EXIT_INTERRUPTED
+    except _Terminated:
+        print(f'{prog}: terminated; {kept}', file=sys.stderr)
+        return None, EXIT_TERMINATED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def conversion_options(args: argparse.Namespace) -> Options:
     """Return the Options of parsed add_conversion_arguments options."""
     return Options(
@@ -187,9 +214,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return EXIT_BAD_INPUT
     options = conversion_options(args)
     progress = MessageProgress(sys.stderr)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        summary = convert_bag(
+    summary, status = run_until_stopped(
+        PROG,
+        lambda: convert_bag(
             args.inputs,
             options,
             topics=args.topics,
@@ -200,19 +227,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             storage=args.storage,
             plot=args.plot,
             progress=progress,
-        )
-    except BagError as exc:
-        progress.finish()
-        print(f'{PROG}: error: {exc}', file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f'\n{PROG}: interrupted; no output written', file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except _Terminated:
-        print(f'{PROG}: terminated; no output written', file=sys.stderr)
-        return EXIT_TERMINATED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        ),
+        progress,
+        'no output written',
+    )
+    if summary is None:
+        return status
     progress.finish()
     for note in summary.notes:
         print(f'{PROG}: note: {note}', file=sys.stderr)

@@ -25,20 +25,17 @@ from __future__ import annotations
 
 import logging
 import os
-import signal
 import sys
 from typing import Optional, Sequence
 
 from .engine import convert_fleet
 from .task import FleetOptions, FORMATS
 from ..bag.command import (
-    _on_sigterm,
     _OneLineParser,
-    _Terminated,
     add_conversion_arguments,
     conversion_options,
+    run_until_stopped,
 )
-from ..bag.errors import BagError
 from ..progress import FleetProgress
 
 __all__ = ['build_parser', 'main']
@@ -46,8 +43,6 @@ __all__ = ['build_parser', 'main']
 PROG = 'rotation_converter fleet'
 EXIT_FAILED_BAGS = 1
 EXIT_BAD_INPUT = 2
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
 
 
 def build_parser() -> _OneLineParser:
@@ -100,9 +95,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # Dask's own log lines (a worker lost, a task retried) would bury the summary.
     logging.getLogger('distributed').setLevel(logging.ERROR)
     progress = FleetProgress(sys.stderr)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        summary = convert_fleet(
+    summary, status = run_until_stopped(
+        PROG,
+        lambda: convert_fleet(
             args.sources,
             args.out,
             options,
@@ -110,19 +105,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             cluster=args.cluster,
             force=args.force,
             progress=progress,
-        )
-    except BagError as exc:
-        progress.finish()
-        print(f'{PROG}: error: {exc}', file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f'\n{PROG}: interrupted; finished bags are kept, a rerun goes on', file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except _Terminated:
-        print(f'{PROG}: terminated; finished bags are kept, a rerun goes on', file=sys.stderr)
-        return EXIT_TERMINATED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+        ),
+        progress,
+        'finished bags are kept, a rerun goes on',
+    )
+    if summary is None:
+        return status
     progress.finish()
     if args.quiet:
         for bag in summary.failed:
