@@ -24,7 +24,7 @@ import os
 from pathlib import Path
 import subprocess
 
-from conftest import installed_command
+from conftest import installed_command, REPO_ROOT
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
@@ -123,8 +123,7 @@ def listing(folder):
 
 # ---- the real recorded bags (../shared/realbags beside the repository) --------------------------
 
-REPO = Path(__file__).resolve().parents[1]
-REALBAGS = REPO.parent / 'shared' / 'realbags'
+REALBAGS = Path(REPO_ROOT).parent / 'shared' / 'realbags'
 
 
 def require_realbags():

@@ -22,13 +22,10 @@ alone with its reason: its metadata.yaml names a .db3 file that is not there
 Every bag's rows equal the bag command's --parquet output.
 """
 
-from pathlib import Path
-
+from bag_helpers import REALBAGS
 from fleet_helpers import assert_tables_equal, bag_parquet, read_hive, rows_of, run_cli
 import pytest
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-REALBAGS = REPO_ROOT.parent / 'shared' / 'realbags'
 GAZEBO_DB3 = REALBAGS / 'gazebo_tutorials' / 'my_bag.db3'
 
 pytestmark = pytest.mark.skipif(
