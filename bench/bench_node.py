@@ -85,7 +85,7 @@ def node_executable():
 
 
 def reliable_profile():
-    from rotation_converter import qos
+    from rotation_converter.ros import qos
 
     return qos.profile(qos.FIXED_POLICIES['reliable'], DEPTH)
 

@@ -360,7 +360,7 @@ def _drive(options, node, log, pools):
     from geometry_msgs.msg import Vector3Stamped
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
-    from rotation_converter import qos
+    from rotation_converter.ros import qos
     from rotation_converter.ros.hot_loop import HotEntry, HotLoop
 
     driver = rclpy.create_node('soak_driver')

@@ -30,7 +30,7 @@ from typing import NoReturn, Optional, Sequence
 from .core import AXES_STRINGS, ConversionError, convert, euler_angle_names, Representations
 from .core.represent import REPRESENTATION_SIZES
 from .entry_points import FRONT_ENDS, run_front_end
-from .vocabulary import REPRESENTATIONS
+from .messages.vocabulary import REPRESENTATIONS
 
 __all__ = ['format_representations', 'main', 'run_convert']
 

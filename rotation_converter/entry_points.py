@@ -40,7 +40,7 @@ FRONT_ENDS = {
     'node': 'rotation_converter.ros.main',
     'bag': 'rotation_converter.bag',
     'fleet': 'rotation_converter.fleet',
-    'demo': 'rotation_converter.demo',
+    'demo': 'rotation_converter.ros.demo',
 }
 _ROS_FIX = (
     "source your ROS 2 Jazzy setup (source /opt/ros/jazzy/setup.bash, then your workspace's "

@@ -60,6 +60,23 @@ def vec(v):
     return T['geometry_msgs/msg/Vector3'](x=v[0], y=v[1], z=v[2])
 
 
+def quat_of(msg, layout):
+    """(x, y, z, w) of a message's quaternion, at its standard layout's path."""
+    q = layout.get_value(msg)
+    return (q.x, q.y, q.z, q.w)
+
+
+def vector_of(msg, layout):
+    """(x, y, z) of a message's Vector3, at its standard layout's path."""
+    v = layout.get_value(msg)
+    return (v.x, v.y, v.z)
+
+
+def child_frame_of(msg, layout):
+    """Return the child frame id of a message (TransformStamped, Odometry), or None."""
+    return getattr(msg, layout.child_frame) if layout.child_frame else None
+
+
 def pose(q, position=(1.0, 2.0, 3.0)):
     point = T['geometry_msgs/msg/Point'](x=position[0], y=position[1], z=position[2])
     return T['geometry_msgs/msg/Pose'](position=point, orientation=quat(q))

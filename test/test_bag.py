@@ -29,15 +29,18 @@ import subprocess
 import time
 
 from bag_helpers import (
+    child_frame_of,
     header,
     one_line_error,
     pose,
     quat,
+    quat_of,
     read_csv,
     run_bag,
     STORE,
     T,
     vec,
+    vector_of,
     write_bag,
 )
 from conftest import installed_command
@@ -47,9 +50,11 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import Writer
 from rosbags.typesys import get_typestore, Stores
-from rotation_converter import core
-from rotation_converter.bag import BagError, cdr, convert_bag, read_orientations
+from rotation_converter import core, messages
+from rotation_converter.bag import BagError, convert_bag, read_orientations
 from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGLE_STAMPED_TYPE
+from rotation_converter.messages import batch
+from rotation_converter.messages.cdr import CdrError
 
 REPO = Path(__file__).resolve().parents[1]
 NAN4 = (math.nan,) * 4
@@ -558,8 +563,7 @@ def test_cdr_decoder_matches_rosbags(little_endian):
     }
     by_type.update(extra)
     by_type.pop('std_msgs/msg/String')
-    assert set(by_type) == set(cdr.CDR_LAYOUTS) | {cdr.TF_MESSAGE_TYPE}
-    from rotation_converter import messages
+    assert set(by_type) == set(messages.STANDARD_TYPES) | {batch.TF_MESSAGE_TYPE}
 
     for type_name, msgs in by_type.items():
         raws = [
@@ -570,11 +574,11 @@ def test_cdr_decoder_matches_rosbags(little_endian):
             raws[:1],
             [raws[0]] * 3,
         ):  # mixed sizes, one message, all alike (the vectorized path)
-            decoded = cdr.decode(subset, type_name)
+            decoded = batch.decode(subset, type_name)
             back = [STORE.deserialize_cdr(raw, type_name) for raw in subset]
-            if type_name == cdr.TF_MESSAGE_TYPE:
+            if type_name == batch.TF_MESSAGE_TYPE:
                 items = [
-                    (t, messages.layout_for(cdr.TRANSFORM_STAMPED_TYPE))
+                    (t, messages.layout_for(messages.TRANSFORM_STAMPED_TYPE))
                     for m in back
                     for t in m.transforms
                 ]
@@ -582,9 +586,9 @@ def test_cdr_decoder_matches_rosbags(little_endian):
                 items = [(m, messages.layout_for(type_name)) for m in back]
             layout = items[0][1]
             getter = (
-                messages.quat_of
+                quat_of
                 if layout.type_name not in messages.VECTOR_LAYOUTS
-                else messages.vector_of
+                else vector_of
             )
             np.testing.assert_array_equal(
                 decoded.values, np.array([getter(m, lay) for m, lay in items])
@@ -596,14 +600,14 @@ def test_cdr_decoder_matches_rosbags(little_endian):
                 assert decoded.frame_ids.tolist() == [h.frame_id for h in headers]
             if layout.child_frame is not None:
                 assert decoded.child_frames.tolist() == [
-                    messages.child_frame_of(m, lay) for m, lay in items
+                    child_frame_of(m, lay) for m, lay in items
                 ]
 
 
 def test_cdr_decoder_rejects_truncated_bytes():
     raw = bytes(STORE.serialize_cdr(_imu(header(1, 2, 'imu'), QUATS[0]), 'sensor_msgs/msg/Imu'))
-    with pytest.raises(cdr.CdrError):
-        cdr.decode([raw[:30]], 'sensor_msgs/msg/Imu')
+    with pytest.raises(CdrError):
+        batch.decode([raw[:30]], 'sensor_msgs/msg/Imu')
 
 
 # ---- bad input: one line, exit 2, no traceback --------------------------------------------------

@@ -29,6 +29,7 @@ from bag_helpers import (
     one_line_error,
     pose,
     quat,
+    quat_of,
     read_csv,
     run_bag,
     STORE,
@@ -40,12 +41,13 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rotation_converter import core, messages
-from rotation_converter.bag import BagError, cdr, read_orientations, reading
+from rotation_converter.bag import BagError, read_orientations, reading
 from rotation_converter.bag.definitions import (
     EULER_WITH_COVARIANCE_STAMPED_MSG,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
 )
-from rotation_converter.fieldpaths import parse_field_path
+from rotation_converter.messages import batch
+from rotation_converter.messages.fieldpaths import parse_field_path
 
 REPO = Path(__file__).resolve().parents[1]
 BASE_SEC = 1_700_000_000
@@ -223,7 +225,7 @@ def expected_covariance(topic, axes='sxyz', degrees=True, interpretation='fixed_
     layout = messages.ORIENTATION_LAYOUTS[
         'sensor_msgs/msg/Imu' if topic == '/imu' else 'nav_msgs/msg/Odometry'
     ]
-    quats = np.array([messages.quat_of(m, layout) for m in msgs])
+    quats = np.array([quat_of(m, layout) for m in msgs])
     covs = np.array([messages.rotation_covariance_of(m, layout) for m in msgs])
     canonical = core.quat_canonical(quats, invalid='nan')
     _angles, cov = core.euler_covariance(
@@ -382,15 +384,15 @@ def test_cdr_covariance_matches_rosbags(little_endian):
             raws[:1],
             [raws[1]] * 3,
         ):  # mixed sizes, one, all alike (the vectorized path)
-            decoded = cdr.decode(subset, type_name, covariance=True)
+            decoded = batch.decode(subset, type_name, covariance=True)
             back = [STORE.deserialize_cdr(raw, type_name) for raw in subset]
             np.testing.assert_array_equal(
                 decoded.covariance, [messages.rotation_covariance_of(m, layout) for m in back]
             )
             np.testing.assert_array_equal(
-                decoded.values, [messages.quat_of(m, layout) for m in back]
+                decoded.values, [quat_of(m, layout) for m in back]
             )
-            assert cdr.decode(subset, type_name).covariance is None  # only when asked for
+            assert batch.decode(subset, type_name).covariance is None  # only when asked for
 
 
 # ---- orientations anywhere: introspection, --field, element-wise series -------------------------
@@ -426,7 +428,7 @@ def test_introspection_alone_converts_custom_nested_types_and_tf(bag, tmp_path):
     gripper = [r for r in rows if r['topic'] == '/gripper']
     quats = np.array(
         [
-            messages.quat_of(m.tool.pose, messages.layout_for('geometry_msgs/msg/Pose'))
+            quat_of(m.tool.pose, messages.layout_for('geometry_msgs/msg/Pose'))
             for t, _ty, _r, m in written
             if t == '/gripper'
         ]
@@ -517,7 +519,7 @@ def test_field_with_an_index_and_with_every_element(bag, tmp_path):
         got = series[f'/robot_state[{k}]']
         quats = np.array(
             [
-                messages.quat_of(ts[k].pose, messages.layout_for('geometry_msgs/msg/Pose'))
+                quat_of(ts[k].pose, messages.layout_for('geometry_msgs/msg/Pose'))
                 for ts in tools
             ]
         )
@@ -576,16 +578,16 @@ def test_several_quaternions_and_bad_fields_are_one_line_errors(bag, tmp_path):
 
 def test_tf_fast_decoder_equals_the_generic_path(bag):
     msgs = [m for t, _ty, _r, m in messages_of_test_bag() if t == '/tf']
-    path = parse_field_path(cdr.TF_ROTATION_PATH)
-    source = reading.TopicSource('/tf', cdr.TF_MESSAGE_TYPE, reading.QUATERNION, path, True)
+    path = parse_field_path(batch.TF_ROTATION_PATH)
+    source = reading.TopicSource('/tf', batch.TF_MESSAGE_TYPE, reading.QUATERNION, path, True)
     for little_endian in (True, False):
         raws = [
-            bytes(STORE.serialize_cdr(m, cdr.TF_MESSAGE_TYPE, little_endian=little_endian))
+            bytes(STORE.serialize_cdr(m, batch.TF_MESSAGE_TYPE, little_endian=little_endian))
             for m in msgs
         ]
-        fast = cdr.decode(raws, cdr.TF_MESSAGE_TYPE, cdr.TF_ROTATION_PATH)
+        fast = batch.decode(raws, batch.TF_MESSAGE_TYPE, batch.TF_ROTATION_PATH)
         generic = reading.decode_messages(
-            [STORE.deserialize_cdr(r, cdr.TF_MESSAGE_TYPE) for r in raws], source
+            [STORE.deserialize_cdr(r, batch.TF_MESSAGE_TYPE) for r in raws], source
         )
         for name in (
             'message_index',
@@ -618,7 +620,7 @@ def test_tf_fast_decoder_equals_the_generic_path(bag):
     # The generic path is what a bag with another TFMessage definition (or ROS 1) takes; decode()
     # refuses other paths.
     with pytest.raises(KeyError):
-        cdr.decode(raws, cdr.TF_MESSAGE_TYPE, 'transforms[0].transform.rotation')
+        batch.decode(raws, batch.TF_MESSAGE_TYPE, 'transforms[0].transform.rotation')
 
 
 def test_plot_with_sigma_band_is_a_png(bag, tmp_path):

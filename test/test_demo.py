@@ -23,7 +23,7 @@ import re
 import subprocess
 
 from conftest import installed_command, REPO_ROOT
-from rotation_converter.demo import synthetic_euler
+from rotation_converter.ros.demo import synthetic_euler
 
 DURATION_S = 4.0
 LINE = re.compile(

@@ -17,17 +17,23 @@
 from geometry_msgs.msg import Pose, PoseArray
 import pytest
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from rotation_converter.fieldpaths import (
-    choose_quaternion_path,
+from rotation_converter.messages.fieldpaths import (
     FieldPathError,
     FieldStep,
     find_quaternion_paths,
     format_field_path,
     parse_field_path,
-    rclpy_field_lister,
     resolve_field_path,
     typestore_field_lister,
 )
+from rotation_converter.messages.vocabulary import (
+    NoQuaternionField,
+    QUATERNION,
+    rotation_source,
+    SeveralQuaternionFields,
+    VECTOR,
+)
+from rotation_converter.ros.message_classes import rclpy_field_lister
 
 ROBOT_STATE = """
 std_msgs/Header header
@@ -91,21 +97,23 @@ def test_typestore_introspection_handles_tf_and_unknown_types(typestore):
     )
 
 
-def test_choose_names_the_choices_when_there_are_several(typestore):
+def test_rotation_source_names_the_choices_when_there_are_several(typestore):
     lister = typestore_field_lister(typestore)
     with pytest.raises(
-        FieldPathError,
-        match=r'2 geometry_msgs/Quaternion fields; name one: '
-        r'base.orientation, tools\[\*\].orientation',
-    ):
-        choose_quaternion_path('test_msgs/msg/RobotState', lister)
-    assert (
-        choose_quaternion_path('test_msgs/msg/RobotState', lister, 'tools[1].orientation')[0].index
-        == 1
+        SeveralQuaternionFields,
+        match=r'2 geometry_msgs/msg/Quaternion fields: base.orientation, tools\[\*\].orientation',
+    ) as several:
+        rotation_source('test_msgs/msg/RobotState', lister)
+    assert several.value.paths == ['base.orientation', 'tools[*].orientation']
+    chosen = rotation_source(
+        'test_msgs/msg/RobotState', lister, parse_field_path('tools[1].orientation')
     )
-    assert choose_quaternion_path('sensor_msgs/msg/Imu', lister) == (FieldStep('orientation'),)
-    with pytest.raises(FieldPathError, match='no geometry_msgs/Quaternion'):
-        choose_quaternion_path('geometry_msgs/msg/Vector3', lister)
+    assert chosen.path[0].index == 1 and chosen.kind == QUATERNION and chosen.layout is None
+    imu = rotation_source('sensor_msgs/msg/Imu', lister)
+    assert imu.path == (FieldStep('orientation'),) and imu.covariance is not None
+    assert rotation_source('geometry_msgs/msg/Vector3', lister).kind == VECTOR
+    with pytest.raises(NoQuaternionField, match='no geometry_msgs/msg/Quaternion'):
+        rotation_source('std_msgs/msg/Header', lister)
 
 
 def test_resolve_on_real_messages():
@@ -130,7 +138,7 @@ def test_resolve_on_real_messages():
 
 
 def test_check_quaternion_path_against_definitions(typestore):
-    from rotation_converter.fieldpaths import check_quaternion_path
+    from rotation_converter.messages.fieldpaths import check_quaternion_path
 
     lister = typestore_field_lister(typestore)
     for good in ('base.orientation', 'tools[*].orientation', 'tools[3].orientation'):
@@ -150,7 +158,7 @@ def test_check_quaternion_path_against_definitions(typestore):
 
 
 def test_element_header_and_child_frame(typestore):
-    from rotation_converter.fieldpaths import (
+    from rotation_converter.messages.fieldpaths import (
         element_child_frame,
         element_header,
         element_series_name,
@@ -182,7 +190,7 @@ def test_element_header_and_child_frame(typestore):
 
 
 def test_element_topic_names_an_element_by_child_frame_else_by_index():
-    from rotation_converter.fieldpaths import element_topic
+    from rotation_converter.messages.fieldpaths import element_topic
 
     assert element_topic('/poses', (2,)) == '/poses/element_2'
     assert element_topic('/grid/', (1, 3)) == '/grid/element_1_3'

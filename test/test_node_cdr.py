@@ -29,20 +29,15 @@ import struct
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
-from rotation_converter import cdr, core, messages
+from rotation_converter import core, messages
+from rotation_converter.messages import cdr
+from rotation_converter.messages.vocabulary import OUTPUT_KINDS
 from rotation_converter.ros import outputs, settings
-from rotation_converter.vocabulary import OUTPUT_KINDS
+from rotation_converter.ros.message_classes import message_class
 
 FRAMES = ['', 'a', 'ab', 'abc', 'map', 'base_link', 'odom_frame', 'caméra_✓', 'ß' * 3, 'x' * 1000]
 RANDOM_MESSAGES = 200
 ALIGN = 8
-
-
-def message_class(type_name):
-    from importlib import import_module
-
-    package, _, name = type_name.split('/')
-    return getattr(import_module(f'{package}.msg'), name)
 
 
 def padding(raw):
@@ -210,7 +205,7 @@ def test_reader_reads_what_rclpy_deserializes_for_every_standard_type():
     rng = np.random.default_rng(5)
     for type_name in messages.SUPPORTED_TYPES:
         layout = messages.layout_for(type_name)
-        reader = cdr.RawReader(cdr.CDR_LAYOUTS[type_name], covariance=True)
+        reader = cdr.RawReader(messages.STANDARD_TYPES[type_name], covariance=True)
         for index in range(len(FRAMES) * 2):
             msg = standard_message(type_name, rng, index)
             header, values, covariance = reader.read(bytes(serialize_message(msg)))
@@ -254,7 +249,7 @@ def test_reader_refuses_every_kind_of_hostile_bytes():
     for msg in (PoseStamped(), Odometry(child_frame_id='base_link')):
         msg.header.frame_id = 'frame'
         type_name = f'{type(msg).__module__.split(".")[0]}/msg/{type(msg).__name__}'
-        reader = cdr.RawReader(cdr.CDR_LAYOUTS[type_name], covariance=True)
+        reader = cdr.RawReader(messages.STANDARD_TYPES[type_name], covariance=True)
         raw = bytes(serialize_message(msg))
         assert reader.read(raw)[0] is not None
         for what, data in hostile_variants(raw):
@@ -280,6 +275,6 @@ def test_big_endian_messages_are_left_to_rclpy_which_reads_them():
     )
     raw = bytes(store.serialize_cdr(msg, 'geometry_msgs/msg/PoseStamped', little_endian=False))
     with pytest.raises(cdr.CdrError):
-        cdr.RawReader(cdr.CDR_LAYOUTS['geometry_msgs/msg/PoseStamped']).read(raw)
+        cdr.RawReader(messages.STANDARD_TYPES['geometry_msgs/msg/PoseStamped']).read(raw)
     parsed = deserialize_message(raw, PoseStamped)
     assert parsed.header.frame_id == 'big' and parsed.pose.orientation.w == 0.8

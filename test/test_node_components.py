@@ -25,10 +25,9 @@ import re
 
 from conftest import REPO_ROOT
 import pytest
-from rotation_converter import messages, qos
-from rotation_converter.fieldpaths import FieldPathError, parse_field_path, rclpy_field_lister
-from rotation_converter.ros import diagnostics, outputs, settings
-from rotation_converter.vocabulary import (
+from rotation_converter import messages
+from rotation_converter.messages.fieldpaths import FieldPathError, parse_field_path
+from rotation_converter.messages.vocabulary import (
     NoQuaternionField,
     parse_topic_path,
     QUATERNION,
@@ -36,6 +35,8 @@ from rotation_converter.vocabulary import (
     SeveralQuaternionFields,
     VECTOR,
 )
+from rotation_converter.ros import diagnostics, outputs, qos, settings
+from rotation_converter.ros.message_classes import rclpy_field_lister
 import yaml
 
 PARAMS_FILE = os.path.join(REPO_ROOT, 'config', 'rotation_converter.yaml')

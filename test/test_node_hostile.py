@@ -30,6 +30,7 @@ from node_helpers import NODE_NAME, Probe, reliable, start_node
 import numpy as np
 import pytest
 from rotation_converter import core, messages
+from rotation_converter.ros.message_classes import message_class
 
 MESSAGES_PER_INPUT = 1000
 INPUTS = {
@@ -45,13 +46,6 @@ DEPTH = 10000
 FLOOD_TIMEOUT_S = 60.0
 # Warnings are throttled to one per input per 2 s (node.WARNING_THROTTLE_S).
 MAX_WARNINGS_PER_INPUT_PER_S = 0.5
-
-
-def message_class(type_name):
-    from importlib import import_module
-
-    package, _, name = type_name.split('/')
-    return getattr(import_module(f'{package}.msg'), name)
 
 
 def hostile_values(rng, size, count):

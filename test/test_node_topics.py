@@ -26,6 +26,7 @@ from node_helpers import NODE_NAME, Probe, start_node
 import numpy as np
 import pytest
 from rotation_converter import core, messages
+from rotation_converter.ros.message_classes import message_class
 
 EXTRA_INPUTS = {
     'in/pose': 'geometry_msgs/msg/Pose',
@@ -56,13 +57,6 @@ OUTPUT_TYPES = {
 TOLERANCE = 1e-9
 # Unstamped inputs get the node clock's time: the same machine's clock as the test's.
 CLOCK_SLACK_S = 30.0
-
-
-def message_class(type_name):
-    from importlib import import_module
-
-    package, _, name = type_name.split('/')
-    return getattr(import_module(f'{package}.msg'), name)
 
 
 def outputs_of(type_name):

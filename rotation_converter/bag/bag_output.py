@@ -75,8 +75,8 @@ from .definitions import (
 from .errors import BagError
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 from .. import core, messages
-from ..fieldpaths import element_topic
-from ..vocabulary import OUTPUT_KINDS
+from ..messages.fieldpaths import element_topic
+from ..messages.vocabulary import OUTPUT_KINDS
 
 __all__ = [
     'BAG_VERSION',

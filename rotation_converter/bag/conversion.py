@@ -34,8 +34,8 @@ from .reading import QUATERNION, Rows, SeriesKey
 from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
 # The shared names, under the names the bag tool's modules import from here.
-from ..vocabulary import REPRESENTATIONS as TARGETS  # noqa: F401
-from ..vocabulary import VECTOR_INPUTS  # noqa: F401
+from ..messages.vocabulary import REPRESENTATIONS as TARGETS  # noqa: F401
+from ..messages.vocabulary import VECTOR_INPUTS  # noqa: F401
 
 QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')
 AXIS_ANGLE_COLUMNS = ('axis_x', 'axis_y', 'axis_z', 'angle')

@@ -20,7 +20,7 @@ from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from rosbags.typesys.store import Typestore
 
 # The output types, under the names bag_output imports from here.
-from ..vocabulary import (  # noqa: F401
+from ..messages.vocabulary import (  # noqa: F401
     AXIS_ANGLE_STAMPED_TYPE,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
     VECTOR3_STAMPED_TYPE,

@@ -22,7 +22,7 @@ the type's definition (the bag's own definitions, registered by AnyReader).
 A path with [*] gives one series per element: keyed by the element's
 child_frame_id when it has one (TFMessage), else by its index; each row takes
 the element's own header when it has one, else the message's.  Pairs of
-(type, path) that cdr.py knows, in a bag whose definition is Jazzy's, are
+(type, path) that messages/batch.py knows, in a bag whose definition is Jazzy's, are
 decoded from the bytes; everything else is deserialized by rosbags.
 Nothing here converts rotations.
 """
@@ -39,11 +39,12 @@ import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 
-from . import cdr
 from .definitions import reference_typestore
 from .errors import BagError
 from .. import messages
-from ..fieldpaths import (
+from ..messages import batch
+from ..messages.cdr import CdrError
+from ..messages.fieldpaths import (
     element_child_frame,
     element_header,
     element_series_name,
@@ -56,7 +57,7 @@ from ..fieldpaths import (
     resolve_field_path,
     typestore_field_lister,
 )
-from ..vocabulary import (
+from ..messages.vocabulary import (
     FIELD_SEPARATOR,
     NoQuaternionField,
     QUATERNION,
@@ -73,8 +74,6 @@ NANOSECONDS_PER_SECOND = 1_000_000_000
 # A series' key: the topic (str), '<topic>[<i>]' (str) per element without a child frame, or
 # (topic, child_frame).
 SeriesKey = Any
-QUATERNION_WIDTH = 4
-VECTOR_WIDTH = 3
 # Why a topic of the bag is not converted (Skipped.reason), as the summary says it.
 NO_DEFINITION = 'no message definition (neither in the bag nor in ROS 2 Jazzy)'
 NO_ORIENTATION = 'no orientation'
@@ -91,7 +90,7 @@ class TopicSource:
     ``kind``: QUATERNION or VECTOR; ``covariance``: the standard layout whose
     rotational covariance goes with this path (Imu, Odometry,
     PoseWithCovariance(Stamped) at their standard path), else None; ``fast``:
-    decoded from the CDR bytes by cdr.py.
+    decoded from the CDR bytes by messages/batch.py.
     """
 
     topic: str
@@ -267,12 +266,12 @@ def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
 
 def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
     """
-    Whether cdr.py reads (type, path) from the bytes.
+    Whether messages/batch.py reads (type, path) from the bytes.
 
     It does when it has a decoder for the pair and the bag's definition of the
     type is Jazzy's (CDR, same hash).
     """
-    if not reader.is2 or not cdr.has_fast_decoder(type_name, path):
+    if not reader.is2 or not batch.has_fast_decoder(type_name, path):
         return False
     try:
         return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(
@@ -508,20 +507,22 @@ def _decode_pending(
         want_covariance = covariance and source.covariance is not None
         try:
             if source.fast:
-                decoded = cdr.decode(datas, source.type_name, source.path_text, want_covariance)
+                decoded = batch.decode(datas, source.type_name, source.path_text, want_covariance)
             else:
                 msgs = [
                     reader.deserialize(data, connection.msgtype)
                     for data, connection in zip(datas, connections)
                 ]
                 decoded = decode_messages(msgs, source, want_covariance)
-        except (cdr.CdrError, AnyReaderError, AttributeError, TypeError, ValueError) as exc:
+        except (CdrError, AnyReaderError, AttributeError, TypeError, ValueError) as exc:
             raise BagError(where, f'topic {topic!r}: corrupt message ({exc})') from None
         rows.extend(split_series(source, receive, decoded))
     return rows
 
 
-def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedRows) -> list[Rows]:
+def split_series(
+    source: TopicSource, receive: np.ndarray, decoded: batch.DecodedRows
+) -> list[Rows]:
     """
     Split a decoded chunk into Rows per series.
 
@@ -576,7 +577,7 @@ def split_series(source: TopicSource, receive: np.ndarray, decoded: cdr.DecodedR
 
 def decode_messages(
     msgs: Sequence[Any], source: TopicSource, covariance: bool = False
-) -> cdr.DecodedRows:
+) -> batch.DecodedRows:
     """
     Decode deserialized messages the generic way: every value the source's field path names.
 
@@ -585,19 +586,10 @@ def decode_messages(
     A fixed index past an array's end gives a NaN row (a bad sample); the
     element's own header is used when it has one, else the message's.
     """
-    width = QUATERNION_WIDTH if source.kind == QUATERNION else VECTOR_WIDTH
+    width = messages.QUATERNION_WIDTH if source.kind == QUATERNION else messages.VECTOR_WIDTH
     names = ('x', 'y', 'z', 'w')[:width]
     nan_row = (float('nan'),) * width
-    index, elements, sec, nanosec, frames, children, values, blocks = (
-        [],
-        [],
-        [],
-        [],
-        [],
-        [],
-        [],
-        [],
-    )
+    index, elements, fields = [], [], []
     stamped = True
     with_covariance = covariance and source.covariance is not None
     has_child = False
@@ -615,26 +607,23 @@ def decode_messages(
             has_child = has_child or child is not None
             index.append(message_index)
             elements.append(indices)
-            sec.append(header.stamp.sec if stamped else 0)
-            nanosec.append(header.stamp.nanosec if stamped else 0)
-            frames.append(header.frame_id if stamped else '')
-            children.append(child or '')
-            values.append(
-                nan_row if value is None else tuple(getattr(value, name) for name in names)
-            )
-            if with_covariance:
-                blocks.append(messages.rotation_covariance_of(msg, source.covariance))
-    steps = sum(1 for step in source.path if step.index == '*')
-    return cdr.DecodedRows(
-        np.array(index, dtype=np.int64),
-        np.array(sec, dtype=np.int64),
-        np.array(nanosec, dtype=np.int64),
-        np.array(frames, dtype=object),
-        np.array(children, dtype=object) if has_child else None,
-        np.array(values, dtype=np.float64).reshape(-1, width),
-        np.array(elements, dtype=np.int64).reshape(len(elements), steps),
-        stamped,
-        np.array(blocks, dtype=np.float64).reshape(-1, cdr.ROTATION_BLOCK_ENTRIES)
-        if with_covariance
-        else None,
+            fields.append((
+                header.stamp.sec if stamped else 0,
+                header.stamp.nanosec if stamped else 0,
+                header.frame_id if stamped else '',
+                child or '',
+                nan_row if value is None else tuple(getattr(value, name) for name in names),
+                messages.rotation_covariance_of(msg, source.covariance)
+                if with_covariance
+                else None,
+            ))
+    return batch.rows_of(
+        index,
+        elements,
+        fields,
+        width=width,
+        steps=sum(1 for step in source.path if step.index == '*'),
+        stamped=stamped,
+        child_frames=has_child,
+        covariance=with_covariance,
     )

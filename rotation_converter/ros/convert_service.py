@@ -16,7 +16,7 @@
 The ~/convert service (rotation_converter_interfaces/srv/Convert): one rotation, all its forms.
 
 The request's ``degrees`` covers every angle of request and response (the
-degrees rule, rotation_converter.vocabulary); an empty ``euler_axes`` means
+degrees rule, rotation_converter.messages.vocabulary); an empty ``euler_axes`` means
 the node's ``euler_axes``.  A bad request gets ``success: false`` and a
 message saying what was wrong; the callback never raises.
 """

@@ -35,9 +35,10 @@ from typing import Any, Callable, Optional, Sequence
 from rclpy.serialization import deserialize_message
 
 from .outputs import OutputSet
-from .. import cdr, messages
+from .. import messages
 from ..core import ConversionError
-from ..fieldpaths import (
+from ..messages import cdr
+from ..messages.fieldpaths import (
     element_child_frame,
     element_header,
     element_topic,
@@ -45,7 +46,7 @@ from ..fieldpaths import (
     format_field_path,
     resolve_field_path,
 )
-from ..vocabulary import RotationSource, VECTOR
+from ..messages.vocabulary import RotationSource, VECTOR
 
 __all__ = [
     'CONVERSION_ERRORS',
@@ -157,9 +158,7 @@ class InputConverter:
         layout = source.layout
         self._with_covariance = covariance and source.covariance is not None
         self._reader = (
-            cdr.RawReader(cdr.CDR_LAYOUTS[layout.type_name], self._with_covariance)
-            if layout is not None
-            else None
+            cdr.RawReader(layout, self._with_covariance) if layout is not None else None
         )
 
     # ------------------------------------------------------------------ messages

@@ -26,16 +26,11 @@ from __future__ import annotations
 
 from typing import Any, Optional, Sequence
 
-from .. import messages, qos
-from ..fieldpaths import (
-    check_quaternion_path,
-    FIELD_SEPARATOR,
-    FieldPath,
-    FieldPathError,
-    message_class,
-    rclpy_field_lister,
-)
-from ..vocabulary import (
+from . import qos
+from .message_classes import message_class, rclpy_field_lister
+from .. import messages
+from ..messages.fieldpaths import check_quaternion_path, FIELD_SEPARATOR, FieldPath, FieldPathError
+from ..messages.vocabulary import (
     NoQuaternionField,
     rotation_source,
     RotationSource,

@@ -33,15 +33,18 @@ from typing import Any, Optional
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.subscription import Subscription
 
+from . import qos
 from .converter import Counters, ElementOutputs, InputConverter
 from .diagnostics import InputReport
 from .discovery import input_policies, rotation_source_for
 from .hot_loop import HotEntry, HotLoop
+from .message_classes import message_class
 from .outputs import build_output_set, output_kinds, OutputSet, vector_to_quaternion
 from .settings import Settings
-from .. import cdr, messages, qos
-from ..fieldpaths import FieldPath, FieldPathError, format_field_path, has_every, message_class
-from ..vocabulary import OutputKind, RotationSource
+from .. import messages
+from ..messages import cdr
+from ..messages.fieldpaths import FieldPath, FieldPathError, format_field_path, has_every
+from ..messages.vocabulary import OutputKind, RotationSource
 
 __all__ = ['DEFAULT_INPUTS', 'DISCOVERY_PERIOD_S', 'InputSlot', 'Inputs']
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from typing import Any, Optional
 
-from ..vocabulary import AXIS_ANGLE_STAMPED_TYPE, EULER_WITH_COVARIANCE_STAMPED_TYPE
+from ..messages.vocabulary import AXIS_ANGLE_STAMPED_TYPE, EULER_WITH_COVARIANCE_STAMPED_TYPE
 
 __all__ = ['CONVERT_SERVICE', 'INTERFACES_HINT', 'INTERFACES_PACKAGE', 'load_interfaces']
 

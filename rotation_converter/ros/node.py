@@ -21,7 +21,7 @@ Inputs: ``pose`` (PoseStamped), ``quaternion`` (QuaternionStamped),
 discovered from the graph.  Each input ``<in>`` publishes ``<in>/<output>``
 for the outputs of the ``outputs`` parameter, named after the input's
 resolved (remapped) name and stamped with the input's header.  Every angle
-follows ``degrees`` (rotation_converter.vocabulary).  See docs/node.md.
+follows ``degrees`` (rotation_converter.messages.vocabulary).  See docs/node.md.
 
 This class only wires the components together: the parameter table
 (settings), the inputs and their outputs (inputs, outputs, converter), the
@@ -41,14 +41,13 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from . import diagnostics, settings
+from . import diagnostics, qos, settings
 from .convert_service import convert_callback
 from .discovery import check_entries
 from .hot_loop import HotLoop
 from .inputs import DISCOVERY_PERIOD_S, Inputs, QUIET_PUBLISHER
 from .interfaces import CONVERT_SERVICE, INTERFACES_HINT, load_interfaces
-from .. import qos
-from ..vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
+from ..messages.vocabulary import QUATERNION_STAMPED_TYPE, VECTOR3_STAMPED_TYPE
 
 __all__ = ['NODE_NAME', 'RotationConverter']
 

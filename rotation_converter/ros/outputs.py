@@ -18,7 +18,7 @@ What each input publishes, and the writers that make the outputs' bytes.
 ``output_kinds`` and ``writer`` are pure functions of a Settings value: the
 kinds an input gets, and for each kind a function of (serialized header,
 quaternion (x, y, z, w), rotational covariance or None) that returns the
-output message as CDR bytes (rotation_converter.cdr), computed by the core,
+output message as CDR bytes (rotation_converter.messages.cdr), computed by the core,
 which validates the quaternion (ConversionError on bad numbers).
 ``OutputSet`` is one input's (or one element's) publishers with their
 writers; ``build_output_set`` makes one, reusing the publishers that stay.
@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from typing import Any, Callable, Optional, Sequence
 
 from .settings import Settings
-from .. import cdr
 from ..core import (
     euler_covariance,
     euler_to_quat,
@@ -40,7 +39,8 @@ from ..core import (
     quat_to_rotvec,
     rotvec_to_quat,
 )
-from ..vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
+from ..messages import cdr
+from ..messages.vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
 
 __all__ = [
     'COVARIANCE_ENTRIES',

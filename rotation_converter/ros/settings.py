@@ -30,7 +30,8 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.parameter import Parameter
 
-from .. import messages, qos
+from . import qos
+from .. import messages
 from ..core import (
     ALIASES,
     AXES_STRINGS,
@@ -39,8 +40,8 @@ from ..core import (
     euler_convention,
     INTERPRETATIONS,
 )
-from ..fieldpaths import FieldPath, FieldPathError
-from ..vocabulary import FIELD_SEPARATOR, OUTPUT_KINDS, parse_topic_path, VECTOR_INPUTS
+from ..messages.fieldpaths import FieldPath, FieldPathError
+from ..messages.vocabulary import FIELD_SEPARATOR, OUTPUT_KINDS, parse_topic_path, VECTOR_INPUTS
 
 __all__ = [
     'DEFAULT_OUTPUTS',

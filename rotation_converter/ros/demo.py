@@ -86,11 +86,11 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.utilities import remove_ros_args
 
-    from .core import euler_to_quat
-    from .ros.hot_loop import running
-    from .ros.interfaces import load_interfaces
-    from .ros.node import RotationConverter
-    from .vocabulary import AXIS_ANGLE_STAMPED_TYPE
+    from .hot_loop import running
+    from .interfaces import load_interfaces
+    from .node import RotationConverter
+    from ..core import euler_to_quat
+    from ..messages.vocabulary import AXIS_ANGLE_STAMPED_TYPE
 
     argv = list(sys.argv[1:] if argv is None else argv)
     options = _parser().parse_args(remove_ros_args(args=argv))

@@ -32,8 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional
 
-from . import messages
-from .core import REPRESENTATIONS
+from . import layouts
 from .fieldpaths import (
     check_quaternion_path,
     FIELD_SEPARATOR,
@@ -45,6 +44,7 @@ from .fieldpaths import (
     parse_field_path,
     QUATERNION_TYPE,
 )
+from ..core import REPRESENTATIONS
 
 __all__ = [
     'ANGLE_REPRESENTATIONS',
@@ -198,8 +198,8 @@ class RotationSource:
     type_name: str
     kind: str
     path: FieldPath
-    layout: Optional[messages.Layout] = None
-    covariance: Optional[messages.Layout] = None
+    layout: Optional[layouts.Layout] = None
+    covariance: Optional[layouts.Layout] = None
 
     @property
     def path_text(self) -> str:
@@ -207,7 +207,7 @@ class RotationSource:
         return format_field_path(self.path)
 
 
-def covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Layout]:
+def covariance_layout(type_name: str, path: FieldPath) -> Optional[layouts.Layout]:
     """
     Return the layout whose covariance belongs to the rotation at ``path``, or None.
 
@@ -215,7 +215,7 @@ def covariance_layout(type_name: str, path: FieldPath) -> Optional[messages.Layo
     PoseWithCovariance[Stamped]): elsewhere nothing says which covariance
     goes with which rotation.
     """
-    layout = messages.ORIENTATION_LAYOUTS.get(messages.canonical_type_name(type_name))
+    layout = layouts.ORIENTATION_LAYOUTS.get(layouts.canonical_type_name(type_name))
     if layout is None or layout.covariance is None or format_field_path(path) != layout.value:
         return None
     return layout
@@ -233,15 +233,15 @@ def rotation_source(
 
     The requested field path when there is one (it must lead to a
     geometry_msgs/Quaternion); else the standard place of a standard type
-    (messages.ORIENTATION_LAYOUTS; a Vector3 type's vector is a VECTOR
+    (layouts.ORIENTATION_LAYOUTS; a Vector3 type's vector is a VECTOR
     source); else the type's only geometry_msgs/Quaternion field, found in its
     definition through ``list_fields`` (nested and in arrays, fieldpaths).
     Raises NoQuaternionField, SeveralQuaternionFields (with the paths to
     choose from) or FieldPathError (a requested path that does not fit, a
     definition the lister does not have).
     """
-    name = messages.canonical_type_name(type_name)
-    standard = messages.ORIENTATION_LAYOUTS.get(name)
+    name = layouts.canonical_type_name(type_name)
+    standard = layouts.ORIENTATION_LAYOUTS.get(name)
     if requested is not None:
         check_quaternion_path(name, requested, list_fields)
         at_standard = standard is not None and format_field_path(requested) == standard.value
@@ -255,7 +255,7 @@ def rotation_source(
     if standard is not None:
         path = _parsed(standard.value)
         return RotationSource(name, QUATERNION, path, standard, covariance_layout(name, path))
-    vector = messages.VECTOR_LAYOUTS.get(name)
+    vector = layouts.VECTOR_LAYOUTS.get(name)
     if vector is not None:
         return RotationSource(name, VECTOR, _parsed(vector.value), vector)
     paths = find_quaternion_paths(name, list_fields)

@@ -15,9 +15,10 @@
 """
 Serialized ROS 2 messages (CDR): where a rotation sits in the bytes; the outputs' bytes.
 
-Shared by the bag tool (bag/cdr.py decodes whole chunks with numpy on top of
-this) and the node's hot loop (one message at a time).  Nothing here imports
-rclpy, rosbags or numpy.
+Where a standard type keeps its rotation in the bytes is its row of
+layouts.STANDARD_TYPES.  Shared by the bag tool (batch.py decodes whole chunks
+with numpy on top of this) and the node's hot loop (one message at a time).
+Nothing here imports rclpy, rosbags or numpy.
 
 Byte layouts follow the CDR rules that ROS 2 (rmw, Fast CDR) uses: a 4-byte
 encapsulation header (byte 1: 0 big endian, 1 little endian), then each
@@ -34,24 +35,22 @@ tests compare the two).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import struct
 from typing import Optional, Sequence
 
-from . import messages
+from .layouts import Layout, rotation_block_indices, ROTATION_COVARIANCE_SIZE
 
 __all__ = [
     'CDR_BIG_ENDIAN',
-    'CDR_LAYOUTS',
     'CDR_LITTLE_ENDIAN',
     'ENCAPSULATION_HEADER_SIZE',
     'ENCAPSULATION_LITTLE_ENDIAN',
     'FLOAT64_SIZE',
+    'UINT32_SIZE',
     'HEADER_STRING_LENGTH_OFFSET',
     'HEADER_STRING_OFFSET',
-    'TRANSFORM_STAMPED_TYPE',
+    'STAMP_SIZE',
     'CdrError',
-    'CdrLayout',
     'RawReader',
     'align',
     'decode_one',
@@ -78,72 +77,11 @@ UINT32_SIZE = 4
 STAMP_SIZE = 8
 HEADER_STRING_LENGTH_OFFSET = 8
 HEADER_STRING_OFFSET = 12
-TRANSFORM_STAMPED_TYPE = 'geometry_msgs/msg/TransformStamped'
 
 
 class CdrError(ValueError):
     """Bytes that are not a message of the expected type; the message says where."""
 
-
-@dataclass(frozen=True)
-class CdrLayout:
-    """
-    Where a type's rotation sits in its CDR bytes.
-
-    ``header``: the message starts with a std_msgs/Header; ``child_frame``: a
-    string (child_frame_id) follows it; ``skip``: float64 values between those
-    and the rotation (a position or translation); ``width``: 4 for a
-    quaternion (x, y, z, w), 3 for a Vector3; ``covariance_size``: float64
-    values of a covariance right after the rotation (36: pose, 9: Imu; 0:
-    none); ``tail``: float64 values after the rotation (and covariance) up to
-    the end of the message (what a complete message still holds: a twist, the
-    Imu's rates).
-    """
-
-    type_name: str
-    header: bool
-    child_frame: bool
-    skip: int
-    width: int
-    covariance_size: int = 0
-    tail: int = 0
-
-
-CDR_LAYOUTS: dict[str, CdrLayout] = {
-    layout.type_name: layout
-    for layout in (
-        CdrLayout('geometry_msgs/msg/Pose', False, False, 3, 4),
-        CdrLayout('geometry_msgs/msg/PoseStamped', True, False, 3, 4),
-        CdrLayout(
-            'geometry_msgs/msg/PoseWithCovariance',
-            False,
-            False,
-            3,
-            4,
-            messages.POSE_COVARIANCE_SIZE,
-        ),
-        CdrLayout(
-            'geometry_msgs/msg/PoseWithCovarianceStamped',
-            True,
-            False,
-            3,
-            4,
-            messages.POSE_COVARIANCE_SIZE,
-        ),
-        CdrLayout('geometry_msgs/msg/Quaternion', False, False, 0, 4),
-        CdrLayout('geometry_msgs/msg/QuaternionStamped', True, False, 0, 4),
-        CdrLayout('geometry_msgs/msg/Transform', False, False, 3, 4),
-        CdrLayout(TRANSFORM_STAMPED_TYPE, True, True, 3, 4),
-        # Imu: angular_velocity, its covariance, linear_acceleration, its covariance follow.
-        CdrLayout(
-            'sensor_msgs/msg/Imu', True, False, 0, 4, messages.ORIENTATION_COVARIANCE_SIZE, 24
-        ),
-        # Odometry: the twist (6) and its covariance (36) follow.
-        CdrLayout('nav_msgs/msg/Odometry', True, True, 3, 4, messages.POSE_COVARIANCE_SIZE, 42),
-        CdrLayout('geometry_msgs/msg/Vector3', False, False, 0, 3),
-        CdrLayout('geometry_msgs/msg/Vector3Stamped', True, False, 0, 3),
-    )
-}
 
 _UINT32 = {order: struct.Struct(order + 'I') for order in '<>'}
 _STAMP = {order: struct.Struct(order + 'iI') for order in '<>'}
@@ -190,7 +128,7 @@ def string_at(raw: bytes, position: int, order: str) -> tuple[str, int]:
 
 
 def scan(
-    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
+    raw: bytes, layout: Layout, order: str, position: int = 0, covariance: bool = False
 ) -> tuple[int, int, Optional[tuple[int, int]], tuple, Optional[list[float]], int]:
     """
     Walk one message of ``layout`` starting at ``position``.
@@ -203,11 +141,11 @@ def scan(
     ``position``.  Raises CdrError, or struct.error when the bytes end early.
     """
     header_start = header_end = position
-    if layout.header:
+    if layout.stamped:
         header_start = align(position, UINT32_SIZE)
         header_end = position = _string_end(raw, header_start + STAMP_SIZE, order)
     child = None
-    if layout.child_frame:
+    if layout.child_frame is not None:
         start = align(position, UINT32_SIZE)
         position = _string_end(raw, start, order)
         child = (start, position)
@@ -222,14 +160,14 @@ def scan(
             f'{order}{layout.covariance_size}d', raw, ENCAPSULATION_HEADER_SIZE + position
         )
         block = [
-            stored[index] for index in messages.rotation_block_indices(layout.covariance_size)
+            stored[index] for index in rotation_block_indices(layout.covariance_size)
         ]
         position += FLOAT64_SIZE * layout.covariance_size
     return header_start, header_end, child, values, block, position
 
 
 def decode_one(
-    raw: bytes, layout: CdrLayout, order: str, position: int = 0, covariance: bool = False
+    raw: bytes, layout: Layout, order: str, position: int = 0, covariance: bool = False
 ) -> tuple:
     """Decode one message: (sec, nanosec, frame_id, child_frame, values, covariance, end)."""
     header_start, _header_end, child, values, block, end = scan(
@@ -237,7 +175,7 @@ def decode_one(
     )
     sec = nanosec = 0
     frame_id = child_frame = ''
-    if layout.header:
+    if layout.stamped:
         sec, nanosec = _STAMP[order].unpack_from(raw, ENCAPSULATION_HEADER_SIZE + header_start)
         frame_id, _ = string_at(raw, header_start + STAMP_SIZE, order)
     if child is not None:
@@ -259,7 +197,7 @@ class RawReader:
     deserializing); the caller then deserializes the message the ordinary way.
     """
 
-    def __init__(self, layout: CdrLayout, covariance: bool = False) -> None:
+    def __init__(self, layout: Layout, covariance: bool = False) -> None:
         self.layout = layout
         self.covariance = covariance and layout.covariance_size > 0
         # What follows the last value read, to the end of a complete message.
@@ -278,7 +216,7 @@ class RawReader:
             raise CdrError(str(error)) from None
         if ENCAPSULATION_HEADER_SIZE + position + self._rest != len(raw):
             raise CdrError('not the size of the message its strings make')
-        if not self.layout.header:
+        if not self.layout.stamped:
             return None, values, block
         frame_start = ENCAPSULATION_HEADER_SIZE + start + HEADER_STRING_OFFSET
         _check_text(raw, frame_start, ENCAPSULATION_HEADER_SIZE + end)
@@ -312,7 +250,7 @@ def encode_header(sec: int, nanosec: int, frame_id: str) -> bytes:
 
 _VECTOR3 = struct.Struct('<3d')
 _QUATERNION = struct.Struct('<4d')
-_COVARIANCE = struct.Struct('<9d')
+_COVARIANCE = struct.Struct(f'<{ROTATION_COVARIANCE_SIZE}d')
 
 
 def _start(header: bytes) -> bytes:

@@ -27,11 +27,10 @@ rclpy or rosbags at import time.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import import_module
 import re
 from typing import Any, Callable, Iterator, Optional, Sequence, Union
 
-from .messages import canonical_type_name
+from .layouts import canonical_type_name
 
 QUATERNION_TYPE = 'geometry_msgs/msg/Quaternion'
 HEADER_FIELD = 'header'
@@ -155,27 +154,6 @@ def find_quaternion_paths(type_name: str, list_fields: FieldLister) -> list[str]
     return found
 
 
-def choose_quaternion_path(
-    type_name: str, list_fields: FieldLister, requested: Optional[str] = None
-) -> FieldPath:
-    """
-    Choose the one quaternion path to use: ``requested``, or the type's only one.
-
-    Else a clear error listing the choices.
-    """
-    if requested:
-        return parse_field_path(requested)
-    paths = find_quaternion_paths(type_name, list_fields)
-    if len(paths) == 1:
-        return parse_field_path(paths[0]) if paths[0] else ()
-    if not paths:
-        raise FieldPathError(f'{type_name} has no geometry_msgs/Quaternion field')
-    raise FieldPathError(
-        f'{type_name} has {len(paths)} geometry_msgs/Quaternion fields; '
-        f'name one: {", ".join(paths)}'
-    )
-
-
 def check_quaternion_path(type_name: str, path: FieldPath, list_fields: FieldLister) -> None:
     """
     Raise FieldPathError unless ``path`` leads to a geometry_msgs/Quaternion.
@@ -252,30 +230,6 @@ def element_topic(topic: str, indices: Sequence[int], child_frame: Optional[str]
     name = _NOT_IN_NAME.sub('_', child_frame).strip('/') or '_'
     name = '/'.join(f'_{part}' if part[:1].isdigit() else part for part in name.split('/') if part)
     return f'{base}/{name}'
-
-
-_ARRAY_SUFFIX = re.compile(r'^(?:sequence<(?P<seq>[^,>]+)(?:,\s*\d+)?>|(?P<arr>[^\[]+)\[\d*\])$')
-
-
-def rclpy_field_lister(type_name: str) -> list[tuple[str, str, bool]]:
-    """List the message-typed fields of a generated message class (what the node sees), by type."""
-    cls = message_class(type_name)
-    fields = []
-    for field_name, field_type in cls.get_fields_and_field_types().items():
-        match = _ARRAY_SUFFIX.match(field_type)
-        inner = (match.group('seq') or match.group('arr')) if match else field_type
-        if '/' in inner:
-            fields.append((field_name, inner, match is not None))
-    return fields
-
-
-def message_class(type_name: str) -> Any:
-    """Return the generated class of 'pkg/msg/Name' (or 'pkg/Name'); ImportError if absent."""
-    package, _, name = canonical_type_name(type_name).split('/')
-    try:
-        return getattr(import_module(f'{package}.msg'), name)
-    except AttributeError:
-        raise ImportError(f'{package}.msg has no message {name}') from None
 
 
 def typestore_field_lister(typestore: Any) -> FieldLister:
