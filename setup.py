@@ -40,9 +40,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'rotation_converter_node = rotation_converter.entry_points:node_main',
+            'rotation_converter_node = rotation_converter.cli.entry_points:node_main',
             'rotation_converter = rotation_converter.cli:main',
-            'rotation_converter_bag = rotation_converter.entry_points:bag_main',
+            'rotation_converter_bag = rotation_converter.cli.entry_points:bag_main',
         ],
     },
 )

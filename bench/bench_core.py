@@ -112,7 +112,7 @@ def main() -> int:
         ),
         (
             'quat -> rotvec',
-            lambda: rc.quat_to_rotvec(q),
+            lambda: rc.quat_to_rotation_vector(q),
             lambda: Rotation.from_quat(q).as_rotvec(),
         ),
     ]
@@ -138,7 +138,7 @@ def main() -> int:
     one = tuple(q[0].tolist())
     one_wxyz = (one[3], one[0], one[1], one[2])
     one_euler = tuple(euler[0].tolist())
-    one_rotvec = tuple(rc.quat_to_rotvec(one).tolist())
+    one_rotvec = tuple(rc.quat_to_rotation_vector(one).tolist())
     rotvec_angle = math.sqrt(sum(v * v for v in one_rotvec))
     single_cases = [
         (
@@ -161,7 +161,7 @@ def main() -> int:
         ),
         (
             'rotvec -> quat',
-            lambda: rc.rotvec_to_quat(one_rotvec),
+            lambda: rc.rotation_vector_to_quat(one_rotvec),
             lambda: Rotation.from_rotvec(one_rotvec).as_quat(),
             lambda: t3_quat.axangle2quat(one_rotvec, rotvec_angle),
         ),

@@ -215,7 +215,7 @@ def core_accepts(type_name, topic, msg):
         layout = messages.layout_for(type_name)
         value = layout.get_value(msg)
         if type_name in messages.VECTOR_LAYOUTS:
-            core.rotvec_to_quat((value.x, value.y, value.z))
+            core.rotation_vector_to_quat((value.x, value.y, value.z))
         else:
             q = (value.x, value.y, value.z, value.w)
             core.quat_canonical(q)

@@ -23,7 +23,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 from rotation_converter.bag import read_orientations
-from rotation_converter.tables import read_metadata
+from rotation_converter.files.tables import read_metadata
 
 
 @pytest.fixture(scope='module')

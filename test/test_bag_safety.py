@@ -42,8 +42,8 @@ import numpy as np
 import pytest
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.typesys import get_typestore, Stores
-from rotation_converter.bag.atomic import AtomicFile, publish_all
-from rotation_converter.bag.errors import BagError
+from rotation_converter.files.atomic import AtomicFile, publish_all
+from rotation_converter.files.errors import BagError
 
 BASE_NS = 1_700_000_000 * 10**9
 MESSAGES = 60

@@ -31,7 +31,8 @@ import numpy as np
 import pytest
 import rotation_converter.core as rc
 
-pytestmark = pytest.mark.filterwarnings('error')
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = [pytest.mark.np126, pytest.mark.filterwarnings('error')]
 
 # Integer-valued numbers, so that every spelling (ints included) is the same input.
 QUAT = (1, 2, 3, 4)
@@ -58,6 +59,7 @@ CASES = {
     'axis_angle_to_euler': ((AXIS, ANGLE), (AXIS_2, ANGLE_2), {'axes': 'rzxz'}),
     'axis_angle_to_matrix': ((AXIS, ANGLE), (AXIS_2, ANGLE_2), {}),
     'axis_angle_to_quat': ((AXIS, ANGLE), (AXIS_2, ANGLE_2), {'degrees': True}),
+    'axis_angle_to_rotation_vector': ((AXIS, ANGLE), (AXIS_2, ANGLE_2), {'degrees': True}),
     'convert': (('axis_angle', AXIS_ANGLE_VALUES), None, {}),
     'covariance_available': ((COVARIANCE,), (COVARIANCE_2,), {}),
     'euler_covariance': ((UNIT_QUAT, COVARIANCE), (UNIT_QUAT_2, COVARIANCE_2), {}),
@@ -70,12 +72,12 @@ CASES = {
     'euler_to_euler': ((EULER, 'sxyz', 'ryxy'), (EULER_2, 'sxyz', 'ryxy'), {}),
     'euler_to_matrix': ((EULER,), (EULER_2,), {'axes': 'rzyx'}),
     'euler_to_quat': ((EULER,), (EULER_2,), {'degrees': True}),
-    'euler_to_rotvec': ((EULER,), (EULER_2,), {}),
+    'euler_to_rotation_vector': ((EULER,), (EULER_2,), {}),
     'gimbal_lock': ((QUAT,), (QUAT_2,), {'normalize': True}),
     'matrix_to_axis_angle': ((MATRIX,), (MATRIX_2,), {'degrees': True}),
     'matrix_to_euler': ((MATRIX,), (MATRIX_2,), {}),
     'matrix_to_quat': ((MATRIX,), (MATRIX_2,), {}),
-    'matrix_to_rotvec': ((MATRIX,), (MATRIX_2,), {}),
+    'matrix_to_rotation_vector': ((MATRIX,), (MATRIX_2,), {}),
     'quat_canonical': ((QUAT,), (QUAT_2,), {'normalize': True}),
     'quat_conjugate': ((QUAT,), (QUAT_2,), {}),
     'quat_from_representation': (('euler', EULER), None, {}),
@@ -87,10 +89,11 @@ CASES = {
     'quat_to_euler': ((QUAT,), (QUAT_2,), {'normalize': True, 'axes': 'szxz'}),
     'quat_to_euler_with_gimbal_lock': ((QUAT,), (QUAT_2,), {'normalize': True}),
     'quat_to_matrix': ((QUAT,), (QUAT_2,), {'normalize': True}),
-    'quat_to_rotvec': ((QUAT,), (QUAT_2,), {'normalize': True, 'degrees': True}),
-    'rotvec_to_euler': ((ROTVEC,), (ROTVEC_2,), {}),
-    'rotvec_to_matrix': ((ROTVEC,), (ROTVEC_2,), {}),
-    'rotvec_to_quat': ((ROTVEC,), (ROTVEC_2,), {}),
+    'quat_to_rotation_vector': ((QUAT,), (QUAT_2,), {'normalize': True, 'degrees': True}),
+    'rotation_vector_to_euler': ((ROTVEC,), (ROTVEC_2,), {}),
+    'rotation_vector_to_matrix': ((ROTVEC,), (ROTVEC_2,), {}),
+    'rotation_vector_to_quat': ((ROTVEC,), (ROTVEC_2,), {}),
+    'rotation_vector_to_axis_angle': ((ROTVEC,), (ROTVEC_2,), {'degrees': True}),
     'unwrap_angles': ((EULER,), (EULER_2,), {'degrees': True}),
 }
 # Public functions that take no numbers.
@@ -155,7 +158,17 @@ def leaves(result):
 
 def test_every_public_function_has_a_case():
     functions = {name for name in rc.__all__ if inspect.isfunction(getattr(rc, name))}
-    assert functions - NOT_NUMERIC == set(CASES)
+    assert functions - NOT_NUMERIC - set(rc.ROTVEC_ALIASES) == set(CASES)
+
+
+def test_the_old_rotation_vector_names_are_the_same_functions():
+    assert sorted(rc.ROTVEC_ALIASES) == [
+        'euler_to_rotvec', 'matrix_to_rotvec', 'quat_to_rotvec', 'rotvec_to_euler',
+        'rotvec_to_matrix', 'rotvec_to_quat',
+    ]
+    for old, function in rc.ROTVEC_ALIASES.items():
+        assert getattr(rc, old) is function
+        assert function.__name__ == old.replace('rotvec', 'rotation_vector')
 
 
 def test_the_example_of_the_angle_is_a_float_however_written():

@@ -131,7 +131,7 @@ def test_every_reader_sees_one_table(converted):
 
 def test_file_metadata_says_what_the_values_are(converted):
     out, _result = converted
-    from rotation_converter.tables import read_metadata
+    from rotation_converter.files.tables import read_metadata
 
     dataset = ds.dataset(str(out), partitioning='hive')
     one = dataset.files[0]

@@ -15,25 +15,43 @@
 """
 Rosbag post-processing: recorded orientations to Euler angles, axis-angle, ... (rosbags, not ROS).
 
-Command: ``python -m rotation_converter bag INPUT ...`` (see command.py).
-Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series}.
+Command: ``rotation_converter bag INPUT ...`` (rotation_converter/cli/bag.py).
+Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series};
+``convert_bag(inputs, options, csv=..., parquet=..., out_bag=..., plot=...)``
+-> Summary.  The fleet builds on the same public names: ``check_options``,
+``parse_fields``, ``table_layout``, ``block_of`` and ``not_converted_text``.
 """
 
-from .command import main
-from .conversion import Options, TARGETS
-from .errors import BagError
-from .pipeline import convert_bag, read_orientations, Series, Summary, UnreadMessagesWarning
-from .reading import Skipped
+from .bag_output import STORAGES
+from .conversion import Converted, Options, TARGETS
+from .pipeline import (
+    check_options,
+    convert_bag,
+    not_converted_text,
+    read_orientations,
+    Series,
+    Summary,
+    UnreadMessagesWarning,
+)
+from .reading import parse_fields, Skipped
+from .table_output import block_of, table_layout
+from ..files.errors import BagError
 
 __all__ = [
     'BagError',
+    'Converted',
     'Options',
     'Series',
+    'STORAGES',
     'Skipped',
     'Summary',
     'TARGETS',
     'UnreadMessagesWarning',
+    'block_of',
+    'check_options',
     'convert_bag',
-    'main',
+    'not_converted_text',
+    'parse_fields',
     'read_orientations',
+    'table_layout',
 ]

@@ -44,7 +44,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from io import StringIO
 from pathlib import Path
-from typing import Optional, Union
+from typing import Optional, Sequence, Union
 
 import numpy as np
 from rosbags.highlevel import AnyReader
@@ -64,7 +64,6 @@ from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
-from .atomic import AtomicDirectory
 from .conversion import Converted, Options
 from .definitions import (
     AXIS_ANGLE_STAMPED_TYPE,
@@ -72,9 +71,11 @@ from .definitions import (
     output_typestore,
     VECTOR3_STAMPED_TYPE,
 )
-from .errors import BagError
+from .outputs import Needs, RawMessages
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 from .. import core, messages
+from ..files.atomic import AtomicDirectory
+from ..files.errors import BagError, Named, ParameterError
 from ..messages.fieldpaths import element_topic
 from ..messages.vocabulary import OUTPUT_KINDS
 
@@ -121,14 +122,17 @@ def check_out_bag(path: Path, ros2: bool, storage: Optional[str]) -> None:
             )
         return
     if storage is not None:
-        raise BagError(
-            '--storage',
+        raise ParameterError(
+            'storage',
             f'a ROS 1 input is rewritten as a ROS 1 .bag file (its messages copied as they are), '
             f'not as {storage}',
         )
     if path.suffix != ROS1_SUFFIX:
         raise BagError(
-            str(path), 'a ROS 1 input is rewritten as a ROS 1 bag file: give --out-bag a .bag name'
+            str(path),
+            'a ROS 1 input is rewritten as a ROS 1 bag file: give ',
+            Named('out_bag'),
+            ' a .bag name',
         )
 
 
@@ -240,10 +244,13 @@ def _copy_key(connection: Connection) -> tuple:
 class BagOutput:
     """The output bag (a ROS 2 folder, or a ROS 1 .bag file), staged until publish."""
 
+    needs = Needs(euler=True, axis_angle=True, raw=True)
+
     def __init__(
         self, path: Path, storage: Optional[str], reader: AnyReader, options: Options
     ) -> None:
         self.ros1 = not reader.is2
+        self.path = path
         self.target = AtomicDirectory(path)
         self.storage = 'ros1' if self.ros1 else storage
         self.reader = reader
@@ -305,6 +312,16 @@ class BagOutput:
                 latching=ext.latching,
             )
         return self.writer.add_copy(conn, self.reader.typestore)
+
+    def describe(self) -> str:
+        """Return the path, the messages written and the storage."""
+        return f'{self.path} ({self.messages_written} messages, {self.storage})'
+
+    def write(self, raw: RawMessages, converted: Sequence[Converted]) -> None:
+        """Copy one chunk's messages of the input, then write its converted series' messages."""
+        self.write_raw(raw)
+        for item in converted:
+            self.write_converted(item)
 
     def write_raw(self, raw: list[tuple[Connection, int, bytes]]) -> None:
         """Copy input messages as they are."""

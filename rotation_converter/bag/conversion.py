@@ -39,7 +39,7 @@ from ..messages.vocabulary import VECTOR_INPUTS  # noqa: F401
 
 QUATERNION_COLUMNS = ('qx', 'qy', 'qz', 'qw')
 AXIS_ANGLE_COLUMNS = ('axis_x', 'axis_y', 'axis_z', 'angle')
-ROTATION_VECTOR_COLUMNS = ('rotvec_x', 'rotvec_y', 'rotvec_z')
+ROTATION_VECTOR_COLUMNS = ('rotation_vector_x', 'rotation_vector_y', 'rotation_vector_z')
 MATRIX_COLUMNS = tuple(f'm{row}{col}' for row in range(3) for col in range(3))
 STD_SUFFIX = '_std'
 EULER_ANGLES = 3
@@ -129,7 +129,7 @@ class Converter:
             return core.quat_canonical(rows.values, normalize=opts.normalize, invalid='nan')
         if opts.vector_input == 'euler':
             return core.euler_to_quat(rows.values, opts.axes, opts.degrees, invalid='nan')
-        return core.rotvec_to_quat(rows.values, opts.degrees, invalid='nan')
+        return core.rotation_vector_to_quat(rows.values, opts.degrees, invalid='nan')
 
     def convert(
         self, rows: Rows, *, want_euler: bool = False, want_axis_angle: bool = False
@@ -156,7 +156,7 @@ class Converter:
         elif opts.to == 'axis_angle':
             values = np.column_stack(core.quat_to_axis_angle(quat, opts.degrees, invalid='nan'))
         elif opts.to == 'rotation_vector':
-            values = core.quat_to_rotvec(quat, opts.degrees, invalid='nan')
+            values = core.quat_to_rotation_vector(quat, opts.degrees, invalid='nan')
         elif opts.to == 'quaternion':
             values = quat
             if opts.unwrap and len(quat):

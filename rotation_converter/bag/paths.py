@@ -39,7 +39,7 @@ from pathlib import Path
 import secrets
 from typing import Optional
 
-from .errors import BagError
+from ..files.errors import Named, ParameterError
 
 __all__ = ['NamedPath', 'check_paths']
 
@@ -48,15 +48,16 @@ SQLITE_SIDECARS = ('-wal', '-shm', '-journal')
 CASE_PROBE_BYTES = 4
 
 
-@dataclass(frozen=True)
-class NamedPath:
-    """A path as the user gave it, with the option that names it (``--csv``, or ``INPUT``)."""
+class NamedPath(Named):
+    """A path as the caller gave it, with the parameter that names it (``csv``, or ``inputs``)."""
 
-    option: str
-    path: Path
+    def __init__(self, parameter: str, path: Path) -> None:
+        super().__init__(parameter, path)
 
-    def __str__(self) -> str:
-        return f'{self.option} {self.path}'
+    @property
+    def path(self) -> Path:
+        """Return the path."""
+        return self.value
 
 
 def _identity(path: Path) -> Optional[tuple[int, int]]:
@@ -174,22 +175,22 @@ def _check_output(output: NamedPath, inputs: Sequence[_Input]) -> None:
     ancestors = _ancestors(output.path)
     for item in inputs:
         if identity == item.identity:
-            raise BagError(
-                str(output),
+            raise ParameterError(
+                output,
                 f'is the input {item.named.path}{_resolution(output.path, item.named.path)}; '
                 'refusing to write over it',
             )
         for member_identity, member in item.members:
             if identity == member_identity:
-                raise BagError(
-                    str(output),
+                raise ParameterError(
+                    output,
                     f'is {member}, part of the input {item.named.path}; refusing to write over it',
                 )
         if item.folder is not None:
             folder_identity, folder = item.folder
             if folder_identity in ancestors:
-                raise BagError(
-                    str(output),
+                raise ParameterError(
+                    output,
                     f'lies inside the input bag folder {folder}{_real(output.path)}; '
                     'refusing to write into it',
                 )
@@ -198,30 +199,34 @@ def _check_output(output: NamedPath, inputs: Sequence[_Input]) -> None:
 def _check_outputs(outputs: Sequence[NamedPath]) -> None:
     for first, second in combinations(outputs, 2):
         if _same_file(first.path, second.path):
-            raise BagError(
-                str(first),
-                f'is the same file as {second}{_resolution(first.path, second.path)}; '
-                'give each output its own path',
+            raise ParameterError(
+                first,
+                'is the same file as ',
+                second,
+                f'{_resolution(first.path, second.path)}; give each output its own path',
             )
         for outer, inner in ((first, second), (second, first)):
-            if outer.option == '--out-bag' and _inside(inner.path, outer.path):
-                raise BagError(str(inner), f'lies inside {outer}; give it a path of its own')
+            if outer.parameter == 'out_bag' and _inside(inner.path, outer.path):
+                raise ParameterError(inner, 'lies inside ', outer, '; give it a path of its own')
 
 
 def _check_inputs(inputs: Sequence[_Input]) -> None:
     for first, second in combinations(inputs, 2):
         if first.identity == second.identity:
-            raise BagError(
-                str(second.named),
-                f'is {first.named} again{_resolution(first.named.path, second.named.path)}; '
+            raise ParameterError(
+                second.named,
+                'is ',
+                first.named,
+                f' again{_resolution(first.named.path, second.named.path)}; '
                 'give each bag once (its messages would be read twice)',
             )
         for outer, inner in ((first, second), (second, first)):
             if outer.named.path.is_dir() and outer.identity in _ancestors(inner.named.path):
-                raise BagError(
-                    str(inner.named),
-                    f'is part of {outer.named}; give each bag once '
-                    '(its messages would be read twice)',
+                raise ParameterError(
+                    inner.named,
+                    'is part of ',
+                    outer.named,
+                    '; give each bag once (its messages would be read twice)',
                 )
 
 
@@ -229,7 +234,7 @@ def check_paths(inputs: Sequence[Path], outputs: Sequence[NamedPath]) -> None:
     """Raise BagError for an input given twice, an output in an input, or colliding outputs."""
     described = [
         item
-        for item in (_describe(NamedPath('INPUT', Path(path))) for path in inputs)
+        for item in (_describe(NamedPath('inputs', Path(path))) for path in inputs)
         if item is not None
     ]
     _check_inputs(described)

@@ -22,7 +22,7 @@ converted series as numpy arrays for post-processing in Python.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
@@ -32,7 +32,6 @@ import warnings
 
 import numpy as np
 
-from .atomic import publish_all
 from .bag_output import BagOutput, check_out_bag, input_storage, STORAGES
 from .conversion import (
     Converted,
@@ -43,7 +42,7 @@ from .conversion import (
     value_columns,
     VECTOR_INPUTS,
 )
-from .errors import BagError
+from .outputs import BagToolOutput
 from .paths import check_paths, NamedPath
 from .plot import PlotOutput
 from .reading import (
@@ -55,11 +54,14 @@ from .reading import (
     select_topics,
     SeriesKey,
     Skipped,
+    TopicSource,
     UNREAD,
     unread_topics,
 )
 from .table_output import CsvOutput, ParquetOutput, table_layout
 from .. import core
+from ..files.atomic import publish_all
+from ..files.errors import Named, ParameterError
 
 __all__ = [
     'Series',
@@ -224,30 +226,37 @@ def not_converted_text(skipped: Sequence[Skipped]) -> str:
 
 
 def check_options(options: Options) -> None:
-    """Raise BagError('option', ...) for a target, axes or vector input that does not exist."""
+    """
+    Raise ParameterError for a target, axes or vector input that does not exist.
+
+    The error names the Options field at fault ('to', 'axes', ...).
+    """
     if options.to not in TARGETS:
-        raise BagError(
-            '--to', f'unknown representation {options.to!r}: expected one of {", ".join(TARGETS)}'
+        raise ParameterError(
+            'to', f'unknown representation {options.to!r}: expected one of {", ".join(TARGETS)}'
         )
     if options.vector_input is not None and options.vector_input not in VECTOR_INPUTS:
-        raise BagError(
-            '--vector-input',
+        raise ParameterError(
+            'vector_input',
             f'expected one of {", ".join(VECTOR_INPUTS)}, got {options.vector_input!r}',
         )
     try:
         core.euler_convention(options.axes)
     except core.ConversionError as exc:
-        raise BagError('--axes', str(exc)) from None
+        raise ParameterError('axes', str(exc)) from None
     if options.covariance_interpretation not in core.INTERPRETATIONS:
-        raise BagError(
-            '--covariance-interpretation',
+        raise ParameterError(
+            'covariance_interpretation',
             f'expected one of {", ".join(core.INTERPRETATIONS)}, '
             f'got {options.covariance_interpretation!r}',
         )
     if options.covariance and options.to != 'euler':
-        raise BagError(
-            '--covariance',
-            f'standard deviations are of Euler angles: use --to euler, not --to {options.to}',
+        raise ParameterError(
+            'covariance',
+            'standard deviations are of Euler angles: use ',
+            Named('to', 'euler'),
+            ', not ',
+            Named('to', options.to),
         )
 
 
@@ -282,29 +291,11 @@ def convert_bag(
     pieces of every series of one chunk together.
     """
     started = time.perf_counter()
-    check_options(options)
-    paths = [Path(p) for p in inputs]
-    if not paths:
-        raise BagError('INPUT', 'no input bag given')
-    if storage is not None and storage not in STORAGES:
-        raise BagError('--storage', f'expected one of {", ".join(STORAGES)}, got {storage!r}')
-    check_paths(
-        paths,
-        [
-            NamedPath(option, Path(path))
-            for option, path in (
-                ('--csv', csv),
-                ('--parquet', parquet),
-                ('--out-bag', out_bag),
-                ('--plot', plot),
-            )
-            if path is not None
-        ],
-    )
+    paths = _checked_paths(inputs, options, storage, csv, parquet, out_bag, plot)
     summary = Summary([str(p) for p in paths])
     field_paths = parse_fields(fields)
     reader = open_inputs(paths)
-    outputs: list[Any] = []
+    outputs: list[BagToolOutput] = []
     try:
         if out_bag is not None:
             check_out_bag(Path(out_bag), reader.is2, storage)
@@ -316,79 +307,22 @@ def convert_bag(
             field_paths,
             allow_none=out_bag is not None or allow_empty,
         )
-        sources = selection.sources
-        csv_out = parquet_out = bag_out = plot_out = None
-        if csv is not None:
-            csv_out = CsvOutput(Path(csv), table_layout(options))
-            outputs.append(csv_out)
-            csv_out.create()
-        if parquet is not None:
-            parquet_out = ParquetOutput(Path(parquet), table_layout(options))
-            outputs.append(parquet_out)
-            parquet_out.create()
-        if out_bag is not None:
-            bag_out = BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
-            outputs.append(bag_out)
-            bag_out.create()
-        if plot is not None:
-            plot_out = PlotOutput(
-                Path(plot),
-                core.euler_angle_names(options.axes),
-                options.degrees,
-                core.euler_convention(options.axes).name,
-                options.covariance,
-            )
-            outputs.append(plot_out)
-            plot_out.create()
-        selected = {source.topic for source in sources}
-        total = sum(
-            c.msgcount for c in reader.connections if bag_out is not None or c.topic in selected
-        )
-        converter = Converter(options)
-        seen: dict[SeriesKey, str] = {}
-        read: Counter[str] = Counter()
-        chunks = iter_chunks(
+        plot_out = None
+        for output in _outputs(paths, reader, options, csv, parquet, out_bag, storage, plot):
+            outputs.append(output)
+            output.create()
+            plot_out = output if isinstance(output, PlotOutput) else plot_out
+        copy_all = any(output.needs.raw for output in outputs)
+        read = _convert_chunks(
             reader,
             paths,
-            sources,
-            copy_all=bag_out is not None,
-            chunk_messages=chunk_messages,
-            covariance=options.covariance,
+            selection.sources,
+            options,
+            outputs,
+            summary,
+            _Sinks(sink, chunk_sink, progress),
+            chunk_messages,
         )
-        for chunk in chunks:
-            if bag_out is not None:
-                bag_out.write_raw(chunk.raw)
-            converted = [
-                converter.convert(
-                    rows,
-                    want_euler=plot_out is not None or bag_out is not None,
-                    want_axis_angle=bag_out is not None,
-                )
-                for rows in chunk.rows
-            ]
-            for item in converted:
-                seen.setdefault(item.rows.key, item.rows.source.topic)
-                if item.std is not None:
-                    summary.covariances += int((~np.isnan(item.std).all(axis=1)).sum())
-                summary.samples += int(len(item.bad) - item.bad.sum())
-                summary.rejected += int(item.bad.sum())
-                if item.gimbal_lock is not None:
-                    summary.gimbal_locks += int(item.gimbal_lock.sum())
-                if bag_out is not None:
-                    bag_out.write_converted(item)
-                if plot_out is not None:
-                    plot_out.add(item)
-                if sink is not None:
-                    sink(item)
-            for table_out in (csv_out, parquet_out):
-                if table_out is not None:
-                    table_out.write(converted)
-            if chunk_sink is not None:
-                chunk_sink(converted)
-            summary.messages_read += chunk.messages_read
-            read.update(chunk.per_topic)
-            if progress is not None:
-                progress(summary.messages_read, total)
         for output in outputs:
             output.finish()
         publish_all([output.target for output in outputs])
@@ -396,32 +330,23 @@ def convert_bag(
             reader,
             paths,
             read,
-            [c.topic for c in reader.connections] if bag_out is not None else selected,
+            [c.topic for c in reader.connections]
+            if copy_all
+            else {source.topic for source in selection.sources},
         )
         summary.not_converted = [*selection.skipped, *unread]
         summary.notes = [
             *selection.notes,
             *(f'{item.topic}: {item.detail}' for item in unread),
         ]
-        if not sources and bag_out is not None:
+        if not selection.sources and out_bag is not None:
             summary.notes.append(
                 'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
                 'Vector3(Stamped) with --vector-input): the output bag is a copy of the input'
             )
         if plot_out is not None:
             summary.notes.extend(f'--plot {plot}: not drawn: {note}' for note in plot_out.notes)
-        summary.series = list(seen)
-        summary.topics = list(dict.fromkeys(seen.values()))
-        if csv_out is not None:
-            summary.outputs.append(f'{csv} ({csv_out.rows} rows)')
-        if parquet_out is not None:
-            summary.outputs.append(f'{parquet} ({parquet_out.rows} rows)')
-        if bag_out is not None:
-            summary.outputs.append(
-                f'{out_bag} ({bag_out.messages_written} messages, {bag_out.storage})'
-            )
-        if plot_out is not None:
-            summary.outputs.append(str(plot))
+        summary.outputs.extend(output.describe() for output in outputs)
     except BaseException:
         for output in outputs:
             output.discard()
@@ -430,6 +355,134 @@ def convert_bag(
         reader.close()
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+def _checked_paths(
+    inputs: Sequence[PathArg],
+    options: Options,
+    storage: Optional[str],
+    csv: Optional[PathArg],
+    parquet: Optional[PathArg],
+    out_bag: Optional[PathArg],
+    plot: Optional[PathArg],
+) -> list[Path]:
+    """Check the options and every path before anything is opened; return the input paths."""
+    check_options(options)
+    paths = [Path(p) for p in inputs]
+    if not paths:
+        raise ParameterError('inputs', 'no input bag given')
+    if storage is not None and storage not in STORAGES:
+        raise ParameterError('storage', f'expected one of {", ".join(STORAGES)}, got {storage!r}')
+    check_paths(
+        paths,
+        [
+            NamedPath(parameter, Path(path))
+            for parameter, path in (
+                ('csv', csv),
+                ('parquet', parquet),
+                ('out_bag', out_bag),
+                ('plot', plot),
+            )
+            if path is not None
+        ],
+    )
+    return paths
+
+
+def _outputs(
+    paths: Sequence[Path],
+    reader: Any,
+    options: Options,
+    csv: Optional[PathArg],
+    parquet: Optional[PathArg],
+    out_bag: Optional[PathArg],
+    storage: Optional[str],
+    plot: Optional[PathArg],
+) -> Iterator[BagToolOutput]:
+    """Yield the outputs asked for, not created yet, in the order of the summary."""
+    if csv is not None:
+        yield CsvOutput(Path(csv), table_layout(options))
+    if parquet is not None:
+        yield ParquetOutput(Path(parquet), table_layout(options))
+    if out_bag is not None:
+        yield BagOutput(Path(out_bag), storage or input_storage(paths), reader, options)
+    if plot is not None:
+        yield PlotOutput(
+            Path(plot),
+            core.euler_angle_names(options.axes),
+            options.degrees,
+            core.euler_convention(options.axes).name,
+            options.covariance,
+        )
+
+
+@dataclass(frozen=True)
+class _Sinks:
+    """Who else gets the converted chunks: per piece, per chunk, and the progress."""
+
+    piece: Optional[Callable[[Converted], None]] = None
+    chunk: Optional[Callable[[Sequence[Converted]], None]] = None
+    progress: Optional[ProgressCallback] = None
+
+
+def _convert_chunks(
+    reader: Any,
+    paths: Sequence[Path],
+    sources: Sequence[TopicSource],
+    options: Options,
+    outputs: Sequence[BagToolOutput],
+    summary: Summary,
+    sinks: _Sinks,
+    chunk_messages: int,
+) -> Counter[str]:
+    """Read, convert and write every chunk; count into ``summary``; return messages per topic."""
+    copy_all = any(output.needs.raw for output in outputs)
+    want_euler = any(output.needs.euler for output in outputs)
+    want_axis_angle = any(output.needs.axis_angle for output in outputs)
+    selected = {source.topic for source in sources}
+    total = sum(c.msgcount for c in reader.connections if copy_all or c.topic in selected)
+    converter = Converter(options)
+    seen: dict[SeriesKey, str] = {}
+    read: Counter[str] = Counter()
+    chunks = iter_chunks(
+        reader,
+        paths,
+        sources,
+        copy_all=copy_all,
+        chunk_messages=chunk_messages,
+        covariance=options.covariance,
+    )
+    for chunk in chunks:
+        converted = [
+            converter.convert(rows, want_euler=want_euler, want_axis_angle=want_axis_angle)
+            for rows in chunk.rows
+        ]
+        for item in converted:
+            seen.setdefault(item.rows.key, item.rows.source.topic)
+            _count(summary, item)
+            if sinks.piece is not None:
+                sinks.piece(item)
+        for output in outputs:
+            output.write(chunk.raw, converted)
+        if sinks.chunk is not None:
+            sinks.chunk(converted)
+        summary.messages_read += chunk.messages_read
+        read.update(chunk.per_topic)
+        if sinks.progress is not None:
+            sinks.progress(summary.messages_read, total)
+    summary.series = list(seen)
+    summary.topics = list(dict.fromkeys(seen.values()))
+    return read
+
+
+def _count(summary: Summary, item: Converted) -> None:
+    """Add one converted piece's samples, rejections, covariances and gimbal locks."""
+    if item.std is not None:
+        summary.covariances += int((~np.isnan(item.std).all(axis=1)).sum())
+    summary.samples += int(len(item.bad) - item.bad.sum())
+    summary.rejected += int(item.bad.sum())
+    if item.gimbal_lock is not None:
+        summary.gimbal_locks += int(item.gimbal_lock.sum())
 
 
 def read_orientations(

@@ -42,10 +42,11 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from .atomic import AtomicFile
 from .conversion import Converted
-from .errors import BagError
+from .outputs import Needs, RawMessages
 from .reading import NANOSECONDS_PER_SECOND, SeriesKey
+from ..files.atomic import AtomicFile
+from ..files.errors import BagError
 
 __all__ = ['PLOT_MAX_SERIES', 'PLOT_MAX_TOPICS', 'PlotOutput']
 
@@ -155,6 +156,8 @@ def _isolated(values: np.ndarray) -> np.ndarray:
 class PlotOutput:
     """Collects Euler angles per series while the bag is read, then draws the PNG."""
 
+    needs = Needs(euler=True)
+
     def __init__(
         self,
         path: Path,
@@ -163,6 +166,7 @@ class PlotOutput:
         axes: str,
         covariance: bool = False,
     ) -> None:
+        self.path = path
         self.target = AtomicFile(path)
         self.covariance = covariance
         self.angle_names = tuple(angle_names)
@@ -175,6 +179,15 @@ class PlotOutput:
     def create(self) -> None:
         """Check early that the file can be written."""
         self.target.create()
+
+    def describe(self) -> str:
+        """Return the path."""
+        return str(self.path)
+
+    def write(self, raw: RawMessages, converted: Sequence[Converted]) -> None:
+        """Keep (a bounded sample of) one chunk of every series."""
+        for item in converted:
+            self.add(item)
 
     def add(self, converted: Converted) -> None:
         """Keep (a bounded sample of) one chunk of one series."""

@@ -40,8 +40,8 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
 
 from .definitions import reference_typestore
-from .errors import BagError
 from .. import messages
+from ..files.errors import BagError, Named, ParameterError
 from ..messages import batch
 from ..messages.cdr import CdrError
 from ..messages.fieldpaths import (
@@ -231,15 +231,17 @@ def parse_fields(fields: Optional[Any]) -> dict[str, FieldPath]:
             try:
                 pairs.append(split_topic_path(str(text), require_path=True))
             except FieldPathError as exc:
-                raise BagError('--field', str(exc)) from None
+                raise ParameterError('fields', str(exc)) from None
     parsed: dict[str, FieldPath] = {}
     for topic, path in pairs:
         if topic in parsed:
-            raise BagError('--field', f'topic {topic!r} is given twice: one field path per topic')
+            raise ParameterError(
+                'fields', f'topic {topic!r} is given twice: one field path per topic'
+            )
         try:
             parsed[topic] = parse_field_path(path)
         except FieldPathError as exc:
-            raise BagError('--field', f'{topic}: {exc}') from None
+            raise ParameterError('fields', f'{topic}: {exc}') from None
     return parsed
 
 
@@ -314,81 +316,105 @@ def select_topics(
     types = topic_types(reader)
     where = describe_inputs(paths)
     fields = dict(fields or {})
+    candidates = _candidates(types, where, topics, fields)
     lister = _lister(reader)
-    for topic in [*(topics or ()), *fields]:
-        if topic not in types:
-            known = ', '.join(sorted(types)) or 'none'
-            raise BagError(where, f'no topic {topic!r} in the bag (its topics: {known})')
-    explicit = bool(topics)
-    candidates = list(dict.fromkeys([*(topics or ()), *fields])) if explicit else sorted(types)
-    for topic in fields:
-        if topic not in candidates:
-            candidates.append(topic)
-    sources: list[TopicSource] = []
-    notes: list[str] = []
-    skipped: list[Skipped] = []
+    selection = Selection([], [], [])
     for topic in candidates:
-        type_name = messages.canonical_type_name(types[topic])
-        asked = explicit or topic in fields
+        asked = bool(topics) or topic in fields
         try:
-            rotation = rotation_source(type_name, lister, fields.get(topic))
-        except SeveralQuaternionFields as exc:
-            problem = (
-                f'topic {topic!r} is {type_name}, which has {len(exc.paths)} '
-                'geometry_msgs/Quaternion fields; '
-                f'choose one with --field {topic}{FIELD_SEPARATOR}PATH, '
-                f'PATH one of: {", ".join(exc.paths)}'
+            rotation = rotation_source(
+                messages.canonical_type_name(types[topic]), lister, fields.get(topic)
             )
-            if asked:
-                raise BagError(where, problem) from None
-            notes.append('left out ' + problem)
-            skipped.append(
-                Skipped(topic, types[topic], SEVERAL_ORIENTATIONS, ', '.join(exc.paths))
-            )
-            continue
         except FieldPathError as exc:
-            # a path that does not fit, no quaternion, a missing definition
-            if topic in fields:
-                raise BagError(
-                    where,
-                    f'--field {topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}: {exc}',
-                ) from None
-            if asked:
-                reason = (
-                    f'no {QUATERNION_TYPE} field' if isinstance(exc, NoQuaternionField) else exc
-                )
-                raise BagError(
-                    where,
-                    f'topic {topic!r} is {types[topic]}, which carries no orientation '
-                    f'({reason}; supported: any type with a geometry_msgs/Quaternion field, '
-                    'and Vector3(Stamped) with --vector-input)',
-                ) from None
-            if isinstance(exc, MissingDefinition):
-                detail = types[topic] + (
-                    '' if exc.type_name == type_name else f', which uses {exc.type_name}'
-                )
-                skipped.append(Skipped(topic, types[topic], NO_DEFINITION, detail))
-            else:
-                skipped.append(Skipped(topic, types[topic], NO_ORIENTATION))
+            _not_selected(selection, exc, topic, types[topic], where, fields, asked)
             continue
         if rotation.kind == VECTOR and vector_input is None:
             if asked:
                 raise BagError(
                     where,
-                    f'topic {topic!r} is {types[topic]}: say what its vectors are with '
-                    '--vector-input rotation_vector|euler',
+                    f'topic {topic!r} is {types[topic]}: say what its vectors are with ',
+                    Named('vector_input', 'rotation_vector|euler'),
                 )
-            else:
-                skipped.append(Skipped(topic, types[topic], VECTOR_ONLY))
+            selection.skipped.append(Skipped(topic, types[topic], VECTOR_ONLY))
             continue
-        sources.append(_source(reader, topic, rotation))
-    if not sources and not allow_none:
+        selection.sources.append(_source(reader, topic, rotation))
+    if not selection.sources and not allow_none:
+        notes = selection.notes
         raise BagError(
             where,
             'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
-            'Vector3(Stamped) with --vector-input)' + (f'; {"; ".join(notes)}' if notes else ''),
+            'Vector3(Stamped) with ',
+            Named('vector_input'),
+            ')' + (f'; {"; ".join(notes)}' if notes else ''),
         )
-    return Selection(sources, notes, skipped)
+    return selection
+
+
+def _candidates(
+    types: Mapping[str, str],
+    where: str,
+    topics: Optional[Sequence[str]],
+    fields: Mapping[str, FieldPath],
+) -> list[str]:
+    """Return the topics to look at: those asked for, else all; BagError for a missing one."""
+    for topic in [*(topics or ()), *fields]:
+        if topic not in types:
+            known = ', '.join(sorted(types)) or 'none'
+            raise BagError(where, f'no topic {topic!r} in the bag (its topics: {known})')
+    if not topics:
+        return sorted(types)
+    return list(dict.fromkeys([*topics, *fields]))
+
+
+def _not_selected(
+    selection: Selection,
+    exc: FieldPathError,
+    topic: str,
+    bag_type: str,
+    where: str,
+    fields: Mapping[str, FieldPath],
+    asked: bool,
+) -> None:
+    """
+    Deal with a topic whose rotation rotation_source cannot place.
+
+    A BagError when the topic was asked for; else the topic is left out and listed in
+    ``selection.skipped`` (with a note when it has several orientations).
+    """
+    type_name = messages.canonical_type_name(bag_type)
+    if isinstance(exc, SeveralQuaternionFields):
+        problem = (
+            f'topic {topic!r} is {type_name}, which has {len(exc.paths)} '
+            'geometry_msgs/Quaternion fields; choose one with '
+        )
+        choice = Named('fields', f'{topic}{FIELD_SEPARATOR}PATH')
+        choices = f', PATH one of: {", ".join(exc.paths)}'
+        if asked:
+            raise BagError(where, problem, choice, choices) from None
+        selection.notes.append(f'left out {problem}--field {choice.value}{choices}')
+        selection.skipped.append(
+            Skipped(topic, bag_type, SEVERAL_ORIENTATIONS, ', '.join(exc.paths))
+        )
+        return
+    # a path that does not fit, no quaternion, a missing definition
+    if topic in fields:
+        field = Named('fields', f'{topic}{FIELD_SEPARATOR}{format_field_path(fields[topic])}')
+        raise BagError(where, field, f': {exc}') from None
+    if asked:
+        reason = f'no {QUATERNION_TYPE} field' if isinstance(exc, NoQuaternionField) else exc
+        raise BagError(
+            where,
+            f'topic {topic!r} is {bag_type}, which carries no orientation '
+            f'({reason}; supported: any type with a geometry_msgs/Quaternion field, '
+            'and Vector3(Stamped) with ',
+            Named('vector_input'),
+            ')',
+        ) from None
+    if isinstance(exc, MissingDefinition):
+        detail = bag_type + ('' if exc.type_name == type_name else f', which uses {exc.type_name}')
+        selection.skipped.append(Skipped(topic, bag_type, NO_DEFINITION, detail))
+    else:
+        selection.skipped.append(Skipped(topic, bag_type, NO_ORIENTATION))
 
 
 def iter_chunks(

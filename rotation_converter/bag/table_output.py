@@ -13,10 +13,10 @@
 # limitations under the License.
 
 """
-The --csv and --parquet outputs: chunks of converted series to rotation_converter.tables.
+The --csv and --parquet outputs: chunks of converted series to rotation_converter.files.tables.
 
 One row per sample, the rows of a chunk merged in receive-time order;
-columns and their text or types as rotation_converter.tables says.  Each
+columns and their text or types as rotation_converter.files.tables says.  Each
 file is written under a hidden temporary name (AtomicFile) that
 ``publish_all`` moves into place with the other outputs.
 """
@@ -29,15 +29,17 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .atomic import AtomicFile
 from .conversion import Converted, Options, std_columns, value_columns
-from .errors import BagError
+from .outputs import Needs, RawMessages
 from .. import core
-from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
+from ..files.atomic import AtomicFile
+from ..files.errors import BagError
+from ..files.tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
 
-ANGLE_COLUMNS = {'angle', 'rotvec_x', 'rotvec_y', 'rotvec_z'}  # angles outside Euler output
+# Angles outside Euler output.
+ANGLE_COLUMNS = {'angle', 'rotation_vector_x', 'rotation_vector_y', 'rotation_vector_z'}
 
 
 def table_layout(options: Options, with_topic: bool = True) -> Layout:
@@ -110,18 +112,25 @@ def _frames(converted: Converted) -> np.ndarray:
 
 
 class _TableOutput:
-    """A file of rows of ``layout``: open(), write(chunk) ..., finish() or discard()."""
+    """A file of rows of ``layout``; the bag tool's output interface (outputs.py)."""
+
+    needs = Needs()
 
     def __init__(self, path: Path, layout: Layout) -> None:
+        self.path = path
         self.target = AtomicFile(path)
         self.layout = layout
         self.rows = 0
+
+    def describe(self) -> str:
+        """Return the path and the rows written."""
+        return f'{self.path} ({self.rows} rows)'
 
     def create(self) -> None:
         """Create the temporary file."""
         self.target.create()
 
-    def write(self, converted: Sequence[Converted]) -> None:
+    def write(self, raw: RawMessages, converted: Sequence[Converted]) -> None:
         """Append the rows of one chunk (all its series, merged in receive-time order)."""
         block = block_of(converted, self.layout)
         if block is None:

@@ -67,7 +67,7 @@ __all__ = [
     'quat_array',
     'quat_is_valid',
     'quat_norm_check',
-    'rotvec_array',
+    'rotation_vector_array',
 ]
 
 INVALID_POLICIES = ('raise', 'nan')
@@ -314,12 +314,13 @@ def describe_axis(axis: Sequence[float], angle: float) -> str:
     )
 
 
-def _describe_rotvec(rotvec: Sequence[float]) -> str:
+def _describe_rotation_vector(rotation_vector: Sequence[float]) -> str:
     """Say why one rotation vector is invalid."""
-    text = f'rotation vector {_fmt(rotvec)}'
-    if not all(math.isfinite(v) for v in rotvec):
+    text = f'rotation vector {_fmt(rotation_vector)}'
+    if not all(math.isfinite(v) for v in rotation_vector):
         return f'{text} has a NaN or Inf component'
-    return f'{text} is too long: its norm {math.hypot(*rotvec):.3g} overflows float64 arithmetic'
+    norm = math.hypot(*rotation_vector)
+    return f'{text} is too long: its norm {norm:.3g} overflows float64 arithmetic'
 
 
 def axis_angle_arrays(
@@ -353,9 +354,11 @@ def axis_angle_arrays(
     return a, theta, norm, bad
 
 
-def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
+def rotation_vector_array(
+    rotation_vector: Any, invalid: str
+) -> tuple[np.ndarray, np.ndarray, Optional[np.ndarray]]:
     """Validate rotation vectors (..., 3): return them, their norms and their bad-row mask."""
-    r = float_array(rotvec, 'rotation vector', (3,))
+    r = float_array(rotation_vector, 'rotation vector', (3,))
     with np.errstate(all='ignore'):
         norm = np.sqrt(np.einsum('...i,...i->...', r, r))
     ok = np.isfinite(norm)
@@ -363,5 +366,7 @@ def rotvec_array(rotvec: Any, invalid: str) -> tuple[np.ndarray, np.ndarray, Opt
         return r, norm, None
     bad = ~ok
     if invalid == 'raise':
-        raise batch_error('rotation vectors are', bad, lambda i: _describe_rotvec(r[i].tolist()))
+        raise batch_error(
+            'rotation vectors are', bad, lambda i: _describe_rotation_vector(r[i].tolist())
+        )
     return r, norm, bad

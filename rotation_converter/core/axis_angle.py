@@ -12,7 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Axis-angle (unit axis, angle in [0, pi]) and rotation vectors (axis * angle, Rodrigues)."""
+"""
+Axis-angle (unit axis, angle in [0, pi]) and rotation vectors (axis * angle, Rodrigues).
+
+Every function is named after ``rotation_vector``, as the representation is.
+The older names (``quat_to_rotvec``, ``rotvec_to_quat``, ``matrix_to_rotvec``,
+``rotvec_to_matrix``, ``euler_to_rotvec``, ``rotvec_to_euler``) are aliases
+of the same functions, kept for one release (ROTVEC_ALIASES).
+"""
 
 from __future__ import annotations
 
@@ -33,7 +40,7 @@ from ._inputs import (
     new_tuple,
     one_number,
     quat_norm_check,
-    rotvec_array,
+    rotation_vector_array,
     SCALAR,
 )
 from .conventions import DEFAULT_AXES
@@ -50,20 +57,35 @@ from .quaternion import (
 )
 from .tolerances import AXIS_MIN_NORM, SMALL_ANGLE
 
-__all__ = [
-    'AxisAngle',
-    'axis_angle_to_euler',
-    'axis_angle_to_matrix',
-    'axis_angle_to_quat',
-    'euler_to_axis_angle',
+# The names of the rotation-vector functions before they were spelled out (one release).
+ROTVEC_ALIASES_NAMES = (
     'euler_to_rotvec',
-    'matrix_to_axis_angle',
     'matrix_to_rotvec',
-    'quat_to_axis_angle',
     'quat_to_rotvec',
     'rotvec_to_euler',
     'rotvec_to_matrix',
     'rotvec_to_quat',
+)
+
+__all__ = [
+    'ROTVEC_ALIASES',
+    'ROTVEC_ALIASES_NAMES',
+    'AxisAngle',
+    'axis_angle_to_euler',
+    'axis_angle_to_matrix',
+    'axis_angle_to_quat',
+    'axis_angle_to_rotation_vector',
+    'euler_to_axis_angle',
+    'euler_to_rotation_vector',
+    'matrix_to_axis_angle',
+    'matrix_to_rotation_vector',
+    'quat_to_axis_angle',
+    'quat_to_rotation_vector',
+    'rotation_vector_to_axis_angle',
+    'rotation_vector_to_euler',
+    'rotation_vector_to_matrix',
+    'rotation_vector_to_quat',
+    *ROTVEC_ALIASES_NAMES,
 ]
 
 _DEG = 180.0 / math.pi
@@ -158,7 +180,7 @@ def _fill_axis(out, vx, vy, vz, vnorm, angle) -> None:
     out[zero] = (1.0, 0.0, 0.0)
 
 
-def _fill_rotvec(out, vx, vy, vz, vnorm, angle) -> None:
+def _fill_rotation_vector(out, vx, vy, vz, vnorm, angle) -> None:
     zero = vnorm == 0.0
     scale = angle / np.where(zero, 1.0, vnorm) if zero.any() else angle / vnorm
     out[:, 0], out[:, 1], out[:, 2] = vx * scale + 0.0, vy * scale + 0.0, vz * scale + 0.0
@@ -217,7 +239,7 @@ def quat_to_axis_angle(
     return AxisAngle(axis, angle * _DEG if degrees else angle)
 
 
-def quat_to_rotvec(
+def quat_to_rotation_vector(
     quat: Any, degrees: bool = False, *, normalize: bool = False, invalid: str = 'raise'
 ) -> np.ndarray:
     """
@@ -248,7 +270,7 @@ def quat_to_rotvec(
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> print(rc.quat_to_rotvec((0, 0, 0.7071067811865476, 0.7071067811865476)).round(6))
+    >>> print(rc.quat_to_rotation_vector((0, 0, 0.7071067811865476, 0.7071067811865476)).round(6))
     [0.       0.       1.570796]
 
     """
@@ -260,8 +282,10 @@ def quat_to_rotvec(
         if degrees:
             angle *= _DEG
         return new_array((ax * angle, ay * angle, az * angle))
-    rotvec, _angle, _bad = _quat_blocks(item, normalize, invalid, 3, _fill_rotvec)
-    return rotvec * _DEG if degrees else rotvec
+    rotation_vector, _angle, _bad = _quat_blocks(
+        item, normalize, invalid, 3, _fill_rotation_vector
+    )
+    return rotation_vector * _DEG if degrees else rotation_vector
 
 
 def _axis_angle_to_quat_kernel(ux, uy, uz, angle, m: Backend):
@@ -344,13 +368,15 @@ def axis_angle_to_quat(
     return out
 
 
-def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
+def rotation_vector_to_quat(
+    rotation_vector: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """
     Convert rotation vectors (axis times angle) to canonical unit quaternions (x, y, z, w).
 
     Parameters
     ----------
-    rotvec : array_like, shape (3,) or (..., 3)
+    rotation_vector : array_like, shape (3,) or (..., 3)
         Rotation vectors: the direction is the axis, the length the angle;
         any length (2 pi is the identity again).
     degrees : bool, optional
@@ -374,13 +400,13 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise'
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> print(rc.rotvec_to_quat((0, 0, 90), degrees=True).round(6))
+    >>> print(rc.rotation_vector_to_quat((0, 0, 90), degrees=True).round(6))
     [0.       0.       0.707107 0.707107]
 
     """
     if invalid != 'raise':
         check_policy(invalid)
-    item = item_or_batch(rotvec, 'rotation vector', 3)
+    item = item_or_batch(rotation_vector, 'rotation vector', 3)
     if type(item) is tuple:
         rx, ry, rz = (v * _RAD for v in item) if degrees else item
         theta = math.sqrt(rx * rx + ry * ry + rz * rz)
@@ -389,7 +415,7 @@ def rotvec_to_quat(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise'
             w = math.cos(0.5 * theta)
             x, y, z = rx * k, ry * k, rz * k
             return new_array(canonical_quat_scalar(x, y, z, w, x * x + y * y + z * z + w * w))
-    r, theta, bad = rotvec_array(item, invalid)
+    r, theta, bad = rotation_vector_array(item, invalid)
     with np.errstate(all='ignore'):  # bad rows are masked below, not warned about
         if degrees:
             r = r * _RAD
@@ -448,14 +474,16 @@ def axis_angle_to_matrix(
     return _unit_quat_to_matrix(axis_angle_to_quat(axis, angle, degrees, invalid=invalid))
 
 
-def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
+def rotation_vector_to_matrix(
+    rotation_vector: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """
     Convert rotation vectors to rotation matrices (v' = R v).
 
     Parameters
     ----------
-    rotvec, degrees, invalid
-        As rotvec_to_quat.
+    rotation_vector, degrees, invalid
+        As rotation_vector_to_quat.
 
     Returns
     -------
@@ -465,16 +493,16 @@ def rotvec_to_matrix(rotvec: Any, degrees: bool = False, *, invalid: str = 'rais
     Raises
     ------
     ConversionError
-        As rotvec_to_quat.
+        As rotation_vector_to_quat.
 
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> rc.rotvec_to_matrix([(0, 0, 0), (0, 0, 1)]).shape
+    >>> rc.rotation_vector_to_matrix([(0, 0, 0), (0, 0, 1)]).shape
     (2, 3, 3)
 
     """
-    return _unit_quat_to_matrix(rotvec_to_quat(rotvec, degrees, invalid=invalid))
+    return _unit_quat_to_matrix(rotation_vector_to_quat(rotation_vector, degrees, invalid=invalid))
 
 
 def matrix_to_axis_angle(
@@ -516,7 +544,9 @@ def matrix_to_axis_angle(
     return quat_to_axis_angle(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
-def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = 'raise') -> np.ndarray:
+def matrix_to_rotation_vector(
+    matrix: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
     """
     Convert rotation matrices (v' = R v) to rotation vectors.
 
@@ -528,7 +558,7 @@ def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = 'rais
     Returns
     -------
     numpy.ndarray of float64, shape (3,) or (..., 3)
-        As quat_to_rotvec.
+        As quat_to_rotation_vector.
 
     Raises
     ------
@@ -538,11 +568,11 @@ def matrix_to_rotvec(matrix: Any, degrees: bool = False, *, invalid: str = 'rais
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> rc.matrix_to_rotvec([[0, -1, 0], [1, 0, 0], [0, 0, 1]], degrees=True)
+    >>> rc.matrix_to_rotation_vector([[0, -1, 0], [1, 0, 0], [0, 0, 1]], degrees=True)
     array([ 0.,  0., 90.])
 
     """
-    return quat_to_rotvec(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
+    return quat_to_rotation_vector(matrix_to_quat(matrix, invalid=invalid), degrees, invalid='nan')
 
 
 def euler_to_axis_angle(
@@ -623,7 +653,7 @@ def axis_angle_to_euler(
     return quat_to_euler(q, axes, degrees, invalid='nan')
 
 
-def euler_to_rotvec(
+def euler_to_rotation_vector(
     angles: Any, axes: str = DEFAULT_AXES, degrees: bool = False, *, invalid: str = 'raise'
 ) -> np.ndarray:
     """
@@ -639,7 +669,7 @@ def euler_to_rotvec(
     Returns
     -------
     numpy.ndarray of float64, shape (3,) or (..., 3)
-        As quat_to_rotvec.
+        As quat_to_rotation_vector.
 
     Raises
     ------
@@ -649,17 +679,17 @@ def euler_to_rotvec(
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> rc.euler_to_rotvec((0, 0, 90), degrees=True)
+    >>> rc.euler_to_rotation_vector((0, 0, 90), degrees=True)
     array([ 0.,  0., 90.])
 
     """
-    return quat_to_rotvec(
+    return quat_to_rotation_vector(
         euler_to_quat(angles, axes, degrees, invalid=invalid), degrees, invalid='nan'
     )
 
 
-def rotvec_to_euler(
-    rotvec: Any,
+def rotation_vector_to_euler(
+    rotation_vector: Any,
     axes: str = DEFAULT_AXES,
     degrees: bool = False,
     *,
@@ -670,8 +700,8 @@ def rotvec_to_euler(
 
     Parameters
     ----------
-    rotvec, invalid
-        As rotvec_to_quat.
+    rotation_vector, invalid
+        As rotation_vector_to_quat.
     axes : str, optional
         The Euler convention, default 'sxyz' (see quat_to_euler).
     degrees : bool, optional
@@ -685,14 +715,96 @@ def rotvec_to_euler(
     Raises
     ------
     ConversionError
-        As rotvec_to_quat, and for an unknown axes string.
+        As rotation_vector_to_quat, and for an unknown axes string.
 
     Examples
     --------
     >>> import rotation_converter.core as rc
-    >>> rc.rotvec_to_euler((0, 0, 90), degrees=True)
+    >>> rc.rotation_vector_to_euler((0, 0, 90), degrees=True)
     array([ 0.,  0., 90.])
 
     """
-    q = rotvec_to_quat(rotvec, degrees, invalid=invalid)
+    q = rotation_vector_to_quat(rotation_vector, degrees, invalid=invalid)
     return quat_to_euler(q, axes, degrees, invalid='nan')
+
+
+def axis_angle_to_rotation_vector(
+    axis: Any, angle: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> np.ndarray:
+    """
+    Convert axes and angles to rotation vectors (unit axis times angle).
+
+    Parameters
+    ----------
+    axis, angle, degrees, invalid
+        As axis_angle_to_quat; ``degrees`` applies to the angles given and
+        to the vectors' length returned.
+
+    Returns
+    -------
+    numpy.ndarray of float64, shape (3,) or (..., 3)
+        The shortest rotation vector of the same rotation: its length is the
+        angle brought into [0, pi] (an angle of 270 deg about z gives 90 deg
+        about -z); the identity gives (0, 0, 0).
+
+    Raises
+    ------
+    ConversionError
+        As axis_angle_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.axis_angle_to_rotation_vector((0, 0, 2), 90, degrees=True).round(6)
+    array([ 0.,  0., 90.])
+
+    """
+    return quat_to_rotation_vector(
+        axis_angle_to_quat(axis, angle, degrees, invalid=invalid), degrees, invalid='nan'
+    )
+
+
+def rotation_vector_to_axis_angle(
+    rotation_vector: Any, degrees: bool = False, *, invalid: str = 'raise'
+) -> AxisAngle:
+    """
+    Convert rotation vectors (axis times angle) to a unit axis and an angle.
+
+    Parameters
+    ----------
+    rotation_vector, degrees, invalid
+        As rotation_vector_to_quat; ``degrees`` applies to the vectors'
+        length given and to the angles returned.
+
+    Returns
+    -------
+    AxisAngle
+        As quat_to_axis_angle: the angle in [0, pi] (or [0, 180] degrees), so
+        a vector longer than pi gives the same rotation about the opposite
+        axis; the zero vector gives axis (1, 0, 0) and angle 0.
+
+    Raises
+    ------
+    ConversionError
+        As rotation_vector_to_quat.
+
+    Examples
+    --------
+    >>> import rotation_converter.core as rc
+    >>> rc.rotation_vector_to_axis_angle((0, 0, 270), degrees=True).axis
+    array([ 0.,  0., -1.])
+
+    """
+    return quat_to_axis_angle(
+        rotation_vector_to_quat(rotation_vector, degrees, invalid=invalid), degrees, invalid='nan'
+    )
+
+
+# The older names, kept for one release (see the module's docstring).
+euler_to_rotvec = euler_to_rotation_vector
+matrix_to_rotvec = matrix_to_rotation_vector
+quat_to_rotvec = quat_to_rotation_vector
+rotvec_to_euler = rotation_vector_to_euler
+rotvec_to_matrix = rotation_vector_to_matrix
+rotvec_to_quat = rotation_vector_to_quat
+ROTVEC_ALIASES = {name: globals()[name] for name in ROTVEC_ALIASES_NAMES}

@@ -22,7 +22,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ._inputs import float64_values
-from .axis_angle import axis_angle_to_quat, quat_to_axis_angle, rotvec_to_quat
+from .axis_angle import axis_angle_to_quat, quat_to_axis_angle, rotation_vector_to_quat
 from .conventions import DEFAULT_AXES, euler_convention
 from .errors import ConversionError
 from .euler import euler_to_quat, quat_to_euler_with_gimbal_lock
@@ -149,7 +149,7 @@ def quat_from_representation(
     if representation == 'axis_angle':
         return axis_angle_to_quat(values[:3], values[3], degrees)
     if representation == 'rotation_vector':
-        return rotvec_to_quat(values, degrees)
+        return rotation_vector_to_quat(values, degrees)
     return matrix_to_quat(np.reshape(array, (3, 3)))
 
 

@@ -42,8 +42,8 @@ import shutil
 from typing import Any, Optional, Union
 
 from .discovery import BagSource, escape, METADATA_FILE
-from ..bag.atomic import AtomicFile, publish_all, TEMPORARY_SUFFIX
-from ..bag.errors import BagError
+from ..files.atomic import AtomicFile, publish_all, TEMPORARY_SUFFIX
+from ..files.errors import BagError, Named, ParameterError
 
 __all__ = [
     'MANIFEST_DIR',
@@ -79,17 +79,17 @@ def _record_path(out: Path, bag: str) -> Path:
 def check_out(out: Path) -> None:
     """Refuse (BagError) an output that is a file, or a folder with other files than a dataset."""
     if out.is_file():
-        raise BagError(f'--out {out}', 'is a file; give a folder for the dataset')
+        raise ParameterError(Named('out', out), 'is a file; give a folder for the dataset')
     if not out.is_dir():
         return
     names = [name for name in os.listdir(out) if not name.startswith('.')]
     if names and MANIFEST_DIR not in names:
-        raise BagError(
-            f'--out {out}',
+        raise ParameterError(
+            Named('out', out),
             'is a folder that holds other files than a fleet dataset; give an empty or new folder',
         )
     if (out / METADATA_FILE).exists():
-        raise BagError(f'--out {out}', 'is a bag folder; refusing to write into it')
+        raise ParameterError(Named('out', out), 'is a bag folder; refusing to write into it')
 
 
 def input_files(source: BagSource) -> list[dict[str, Any]]:

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Optional
 from urllib.parse import quote, unquote
 
-from ..bag.errors import BagError
+from ..files.errors import BagError
 
 __all__ = ['BAG_SUFFIXES', 'BagSource', 'escape', 'find_bags', 'unescape']
 

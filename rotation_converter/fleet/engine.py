@@ -48,10 +48,8 @@ from .task import (
     FleetOptions,
     FORMATS,
 )
-from ..bag.conversion import Options
-from ..bag.errors import BagError
-from ..bag.pipeline import check_options
-from ..bag.reading import parse_fields
+from ..bag import check_options, Options, parse_fields
+from ..files.errors import Named, ParameterError
 
 __all__ = ['FleetSummary', 'convert_fleet']
 
@@ -129,11 +127,11 @@ def _check(options: FleetOptions, jobs: Optional[int]) -> None:
     check_options(options.conversion)
     parse_fields(options.fields)
     if options.file_format not in FORMATS:
-        raise BagError(
-            '--format', f'expected one of {", ".join(FORMATS)}, got {options.file_format!r}'
+        raise ParameterError(
+            'file_format', f'expected one of {", ".join(FORMATS)}, got {options.file_format!r}'
         )
     if jobs is not None and jobs < 1:
-        raise BagError('--jobs', f'needs at least one worker, got {jobs}')
+        raise ParameterError('jobs', f'needs at least one worker, got {jobs}')
 
 
 def _check_out_outside_bags(out: Path, bags: Sequence[BagSource]) -> None:
@@ -141,13 +139,14 @@ def _check_out_outside_bags(out: Path, bags: Sequence[BagSource]) -> None:
     real = Path(os.path.realpath(out))
     for bag in bags:
         if Path(os.path.realpath(bag.path)) == real:
-            raise BagError(
-                f'--out {out}', f'is the input bag {bag.path}; refusing to write over it'
+            raise ParameterError(
+                Named('out', out), f'is the input bag {bag.path}; refusing to write over it'
             )
     for folder in real.parents:
         if (folder / METADATA_FILE).is_file():
-            raise BagError(
-                f'--out {out}', f'lies inside the bag folder {folder}; refusing to write into it'
+            raise ParameterError(
+                Named('out', out),
+                f'lies inside the bag folder {folder}; refusing to write into it',
             )
 
 
@@ -183,7 +182,9 @@ def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
         try:
             client = Client(cluster, timeout=CONNECT_SECONDS)
         except (OSError, TimeoutError, ValueError) as exc:
-            raise BagError(f'--cluster {cluster}', f'cannot reach the scheduler ({exc})') from None
+            raise ParameterError(
+                Named('cluster', cluster), f'cannot reach the scheduler ({exc})'
+            ) from None
         with client:
             yield client
         return
@@ -271,7 +272,9 @@ def _prepare(out: PathArg, out_path: Path) -> None:
     try:
         (out_path / MANIFEST_DIR).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise BagError(f'--out {out}', f'cannot write ({exc.strerror or exc})') from None
+        raise ParameterError(
+            Named('out', out), f'cannot write ({exc.strerror or exc})'
+        ) from None
     sweep_temporaries(out_path)
 
 

@@ -34,12 +34,10 @@ from typing import Any, Optional
 from .dataset import input_files, partition_path, remove_bag, write_record
 from .discovery import BagSource
 from .. import __version__
-from ..bag.atomic import AtomicFile, publish_all
-from ..bag.conversion import Converted, Options
-from ..bag.errors import BagError
-from ..bag.pipeline import convert_bag, not_converted_text
-from ..bag.table_output import block_of, table_layout
-from ..tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
+from ..bag import block_of, convert_bag, Converted, not_converted_text, Options, table_layout
+from ..files.atomic import AtomicFile, publish_all
+from ..files.errors import BagError
+from ..files.tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
 
 __all__ = ['FORMATS', 'BagJob', 'BagResult', 'FleetOptions', 'convert_one']
 

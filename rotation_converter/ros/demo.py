@@ -81,80 +81,32 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
     """Run the demo; ``argv`` may end with ``--ros-args ...`` for all three nodes."""
-    from geometry_msgs.msg import PoseStamped, Vector3Stamped
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
     from rclpy.utilities import remove_ros_args
 
     from .hot_loop import running
-    from .interfaces import load_interfaces
-    from .node import RotationConverter
-    from ..core import euler_to_quat
-    from ..messages.vocabulary import AXIS_ANGLE_STAMPED_TYPE
 
     argv = list(sys.argv[1:] if argv is None else argv)
     options = _parser().parse_args(remove_ros_args(args=argv))
-    axis_angle_class = load_interfaces()[0].get(AXIS_ANGLE_STAMPED_TYPE)
     rclpy.init(args=argv)
-    nodes = []
-    latest: dict[str, Any] = {'euler': None, 'axis_angle': None}
+    nodes: list[Any] = []
     try:
-        converter = RotationConverter()
-        source = rclpy.create_node('rotation_converter_demo_source')
-        display = rclpy.create_node('rotation_converter_demo_display')
-        nodes = [converter, source, display]
-        publisher = source.create_publisher(PoseStamped, 'pose', 10)
         started = time.monotonic()
-
-        def publish_pose() -> None:
-            msg = PoseStamped()
-            msg.header.stamp = source.get_clock().now().to_msg()
-            msg.header.frame_id = 'demo'
-            o = msg.pose.orientation
-            o.x, o.y, o.z, o.w = euler_to_quat(
-                synthetic_euler(time.monotonic() - started)
-            ).tolist()
-            publisher.publish(msg)
-
-        source.create_timer(1.0 / SOURCE_RATE_HZ, publish_pose)
-        display.create_subscription(
-            Vector3Stamped, 'pose/euler', lambda m: latest.__setitem__('euler', m), 10
-        )
-        if axis_angle_class is not None:
-            display.create_subscription(
-                axis_angle_class,
-                'pose/axis_angle',
-                lambda m: latest.__setitem__('axis_angle', m),
-                10,
-            )
+        converter, latest = _start_nodes(nodes, started)
         executor = SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
-        tty = out.isatty()
         print(
             'rotation_converter demo: a pose turning about x, y and z on pose, converted by the '
-            'node '
-            '(defaults: sxyz, radians)'
+            'node (defaults: sxyz, radians)'
             + ('; Ctrl-C to stop' if options.duration is None else f' for {options.duration:g} s'),
             file=out,
             flush=True,
         )
         deadline = None if options.duration is None else started + options.duration
-        next_print = started
         with running(converter.hot_loop):
-            while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
-                executor.spin_once(timeout_sec=DISPLAY_PERIOD_S / 2)
-                now = time.monotonic()
-                if now >= next_print:
-                    line = format_line(latest['euler'], latest['axis_angle'])
-                    if tty:
-                        print('\r' + line + '\033[K', end='', file=out, flush=True)
-                        next_print = now + DISPLAY_PERIOD_S
-                    else:
-                        print(f'{now - started:5.1f} s  {line}', file=out, flush=True)
-                        next_print = now + LOG_PERIOD_S
-        if tty:
-            print(file=out)
+            _display(executor, latest, started, deadline, out)
     except (KeyboardInterrupt, ExternalShutdownException):
         print(file=out)
     finally:
@@ -162,3 +114,73 @@ def main(argv: Optional[Sequence[str]] = None, out: TextIO = sys.stdout) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _start_nodes(nodes: list[Any], started: float) -> tuple[Any, dict[str, Any]]:
+    """
+    Create the converter, the turning pose's source and the display; append them to ``nodes``.
+
+    Returns the converter and the display's latest messages ({'euler': ..., 'axis_angle': ...}).
+    """
+    from geometry_msgs.msg import PoseStamped, Vector3Stamped
+    import rclpy
+
+    from .interfaces import load_interfaces
+    from .node import RotationConverter
+    from ..core import euler_to_quat
+    from ..messages.vocabulary import AXIS_ANGLE_STAMPED_TYPE
+
+    axis_angle_class = load_interfaces()[0].get(AXIS_ANGLE_STAMPED_TYPE)
+    latest: dict[str, Any] = {'euler': None, 'axis_angle': None}
+    converter = RotationConverter()
+    nodes.append(converter)
+    source = rclpy.create_node('rotation_converter_demo_source')
+    nodes.append(source)
+    display = rclpy.create_node('rotation_converter_demo_display')
+    nodes.append(display)
+    publisher = source.create_publisher(PoseStamped, 'pose', 10)
+
+    def publish_pose() -> None:
+        msg = PoseStamped()
+        msg.header.stamp = source.get_clock().now().to_msg()
+        msg.header.frame_id = 'demo'
+        o = msg.pose.orientation
+        o.x, o.y, o.z, o.w = euler_to_quat(synthetic_euler(time.monotonic() - started)).tolist()
+        publisher.publish(msg)
+
+    source.create_timer(1.0 / SOURCE_RATE_HZ, publish_pose)
+    display.create_subscription(
+        Vector3Stamped, 'pose/euler', lambda m: latest.__setitem__('euler', m), 10
+    )
+    if axis_angle_class is not None:
+        display.create_subscription(
+            axis_angle_class, 'pose/axis_angle', lambda m: latest.__setitem__('axis_angle', m), 10
+        )
+    return converter, latest
+
+
+def _display(
+    executor: Any,
+    latest: dict[str, Any],
+    started: float,
+    deadline: Optional[float],
+    out: TextIO,
+) -> None:
+    """Spin and print the latest values: one updating line on a terminal, else a line a while."""
+    import rclpy
+
+    tty = out.isatty()
+    next_print = started
+    while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
+        executor.spin_once(timeout_sec=DISPLAY_PERIOD_S / 2)
+        now = time.monotonic()
+        if now >= next_print:
+            line = format_line(latest['euler'], latest['axis_angle'])
+            if tty:
+                print('\r' + line + '\033[K', end='', file=out, flush=True)
+                next_print = now + DISPLAY_PERIOD_S
+            else:
+                print(f'{now - started:5.1f} s  {line}', file=out, flush=True)
+                next_print = now + LOG_PERIOD_S
+    if tty:
+        print(file=out)

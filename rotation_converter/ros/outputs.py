@@ -36,8 +36,8 @@ from ..core import (
     quat_canonical,
     quat_to_axis_angle,
     quat_to_euler,
-    quat_to_rotvec,
-    rotvec_to_quat,
+    quat_to_rotation_vector,
+    rotation_vector_to_quat,
 )
 from ..messages import cdr
 from ..messages.vocabulary import OUTPUT_KINDS, OutputKind, RotationSource, VECTOR
@@ -89,7 +89,7 @@ def vector_to_quaternion(settings: Settings) -> Callable[[Sequence[float]], Any]
     axes, degrees = settings.euler_axes, settings.degrees
     if settings.vector_input == 'euler':
         return lambda vector: euler_to_quat(vector, axes, degrees)
-    return lambda vector: rotvec_to_quat(vector, degrees)
+    return lambda vector: rotation_vector_to_quat(vector, degrees)
 
 
 def writer(kind: str, settings: Settings) -> Writer:
@@ -108,7 +108,7 @@ def writer(kind: str, settings: Settings) -> Writer:
         return axis_angle
     if kind == 'rotation_vector':
         vector3 = cdr.encode_vector3_stamped
-        return lambda header, q, covariance: vector3(header, quat_to_rotvec(q, degrees))
+        return lambda header, q, covariance: vector3(header, quat_to_rotation_vector(q, degrees))
     if kind == QUATERNION_OUTPUT:
         quaternion = cdr.encode_quaternion_stamped
         return lambda header, q, covariance: quaternion(header, quat_canonical(q))

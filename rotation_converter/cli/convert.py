@@ -13,47 +13,33 @@
 # limitations under the License.
 
 """
-Command line: ``rotation_converter {convert,node,bag,fleet,demo} ...``.
+``rotation_converter convert``: one rotation to every representation, no ROS needed.
 
-``convert`` needs no ROS: it converts one rotation to every representation.
-``node``, ``bag``, ``fleet`` and ``demo`` hand their arguments to those front ends, which
-import ROS or rosbags only when called.  Errors: one line on stderr, status 2.
+Errors: one line on stderr, exit status 2.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
-from typing import NoReturn, Optional, Sequence
+from typing import Sequence
 
-from .core import AXES_STRINGS, ConversionError, convert, euler_angle_names, Representations
-from .core.represent import REPRESENTATION_SIZES
-from .entry_points import FRONT_ENDS, run_front_end
-from .messages.vocabulary import REPRESENTATIONS
+from .common import add_axes_option, add_degrees_option, EXIT_OK, fail, OneLineParser
+from ..core import ConversionError, convert, euler_angle_names, Representations
+from ..core.represent import REPRESENTATION_SIZES
+from ..messages.vocabulary import angle_unit, REPRESENTATIONS
 
 __all__ = ['format_representations', 'main', 'run_convert']
 
-PROG = 'rotation_converter'
-EXIT_USAGE = 2
+PROG = 'rotation_converter convert'
+# Errors found after parsing start with the top-level command's name, as the dispatcher's do.
+ERROR_PROG = 'rotation_converter'
 OUTPUTS = REPRESENTATIONS + ('all',)
 
 
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_USAGE, f'{self.prog}: error: {message} (see --help)\n')
-
-
-def _fail(message: str) -> int:
-    print(f'{PROG}: error: {message}', file=sys.stderr)
-    return EXIT_USAGE
-
-
 def _convert_parser() -> argparse.ArgumentParser:
-    parser = _OneLineParser(
-        prog=f'{PROG} convert',
+    parser = OneLineParser(
+        prog=PROG,
         description='Convert one rotation to other representations (no ROS needed).',
         epilog='Quaternions are x y z w (geometry_msgs order); axis_angle is x y z angle; '
         'matrix is 9 numbers, row-major; every angle (rotation vectors too) is radians unless '
@@ -70,19 +56,8 @@ def _convert_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         '--to', default='all', choices=OUTPUTS, help='what to print (default: all)'
     )
-    parser.add_argument(
-        '--axes',
-        default='sxyz',
-        metavar='AXES',
-        help='Euler convention for input and output (default sxyz = roll, pitch, yaw; one of '
-        f"{', '.join(AXES_STRINGS)}, scipy's xyz/XYZ spellings, or rpy)",
-    )
-    parser.add_argument(
-        '--degrees',
-        action='store_true',
-        help='every angle in degrees, in and out: Euler angles, the axis-angle angle and the '
-        'rotation vector',
-    )
+    add_axes_option(parser, 'Euler convention for input and output')
+    add_degrees_option(parser)
     parser.add_argument(
         '--normalize', action='store_true', help='accept a quaternion whose norm is far from 1'
     )
@@ -98,7 +73,7 @@ def _numbers(values: Sequence[float]) -> str:
 
 def format_representations(result: Representations, which: str = 'all') -> str:
     """Format readable lines, one per representation (or only ``which``)."""
-    unit = 'deg' if result.degrees else 'rad'
+    unit = angle_unit(result.degrees)
     names = ', '.join(euler_angle_names(result.axes))
     lines = {
         'quaternion': f'quaternion (x y z w):       {_numbers(result.quaternion)}',
@@ -120,7 +95,8 @@ def run_convert(argv: Sequence[str]) -> int:
     args = _convert_parser().parse_args(argv)
     size = REPRESENTATION_SIZES[args.source]
     if len(args.values) != size:
-        return _fail(
+        return fail(
+            ERROR_PROG,
             f'--from {args.source} takes {size} numbers, '
             f'got {len(args.values)}: {_numbers(args.values)}'
         )
@@ -129,24 +105,14 @@ def run_convert(argv: Sequence[str]) -> int:
             args.source, args.values, args.axes, args.degrees, normalize=args.normalize
         )
     except ConversionError as exc:
-        return _fail(str(exc))
+        return fail(ERROR_PROG, str(exc))
     if args.json:
         print(json.dumps(result.as_dict()))
     else:
         print(format_representations(result, args.to))
-    return 0
+    return EXIT_OK
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Run ``python -m rotation_converter`` and the ``rotation_converter`` command."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    commands = ', '.join(('convert',) + tuple(FRONT_ENDS))
-    if not argv or argv[0] in ('-h', '--help'):
-        print(f'usage: {PROG} {{{commands}}} ...\n\n{__doc__.strip()}')
-        return 0 if argv else EXIT_USAGE
-    command, rest = argv[0], argv[1:]
-    if command == 'convert':
-        return run_convert(rest)
-    if command in FRONT_ENDS:
-        return run_front_end(command, rest)
-    return _fail(f'unknown command {command!r}: expected one of {commands}')
+def main(argv: Sequence[str]) -> int:
+    """Entry point of ``rotation_converter convert``."""
+    return run_convert(argv)

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The Arrow tables of the bag and fleet tools (rotation_converter.tables), numpy 1.26 and 2.x.
+The Arrow tables of the bag and fleet tools (rotation_converter.files.tables), numpy 1.26 and 2.x.
 
 No rosbags needed: the Makefile runs this file in .venv-np126 too.  Stamps
 must be exact (int64 nanoseconds in Parquet, ``sec.nnnnnnnnn`` text in CSV),
@@ -27,8 +27,9 @@ import io
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import pytest
 from rotation_converter import __version__
-from rotation_converter.tables import (
+from rotation_converter.files.tables import (
     Block,
     csv_header,
     exact_seconds,
@@ -38,6 +39,9 @@ from rotation_converter.tables import (
     read_metadata,
     write_csv_rows,
 )
+
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
 
 INT64_MAX = np.iinfo(np.int64).max
 LAYOUT = Layout(('roll', 'pitch', 'yaw'), True, {'axes': 'sxyz'}, ('rad', 'rad', 'rad'))

@@ -12,15 +12,14 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one exception type of the bag tool: bad input or output, named in one line."""
+"""
+What the bag tool and the fleet share: their error type, atomic outputs and tables.
 
-from __future__ import annotations
+* ``errors``: ``BagError`` (a bag, topic or output that cannot be used) and
+  ``ParameterError`` (a bad argument, named by its parameter);
+* ``atomic``: outputs that appear together, and only when every one is complete;
+* ``tables``: the converted orientations as Arrow tables, CSV and Parquet
+  (needs numpy and pyarrow).
 
-
-class BagError(Exception):
-    """A bag, topic or output that cannot be used; ``str()`` is '<path>: <problem>'."""
-
-    def __init__(self, path: str, problem: str) -> None:
-        super().__init__(f'{path}: {problem}')
-        self.path = path
-        self.problem = problem
+No ROS and no rosbags here; ``errors`` and ``atomic`` use the standard library only.
+"""

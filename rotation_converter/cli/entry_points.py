@@ -15,8 +15,8 @@
 """
 Start the front ends that need ROS or rosbags, or say in one line what is missing.
 
-``rotation_converter {node,bag,fleet,demo}``, ``rotation_converter_node`` and
-``rotation_converter_bag`` all come through here, so that a missing rclpy,
+``rotation_converter {convert,node,bag,fleet,demo}``, ``rotation_converter_node``
+and ``rotation_converter_bag`` all come through here, so that a missing rclpy,
 message package or rosbags gives one line on stderr naming the fix and exit
 status 2 instead of a traceback.
 """
@@ -28,18 +28,25 @@ from importlib.util import find_spec
 import sys
 from typing import Optional, Sequence
 
+from .common import EXIT_USAGE
+
 __all__ = [
-    'FRONT_ENDS', 'bag_main', 'missing_dependency_message', 'missing_module_message', 'node_main',
+    'COMMANDS',
+    'PROG',
+    'bag_main',
+    'missing_dependency_message',
+    'missing_module_message',
+    'node_main',
     'run_front_end',
 ]
 
 PROG = 'rotation_converter'
-EXIT_USAGE = 2
 # Sub-command -> module whose main(argv) -> int runs it (imported on demand).
-FRONT_ENDS = {
+COMMANDS = {
+    'convert': 'rotation_converter.cli.convert',
     'node': 'rotation_converter.ros.main',
-    'bag': 'rotation_converter.bag',
-    'fleet': 'rotation_converter.fleet',
+    'bag': 'rotation_converter.cli.bag',
+    'fleet': 'rotation_converter.cli.fleet',
     'demo': 'rotation_converter.ros.demo',
 }
 _ROS_FIX = (
@@ -92,7 +99,7 @@ def run_front_end(command: str, argv: Sequence[str]) -> int:
     """Import the front end of ``command`` and run its ``main(argv)``; return the exit status."""
     # Some front ends import ROS lazily, inside main: a missing module shows up there too.
     try:
-        return int(import_module(FRONT_ENDS[command]).main(list(argv)) or 0)
+        return int(import_module(COMMANDS[command]).main(list(argv)) or 0)
     except ModuleNotFoundError as error:
         message = missing_dependency_message(command, error.name)
         if message is None:

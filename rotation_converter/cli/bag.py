@@ -23,35 +23,31 @@ Ctrl-C or SIGTERM: temporary outputs are removed, exit status 130 / 143.
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-from typing import Any, Callable, NoReturn, Optional, Sequence, TypeVar
+from typing import Optional, Sequence
 
-from .bag_output import STORAGES
-from .conversion import Options, TARGETS, VECTOR_INPUTS
-from .errors import BagError
-from .pipeline import convert_bag
-from ..core import AXES_STRINGS, DEFAULT_AXES, INTERPRETATIONS
-from ..entry_points import missing_module_message
-from ..progress import MessageProgress
+from .common import (
+    add_axes_option,
+    add_degrees_option,
+    EXIT_OK,
+    EXIT_USAGE,
+    OneLineParser,
+    run_until_stopped,
+)
+from .entry_points import missing_module_message
+from .progress import MessageProgress
+from ..bag import convert_bag, Options, STORAGES, TARGETS
+from ..core import INTERPRETATIONS
+from ..messages.vocabulary import VECTOR_INPUTS
+
+__all__ = ['add_conversion_arguments', 'build_parser', 'conversion_options', 'main']
 
 PROG = 'rotation_converter bag'
-EXIT_BAD_INPUT = 2
-EXIT_INTERRUPTED = 130
-EXIT_TERMINATED = 143
-Result = TypeVar('Result')
-
-
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        self.exit(EXIT_BAD_INPUT, f'{self.prog}: error: {message} (see --help)\n')
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the command's argument parser."""
-    parser = _OneLineParser(
+    parser = OneLineParser(
         prog=PROG,
         description='Convert the orientations recorded in ROS bags (ROS 2 sqlite3/mcap, ROS 1) '
         'to Euler angles, axis-angle, ... as CSV, as new topics of a copy of the bag, and as a '
@@ -87,20 +83,8 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         '--to', default='euler', choices=TARGETS, help='output representation (default: euler)'
     )
-    parser.add_argument(
-        '--axes',
-        default=DEFAULT_AXES,
-        metavar='AXES',
-        help='Euler convention (default sxyz = roll, pitch, yaw; one of '
-        f'{", ".join(AXES_STRINGS)}, '
-        "scipy's xyz/XYZ spellings, or rpy)",
-    )
-    parser.add_argument(
-        '--degrees',
-        action='store_true',
-        help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in '
-        'the output and in Vector3 input with --vector-input',
-    )
+    add_axes_option(parser)
+    add_degrees_option(parser, 'Vector3 input with --vector-input too')
     parser.add_argument(
         '--vector-input',
         choices=VECTOR_INPUTS,
@@ -157,40 +141,6 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--quiet', action='store_true', help='no summary')
 
 
-class _Terminated(BaseException):
-    """SIGTERM, raised in the main thread so that outputs are cleaned up as for Ctrl-C."""
-
-
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise _Terminated()
-
-
-def run_until_stopped(
-    prog: str, work: Callable[[], Result], progress: Any, kept: str
-) -> tuple[Optional[Result], int]:
-    """
-    Run ``work()`` with SIGTERM raised like Ctrl-C; return ``(result, 0)`` or ``(None, status)``.
-
-    A BagError, Ctrl-C or SIGTERM prints its one line on stderr (``kept`` says what the user
-    still has) and gives exit status 2, 130 or 143.
-    """
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        return work(), 0
-    except BagError as exc:
-        progress.finish()
-        print(f'{prog}: error: {exc}', file=sys.stderr)
-        return None, EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print(f'\n{prog}: interrupted; {kept}', file=sys.stderr)
-        return None, EXIT_INTERRUPTED
-    except _Terminated:
-        print(f'{prog}: terminated; {kept}', file=sys.stderr)
-        return None, EXIT_TERMINATED
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def conversion_options(args: argparse.Namespace) -> Options:
     """Return the Options of parsed add_conversion_arguments options."""
     return Options(
@@ -211,7 +161,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     missing = args.plot is not None and missing_module_message('bag', 'matplotlib')
     if missing:
         print(missing, file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return EXIT_USAGE
     options = conversion_options(args)
     progress = MessageProgress(sys.stderr)
     summary, status = run_until_stopped(
@@ -238,4 +188,4 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f'{PROG}: note: {note}', file=sys.stderr)
     if not args.quiet:
         print(summary.paragraph(options))
-    return 0
+    return EXIT_OK

@@ -51,7 +51,7 @@ import pyarrow.compute as pc
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
-from . import __version__
+from .. import __version__
 
 __all__ = [
     'METADATA_KEY',

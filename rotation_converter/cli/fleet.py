@@ -28,26 +28,19 @@ import os
 import sys
 from typing import Optional, Sequence
 
-from .engine import convert_fleet
-from .task import FleetOptions, FORMATS
-from ..bag.command import (
-    _OneLineParser,
-    add_conversion_arguments,
-    conversion_options,
-    run_until_stopped,
-)
-from ..progress import FleetProgress
+from .bag import add_conversion_arguments, conversion_options
+from .common import EXIT_FAILED, EXIT_OK, fail, OneLineParser, run_until_stopped
+from .progress import FleetProgress
+from ..fleet import convert_fleet, FleetOptions, FORMATS
 
 __all__ = ['build_parser', 'main']
 
 PROG = 'rotation_converter fleet'
-EXIT_FAILED_BAGS = 1
-EXIT_BAD_INPUT = 2
 
 
-def build_parser() -> _OneLineParser:
+def build_parser() -> OneLineParser:
     """Build the options: the dataset, the engine, and the bag command's conversion options."""
-    parser = _OneLineParser(
+    parser = OneLineParser(
         prog=PROG,
         description='Convert the orientations of many recordings (ROS 2 sqlite3/mcap, ROS 1 bags) '
         'into one Hive-partitioned Parquet or CSV dataset, DIR/topic=<topic>/bag=<bag>/part-0.*, '
@@ -84,8 +77,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of ``rotation_converter fleet``."""
     args = build_parser().parse_args(list(sys.argv[1:] if argv is None else argv))
     if args.jobs is not None and args.cluster is not None:
-        print(f'{PROG}: error: give --jobs or --cluster, not both', file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return fail(PROG, 'give --jobs or --cluster, not both')
     options = FleetOptions(
         conversion=conversion_options(args),
         topics=tuple(args.topics) if args.topics else None,
@@ -117,4 +109,4 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'{PROG}: failed: {bag.name} ({bag.path}): {bag.reason}', file=sys.stderr)
     else:
         print(summary.paragraph())
-    return EXIT_FAILED_BAGS if summary.failed else 0
+    return EXIT_FAILED if summary.failed else EXIT_OK
