@@ -1,7 +1,9 @@
 # rotation_converter: set up a development environment from nothing and run it.
 #
-#   make test    set up, then run every test (.venv), and the core/CLI tests
+#   make test    set up, then run every test (.venv; a representative part of them
+#                again inside a fresh colcon workspace), and the tests marked np126
 #                again against numpy 1.26 (.venv-np126)
+#   make test-workspace-full  the fresh colcon workspace with the whole suite inside
 #   make demo    set up, then run the demo (DURATION=10 passes --duration 10)
 #   make run     set up, then run the node alone
 #   make shell   a shell with the same environment as make run (to reach the node)
@@ -64,7 +66,7 @@ EXECUTABLES := rotation_converter rotation_converter_node rotation_converter_bag
 SETUP_STAMPS := $(STAMPS)/venv $(STAMPS)/interfaces $(STAMPS)/editable
 INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/null)
 
-.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 demo run shell bench soak clean
+.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 test-workspace-full demo run shell bench soak clean
 
 setup: $(SETUP_STAMPS)
 
@@ -155,18 +157,19 @@ test-venv: setup setup-ros-prefix
 	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
 	@$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
-# Core and CLI tests (and test_*_np126.py: pyarrow's tables) against numpy 1.26,
-# from the source tree (PYTHONPATH).
-# pytest exits 5 when it collects no test: accepted only while no
-# test_core*/test_cli* file exists yet.
+# The tests marked np126 (the core, the command line, the tables, the layers: no ROS, no
+# rosbags) against numpy 1.26, from the source tree (PYTHONPATH).  The files are those that
+# carry the marker, so a renamed file stays in the run; -m np126 selects its marked tests.
 test-np126: setup-np126
-	@files="$$(ls test/test_core*.py test/test_cli*.py test/test_*_np126.py 2>/dev/null || true)"; \
-	if [ -z "$$files" ]; then \
-	  echo "== test-np126: no test/test_core*.py, test_cli*.py or test_*_np126.py yet, nothing to run"; \
-	  exit 0; \
-	fi; \
-	echo "== test-np126: pytest" $$files "(.venv-np126, numpy 1.26)"; \
-	PYTHONPATH=$(CURDIR) $(VENV_NP126)/bin/python -m pytest $$files $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
+	@files="$$(grep -l 'pytest.mark.np126' test/test_*.py)"; \
+	echo "== test-np126: pytest -m np126" $$files "(.venv-np126, numpy 1.26)"; \
+	PYTHONPATH=$(CURDIR) $(VENV_NP126)/bin/python -m pytest -m np126 $$files $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
+
+# The workspace test with the whole suite inside its colcon test (make test runs a
+# representative part there: test/conftest.py, REPRESENTATIVE_MODULES).
+test-workspace-full: setup setup-ros-prefix
+	@echo "== test: test/test_workspace.py, the whole suite inside colcon test"
+	@ROTATION_CONVERTER_WORKSPACE_SUITE=full $(VENV)/bin/python -m pytest test/test_workspace.py $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
 demo: setup
 	$(VENV)/bin/python -m rotation_converter demo $(DEMO_ARGS)

@@ -24,7 +24,8 @@ import os
 from pathlib import Path
 import subprocess
 
-from conftest import installed_command, REPO_ROOT
+from conftest import installed_command, REPO_ROOT, run_installed
+import numpy as np
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
@@ -58,6 +59,45 @@ def quat(q):
 
 def vec(v):
     return T['geometry_msgs/msg/Vector3'](x=v[0], y=v[1], z=v[2])
+
+
+def imu(header, q, orientation_covariance=None, other_covariance=None, types=T):
+    """
+    Return a sensor_msgs/Imu of ``types`` (a typestore's types) with orientation ``q``.
+
+    ``orientation_covariance`` (9, row-major) and the rates' covariances ``other_covariance``
+    default to zeros.
+    """
+    zero9 = np.zeros(9)
+    other = zero9 if other_covariance is None else other_covariance
+    vector = types['geometry_msgs/msg/Vector3']
+    return types['sensor_msgs/msg/Imu'](
+        header=header,
+        orientation=types['geometry_msgs/msg/Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
+        orientation_covariance=zero9
+        if orientation_covariance is None
+        else np.asarray(orientation_covariance, dtype=np.float64).reshape(9),
+        angular_velocity=vector(x=0.0, y=0.0, z=0.0),
+        angular_velocity_covariance=other,
+        linear_acceleration=vector(x=0.0, y=0.0, z=9.8),
+        linear_acceleration_covariance=other,
+    )
+
+
+def odometry(header, q, pose_covariance=None, twist_covariance=None):
+    """Return a nav_msgs/Odometry of child frame base_link with orientation ``q``."""
+    return T['nav_msgs/msg/Odometry'](
+        header=header,
+        child_frame_id='base_link',
+        pose=T['geometry_msgs/msg/PoseWithCovariance'](
+            pose=pose(q),
+            covariance=np.zeros(36) if pose_covariance is None else pose_covariance,
+        ),
+        twist=T['geometry_msgs/msg/TwistWithCovariance'](
+            twist=T['geometry_msgs/msg/Twist'](linear=vec((0, 0, 0)), angular=vec((0, 0, 0))),
+            covariance=np.zeros(36) if twist_covariance is None else twist_covariance,
+        ),
+    )
 
 
 def quat_of(msg, layout):
@@ -99,12 +139,7 @@ def write_bag(path, storage, messages):
 
 def run_bag(*args, timeout=120):
     """Run ``rotation_converter_bag ARGS`` (the installed executable) as a user runs it."""
-    return subprocess.run(
-        [*installed_command('rotation_converter_bag'), *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    return run_installed('rotation_converter_bag', *args, timeout=timeout)
 
 
 def read_csv(path):

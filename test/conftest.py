@@ -61,11 +61,39 @@ LINTED_PATHS = [
     if os.path.exists(os.path.join(REPO_ROOT, name))
 ]
 LINTER_MARKERS = ('linter', 'flake8', 'pep257', 'copyright')
+# The colcon test inside test/test_workspace.py's fresh workspace runs these modules only (what
+# proves the clean prefix, the plain commands and the installed executables), unless this
+# variable says 'full' (make test-workspace-full).  A user's own colcon test runs everything.
+WORKSPACE_SUITE_ENV = 'ROTATION_CONVERTER_WORKSPACE_SUITE'
+REPRESENTATIVE_MODULES = (
+    'test_copyright',
+    'test_flake8',
+    'test_pep257',
+    'test_layers',
+    'test_cli_convert',
+    'test_bag_parquet',
+    'test_node_service',
+    'test_node_topics',
+)
 
 
 def pytest_configure(config):
     for marker in LINTER_MARKERS:
         config.addinivalue_line('markers', f'{marker}: one of the ROS linter tests')
+    config.addinivalue_line(
+        'markers', 'np126: needs neither ROS nor rosbags; make test-np126 runs it on numpy 1.26'
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    if os.environ.get(WORKSPACE_SUITE_ENV) != 'representative':
+        return
+    keep, drop = [], []
+    for item in items:
+        module = os.path.splitext(os.path.basename(item.nodeid.split('::')[0]))[0]
+        (keep if module in REPRESENTATIVE_MODULES else drop).append(item)
+    config.hook.pytest_deselected(items=drop)
+    items[:] = keep
 
 
 def pytest_report_header(config):
@@ -171,6 +199,16 @@ def installed_command(executable):
     if not os.access(path, os.X_OK):
         pytest.fail(f'{path} is not an executable: build and source the workspace, or make setup')
     return [path]
+
+
+def run_installed(executable, *args, timeout=120):
+    """Run one of this package's executables with ``args`` as a user does; capture its output."""
+    return subprocess.run(
+        [*installed_command(executable), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def in_development_environment():

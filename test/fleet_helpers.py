@@ -22,10 +22,9 @@ has Imu, PoseStamped and TF topics with stamps that a float would lose.
 
 import hashlib
 from pathlib import Path
-import subprocess
 
-from bag_helpers import header, pose, quat, STORE, T, vec, write_bag
-from conftest import installed_command
+from bag_helpers import header, imu, pose, quat, STORE, T, vec, write_bag
+from conftest import installed_command, run_installed
 import numpy as np
 import pyarrow as pa
 import pyarrow.dataset as ds
@@ -55,20 +54,6 @@ def quaternions(count, seed):
     return q
 
 
-def _imu(msg_header, q, store_types):
-    zero9 = np.zeros(9)
-    v0 = store_types['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=9.8)
-    return store_types['sensor_msgs/msg/Imu'](
-        header=msg_header,
-        orientation=store_types['geometry_msgs/msg/Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
-        orientation_covariance=zero9,
-        angular_velocity=v0,
-        angular_velocity_covariance=zero9,
-        linear_acceleration=v0,
-        linear_acceleration_covariance=zero9,
-    )
-
-
 def ros2_messages(count, seed):
     """(topic, type, receive ns, message) of one generated ROS 2 bag."""
     out = []
@@ -76,7 +61,7 @@ def ros2_messages(count, seed):
     for i, q in enumerate(qs):
         receive = (BASE_SEC + i) * 10**9 + 123_456_789
         stamp = header(BASE_SEC + i, 5 + i % 7, 'imu_link')
-        out.append(('/imu', 'sensor_msgs/msg/Imu', receive, _imu(stamp, q, T)))
+        out.append(('/imu', 'sensor_msgs/msg/Imu', receive, imu(stamp, q, types=T)))
         frame = 'map,odom' if i % 3 == 0 else 'map'  # a comma: a quoted CSV field
         out.append(
             (
@@ -118,7 +103,7 @@ def write_ros1_bag(path, count, seed):
                 stamp=types['builtin_interfaces/msg/Time'](sec=BASE_SEC + i, nanosec=3),
                 frame_id='imu',
             )
-            raw = ROS1_STORE.serialize_ros1(_imu(stamp, q, types), 'sensor_msgs/msg/Imu')
+            raw = ROS1_STORE.serialize_ros1(imu(stamp, q, types=types), 'sensor_msgs/msg/Imu')
             writer.write(conn, (BASE_SEC + i) * 10**9 + 1, bytes(raw))
     return path
 
@@ -130,7 +115,9 @@ def write_large_imu_bag(path, messages, storage='sqlite3', seed=0):
     qs = quaternions(1000, seed)
     raws = [
         bytes(
-            STORE.serialize_cdr(_imu(header(BASE_SEC, i, 'imu_link'), q, T), 'sensor_msgs/msg/Imu')
+            STORE.serialize_cdr(
+                imu(header(BASE_SEC, i, 'imu_link'), q, types=T), 'sensor_msgs/msg/Imu'
+            )
         )
         for i, q in enumerate(qs)
     ]
@@ -169,12 +156,7 @@ def make_fleet(root, count=40):
 
 def run_cli(*args, timeout=300):
     """``rotation_converter ARGS`` (the installed executable) as a subprocess."""
-    return subprocess.run(
-        [*installed_command('rotation_converter'), *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+    return run_installed('rotation_converter', *args, timeout=timeout)
 
 
 def fleet_command(*args):

@@ -18,6 +18,7 @@ Helpers for the node tests: start the node as a subprocess, drive it from an rcl
 Everything is real rclpy over DDS (shared memory, private domain: see conftest).
 """
 
+from contextlib import contextmanager
 import os
 import time
 
@@ -49,6 +50,35 @@ def start_node(*ros_args, env=None, name='rotation_converter_node', executable=N
     if ros_args:
         command += ['--ros-args', *ros_args]
     return ManagedProcess(command, env=env, name=name)
+
+
+@contextmanager
+def node_and_probe(rclpy, *ros_args, name, env=None):
+    """
+    Start the node (``start_node``) and a Probe named ``test_<name>``; stop both at the end.
+
+    Yields ``(node process, probe)``.
+    """
+    node = start_node(*ros_args, env=env, name=name)
+    probe = Probe(rclpy, f'test_{name}', node)
+    try:
+        yield node, probe
+    finally:
+        probe.close()
+        node.close()
+
+
+def param(name, value):
+    """Return an rclpy Parameter (imported on use: this module loads without ROS)."""
+    from rclpy.parameter import Parameter
+
+    return Parameter(name, value=value)
+
+
+def set_ok(probe, name, value):
+    """Set one parameter of the node through ``probe``; assert that the node accepted it."""
+    (result,) = probe.set_parameters(param(name, value))
+    assert result.successful, (name, value, result.reason)
 
 
 def reliable(depth=1000):

@@ -25,6 +25,12 @@ SCIPY_SEQ = {name: (name[1:] if name[0] == 's' else name[1:].upper()) for name i
 ROUND_TRIP_TOLERANCE = 1e-12
 
 
+def unit(v):
+    """Return ``v`` (a quaternion or a vector) divided by its norm."""
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
 def rotation_distance(q1, q2):
     """Angle (rad) of the rotation between quaternions (x, y, z, w), computed by scipy."""
     return (

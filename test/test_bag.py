@@ -31,6 +31,8 @@ import time
 from bag_helpers import (
     child_frame_of,
     header,
+    imu,
+    odometry,
     one_line_error,
     pose,
     quat,
@@ -43,7 +45,7 @@ from bag_helpers import (
     vector_of,
     write_bag,
 )
-from conftest import installed_command
+from conftest import installed_command, REPO_ROOT
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
@@ -56,7 +58,7 @@ from rotation_converter.bag.definitions import AXIS_ANGLE_STAMPED_MSG, AXIS_ANGL
 from rotation_converter.messages import batch
 from rotation_converter.messages.cdr import CdrError
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(REPO_ROOT)
 NAN4 = (math.nan,) * 4
 S2 = math.sqrt(0.5)
 # Known orientations (x, y, z, w): identity, yaw 90, a generic one, pitch +-90 (gimbal lock),
@@ -87,31 +89,6 @@ BASE_SEC = 1_700_000_000
 ROUNDS = 3  # every orientation list is written this many times
 
 
-def _imu(header, q):
-    zero9 = np.zeros(9)
-    return T['sensor_msgs/msg/Imu'](
-        header=header,
-        orientation=quat(q),
-        orientation_covariance=zero9,
-        angular_velocity=vec((0, 0, 0)),
-        angular_velocity_covariance=zero9,
-        linear_acceleration=vec((0, 0, 9.8)),
-        linear_acceleration_covariance=zero9,
-    )
-
-
-def _odometry(header, q):
-    return T['nav_msgs/msg/Odometry'](
-        header=header,
-        child_frame_id='base_link',
-        pose=T['geometry_msgs/msg/PoseWithCovariance'](pose=pose(q), covariance=np.zeros(36)),
-        twist=T['geometry_msgs/msg/TwistWithCovariance'](
-            twist=T['geometry_msgs/msg/Twist'](linear=vec((0, 0, 0)), angular=vec((0, 0, 0))),
-            covariance=np.zeros(36),
-        ),
-    )
-
-
 def _transform(header, child, q):
     return T['geometry_msgs/msg/TransformStamped'](
         header=header,
@@ -132,14 +109,14 @@ def expected_messages():
             # Frame ids of varying length on /pose exercise the per-message CDR path.
             pose_frame = 'map' if (i + round_) % 2 else 'odom_long_frame'
             out.append(
-                ('/imu', 'sensor_msgs/msg/Imu', receive, _imu(header(sec, nanosec, 'imu_link'), q))
+                ('/imu', 'sensor_msgs/msg/Imu', receive, imu(header(sec, nanosec, 'imu_link'), q))
             )
             out.append(
                 (
                     '/odom',
                     'nav_msgs/msg/Odometry',
                     receive + 1,
-                    _odometry(header(sec, nanosec, 'odom'), q),
+                    odometry(header(sec, nanosec, 'odom'), q),
                 )
             )
             out.append(
@@ -312,7 +289,7 @@ def test_csv_axis_angle_rotation_vector_vector_input(sqlite_bag, tmp_path):
         ]
     )
     axis, angle = core.quat_to_axis_angle(
-        core.rotvec_to_quat(np.array(ROTVECS * ROUNDS), invalid='nan'), invalid='nan'
+        core.rotation_vector_to_quat(np.array(ROTVECS * ROUNDS), invalid='nan'), invalid='nan'
     )
     np.testing.assert_allclose(rotvec, np.column_stack((axis, angle)), atol=1e-12, equal_nan=True)
 
@@ -605,7 +582,7 @@ def test_cdr_decoder_matches_rosbags(little_endian):
 
 
 def test_cdr_decoder_rejects_truncated_bytes():
-    raw = bytes(STORE.serialize_cdr(_imu(header(1, 2, 'imu'), QUATS[0]), 'sensor_msgs/msg/Imu'))
+    raw = bytes(STORE.serialize_cdr(imu(header(1, 2, 'imu'), QUATS[0]), 'sensor_msgs/msg/Imu'))
     with pytest.raises(CdrError):
         batch.decode([raw[:30]], 'sensor_msgs/msg/Imu')
 
@@ -669,7 +646,7 @@ def large_bag(tmp_path_factory):
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     raws = [
         bytes(
-            STORE.serialize_cdr(_imu(header(BASE_SEC, i, 'imu_link'), row), 'sensor_msgs/msg/Imu')
+            STORE.serialize_cdr(imu(header(BASE_SEC, i, 'imu_link'), row), 'sensor_msgs/msg/Imu')
         )
         for i, row in enumerate(q)
     ]

@@ -26,6 +26,8 @@ import sys
 
 from bag_helpers import (
     header,
+    imu,
+    odometry,
     one_line_error,
     pose,
     quat,
@@ -37,6 +39,7 @@ from bag_helpers import (
     vec,
     write_bag,
 )
+from conftest import REPO_ROOT
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
@@ -49,7 +52,7 @@ from rotation_converter.bag.definitions import (
 from rotation_converter.messages import batch
 from rotation_converter.messages.fieldpaths import parse_field_path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(REPO_ROOT)
 BASE_SEC = 1_700_000_000
 S2 = math.sqrt(0.5)
 # Covariance test samples (quaternion, 3x3 rotational covariance in rad^2).
@@ -68,19 +71,6 @@ COV_SAMPLES = [
 ]
 
 
-def _imu(header, q, cov3):
-    other = np.full(9, 0.5)  # not the orientation covariance: must not be read
-    return T['sensor_msgs/msg/Imu'](
-        header=header,
-        orientation=quat(q),
-        orientation_covariance=np.asarray(cov3, dtype=np.float64).reshape(9),
-        angular_velocity=vec((0, 0, 0)),
-        angular_velocity_covariance=other,
-        linear_acceleration=vec((0, 0, 9.8)),
-        linear_acceleration_covariance=other,
-    )
-
-
 def _pose_covariance(cov3):
     """
     Return a 6x6 pose covariance whose rotational block is ``cov3``.
@@ -92,18 +82,13 @@ def _pose_covariance(cov3):
     return full.reshape(36)
 
 
+def _imu(header, q, cov3):
+    # The rates' covariances are not the orientation's: they must not be read.
+    return imu(header, q, cov3, other_covariance=np.full(9, 0.5))
+
+
 def _odometry(header, q, cov3):
-    return T['nav_msgs/msg/Odometry'](
-        header=header,
-        child_frame_id='base_link',
-        pose=T['geometry_msgs/msg/PoseWithCovariance'](
-            pose=pose(q), covariance=_pose_covariance(cov3)
-        ),
-        twist=T['geometry_msgs/msg/TwistWithCovariance'](
-            twist=T['geometry_msgs/msg/Twist'](linear=vec((0, 0, 0)), angular=vec((0, 0, 0))),
-            covariance=np.ones(36),
-        ),
-    )
+    return odometry(header, q, _pose_covariance(cov3), twist_covariance=np.ones(36))
 
 
 def _tool(name, q):

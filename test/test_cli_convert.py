@@ -18,11 +18,14 @@ import json
 import math
 import subprocess
 
-from conftest import installed_command
+from conftest import installed_command, run_installed
 import numpy as np
 import pytest
 import rotation_converter.core as rc
 from rotation_oracle import rotation_distance
+
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
 
 JSON_KEYS = {
     'quaternion',
@@ -38,12 +41,7 @@ JSON_KEYS = {
 
 
 def run(*args):
-    return subprocess.run(
-        [*installed_command('rotation_converter'), 'convert', *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    return run_installed('rotation_converter', 'convert', *args, timeout=60)
 
 
 def run_json(*args):
@@ -85,7 +83,7 @@ def test_every_input_representation(source, values):
     assert rotation_distance(out['quaternion'], expected) < 1e-12
     q = out['quaternion']
     assert rotation_distance(rc.euler_to_quat(out['euler']), q) < 1e-12
-    assert rotation_distance(rc.rotvec_to_quat(out['rotation_vector']), q) < 1e-12
+    assert rotation_distance(rc.rotation_vector_to_quat(out['rotation_vector']), q) < 1e-12
     assert rotation_distance(rc.matrix_to_quat(out['matrix']), q) < 1e-12
 
 

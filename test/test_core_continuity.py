@@ -21,6 +21,9 @@ import pytest
 import rotation_converter.core as rc
 from rotation_converter.core.continuity import quat_sign_continuity, unwrap_angles
 
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
+
 
 def _wrap(angles, turn):
     return (angles + turn / 2) % turn - turn / 2

@@ -23,7 +23,8 @@ from rotation_converter.core.covariance import _jacobian
 from rotation_oracle import angle_difference
 from scipy.spatial.transform import Rotation
 
-pytestmark = pytest.mark.filterwarnings('error')
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = [pytest.mark.np126, pytest.mark.filterwarnings('error')]
 ATTITUDES = [(0.2, 0.3, 0.4), (-2.5, 1.2, 3.0), (1.0, -1.4, -0.3), (0.0, 0.0, 0.0)]
 CONVENTIONS = ['sxyz', 'rzyx', 'szxz', 'rxyx', 'syzx', 'rzxz']
 SIGMA = np.array([[4e-6, 1e-6, 0.0], [1e-6, 9e-6, -2e-6], [0.0, -2e-6, 2.5e-5]])

@@ -29,6 +29,9 @@ from rotation_oracle import (
 )
 from scipy.spatial.transform import Rotation
 
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
+
 ALL_AXES = list(rc.AXES_STRINGS)
 
 

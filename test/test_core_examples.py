@@ -24,11 +24,14 @@ import importlib
 import inspect
 import os
 
+from conftest import REPO_ROOT
 import pytest
 import rotation_converter.core as rc
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-LIBRARY_DOC = os.path.join(REPO, 'docs', 'library.md')
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
+
+LIBRARY_DOC = os.path.join(REPO_ROOT, 'docs', 'library.md')
 MODULES = [
     'rotation_converter.core.axis_angle',
     'rotation_converter.core.continuity',

@@ -23,7 +23,8 @@ import pytest
 import rotation_converter.core as rc
 from rotation_oracle import random_quats
 
-pytestmark = pytest.mark.filterwarnings('error')
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = [pytest.mark.np126, pytest.mark.filterwarnings('error')]
 
 NAN, INF = float('nan'), float('inf')
 
@@ -35,7 +36,7 @@ NAN, INF = float('nan'), float('inf')
 def test_output_shape_follows_input_shape(shape_in, shape_out):
     q = random_quats(int(np.prod(shape_in[:-1])), seed=30).reshape(shape_in)
     assert rc.quat_to_euler(q).shape == shape_out
-    assert rc.quat_to_rotvec(q).shape == shape_out
+    assert rc.quat_to_rotation_vector(q).shape == shape_out
     assert rc.quat_to_matrix(q).shape == shape_in[:-1] + (3, 3)
     assert rc.matrix_to_quat(rc.quat_to_matrix(q)).shape == shape_in
     assert rc.euler_to_quat(rc.quat_to_euler(q)).shape == shape_in
@@ -119,7 +120,7 @@ def test_unknown_axes_lists_the_valid_ones():
         (lambda: rc.axis_angle_to_quat([(0, 0, 0)], [1.0]), ['axis (0, 0, 0)']),
         (lambda: rc.axis_angle_to_quat((0, 0, 1), NAN), ['NaN or Inf']),
         (lambda: rc.euler_to_quat((0, NAN, 0)), ['NaN or Inf']),
-        (lambda: rc.rotvec_to_quat((INF, 0, 0)), ['NaN or Inf']),
+        (lambda: rc.rotation_vector_to_quat((INF, 0, 0)), ['NaN or Inf']),
         (lambda: rc.quat_to_euler((0, 0, 0, 1), invalid='ignore'), ["'ignore'"]),
         (lambda: rc.convert('quaternions', [0, 0, 0, 1]), ["'quaternions'", 'rotation_vector']),
         (lambda: rc.convert('euler', [0, 0]), ['3 numbers', '2']),
@@ -149,7 +150,9 @@ def test_batch_policy_nan_keeps_good_rows_exact():
     bad[7] = (NAN, 0, 0, 1)
     good = np.ones(10, dtype=bool)
     good[[4, 7]] = False
-    for function in (rc.quat_to_euler, rc.quat_to_rotvec, rc.quat_canonical, rc.quat_to_matrix):
+    for function in (
+        rc.quat_to_euler, rc.quat_to_rotation_vector, rc.quat_canonical, rc.quat_to_matrix
+    ):
         out = function(bad, invalid='nan')
         expected = function(q)
         np.testing.assert_array_equal(out[good], expected[good])

@@ -19,8 +19,12 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
+import pytest
 import rotation_converter.core as rc
-from rotation_oracle import angle_difference, rotation_distance, ROUND_TRIP_TOLERANCE
+from rotation_oracle import angle_difference, rotation_distance, ROUND_TRIP_TOLERANCE, unit
+
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
 
 components = st.floats(min_value=-1.0, max_value=1.0, allow_nan=False)
 quats = st.tuples(components, components, components, components).filter(
@@ -32,11 +36,6 @@ axes_strings = st.sampled_from(rc.AXES_STRINGS)
 middles = st.sampled_from([0.0, math.pi / 2, -math.pi / 2, math.pi]).flatmap(
     lambda m: st.sampled_from([m, m + 1e-9, m - 1e-9, m + 1e-14, m - 1e-14, m + 0.3])
 )
-
-
-def unit(q):
-    q = np.asarray(q, dtype=float)
-    return q / np.linalg.norm(q)
 
 
 @settings(max_examples=400, deadline=None)
@@ -80,7 +79,8 @@ def test_quat_axis_angle_quat_and_rotvec(q):
     axis, angle = rc.quat_to_axis_angle(q)
     assert 0.0 <= angle <= math.pi
     assert rotation_distance(q, rc.axis_angle_to_quat(axis, angle)) < ROUND_TRIP_TOLERANCE
-    assert rotation_distance(q, rc.rotvec_to_quat(rc.quat_to_rotvec(q))) < ROUND_TRIP_TOLERANCE
+    back = rc.rotation_vector_to_quat(rc.quat_to_rotation_vector(q))
+    assert rotation_distance(q, back) < ROUND_TRIP_TOLERANCE
     m = rc.quat_to_matrix(q)
     axis_m, angle_m = rc.matrix_to_axis_angle(m)
     assert rotation_distance(q, rc.axis_angle_to_quat(axis_m, angle_m)) < ROUND_TRIP_TOLERANCE
@@ -91,7 +91,9 @@ def test_quat_axis_angle_quat_and_rotvec(q):
     st.tuples(angles, angles, angles).filter(lambda r: 1e-300 < math.hypot(*r) < math.pi - 1e-6)
 )
 def test_rotvec_quat_rotvec_is_identity_inside_the_ball_of_radius_pi(r):
-    np.testing.assert_allclose(rc.quat_to_rotvec(rc.rotvec_to_quat(r)), r, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_rotation_vector(rc.rotation_vector_to_quat(r)), r, rtol=1e-12, atol=1e-15
+    )
 
 
 @settings(max_examples=200, deadline=None)

@@ -19,8 +19,11 @@ import math
 import numpy as np
 import pytest
 import rotation_converter.core as rc
-from rotation_oracle import random_quats, rotation_distance, ROUND_TRIP_TOLERANCE
+from rotation_oracle import random_quats, rotation_distance, ROUND_TRIP_TOLERANCE, unit
 from scipy.spatial.transform import Rotation
+
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = pytest.mark.np126
 
 AXES_180 = {
     'x': (1.0, 0.0, 0.0),
@@ -32,11 +35,6 @@ AXES_180 = {
 }
 NEAR_PI = [math.pi, math.pi - 1e-6, math.pi - 1e-9, math.pi - 1e-12]
 TINY = [1e-12, 1e-9, 1e-6]
-
-
-def unit(v):
-    v = np.asarray(v, dtype=float)
-    return v / np.linalg.norm(v)
 
 
 def test_quat_to_matrix_matches_scipy():
@@ -71,17 +69,17 @@ def test_matrix_to_quat_is_exact_near_180_degrees(name, angle):
 def test_small_angles_keep_full_precision(name, angle):
     u = unit(AXES_180[name])
     rotvec = u * angle
-    q = rc.rotvec_to_quat(rotvec)
-    np.testing.assert_allclose(rc.quat_to_rotvec(q), rotvec, rtol=1e-14, atol=0)
+    q = rc.rotation_vector_to_quat(rotvec)
+    np.testing.assert_allclose(rc.quat_to_rotation_vector(q), rotvec, rtol=1e-14, atol=0)
     axis, theta = rc.quat_to_axis_angle(q)
     assert theta == pytest.approx(angle, rel=1e-14)
     np.testing.assert_allclose(axis, u, atol=1e-14)
-    axis_m, theta_m = rc.matrix_to_axis_angle(rc.rotvec_to_matrix(rotvec))
+    axis_m, theta_m = rc.matrix_to_axis_angle(rc.rotation_vector_to_matrix(rotvec))
     assert theta_m == pytest.approx(
         angle, rel=1e-4
     )  # a matrix stores 1 - cos(theta) ~ theta^2 / 2 in O(1) entries
     np.testing.assert_allclose(
-        rc.quat_to_rotvec(q[np.newaxis]), rotvec[np.newaxis], rtol=1e-14, atol=0
+        rc.quat_to_rotation_vector(q[np.newaxis]), rotvec[np.newaxis], rtol=1e-14, atol=0
     )
 
 
@@ -97,13 +95,15 @@ def test_axis_angle_conventions():
     np.testing.assert_allclose(
         axes * angles[:, None], Rotation.from_quat(q).as_rotvec(), atol=2e-15
     )
-    np.testing.assert_allclose(rc.quat_to_rotvec(q), Rotation.from_quat(q).as_rotvec(), atol=2e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_rotation_vector(q), Rotation.from_quat(q).as_rotvec(), atol=2e-15
+    )
 
 
 def test_q_and_minus_q_are_the_same_rotation():
     q = random_quats(1000, seed=14)
     np.testing.assert_array_equal(rc.quat_to_euler(q), rc.quat_to_euler(-q))
-    np.testing.assert_array_equal(rc.quat_to_rotvec(q), rc.quat_to_rotvec(-q))
+    np.testing.assert_array_equal(rc.quat_to_rotation_vector(q), rc.quat_to_rotation_vector(-q))
     np.testing.assert_allclose(rc.quat_canonical(-q), rc.quat_canonical(q), atol=0)
 
 
@@ -176,9 +176,11 @@ def test_axis_angle_to_quat_normalizes_the_axis_and_accepts_zero_with_zero_angle
 
 
 def test_rotation_vectors_beyond_pi_wrap_to_canonical():
-    q = rc.rotvec_to_quat((0.0, 0.0, 1.5 * math.pi))
+    q = rc.rotation_vector_to_quat((0.0, 0.0, 1.5 * math.pi))
     assert q[3] >= 0
-    np.testing.assert_allclose(rc.quat_to_rotvec(q), (0.0, 0.0, -0.5 * math.pi), atol=1e-15)
+    np.testing.assert_allclose(
+        rc.quat_to_rotation_vector(q), (0.0, 0.0, -0.5 * math.pi), atol=1e-15
+    )
 
 
 @pytest.mark.parametrize('axes', ['sxyz', 'rzyx', 'szyz'])
@@ -190,17 +192,21 @@ def test_compositions_agree_with_scipy(axes):
     np.testing.assert_allclose(
         axis * angle[:, None], Rotation.from_euler(seq, e).as_rotvec(), atol=1e-14
     )
-    np.testing.assert_allclose(rc.euler_to_rotvec(e, axes), axis * angle[:, None], atol=1e-15)
+    np.testing.assert_allclose(
+        rc.euler_to_rotation_vector(e, axes), axis * angle[:, None], atol=1e-15
+    )
     back = rc.axis_angle_to_euler(axis, angle, axes)
     assert rotation_distance(rc.euler_to_quat(back, axes), q).max() < ROUND_TRIP_TOLERANCE
-    back = rc.rotvec_to_euler(axis * angle[:, None], axes)
+    back = rc.rotation_vector_to_euler(axis * angle[:, None], axes)
     assert rotation_distance(rc.euler_to_quat(back, axes), q).max() < ROUND_TRIP_TOLERANCE
     m = rc.quat_to_matrix(q)
     assert (
         rotation_distance(rc.euler_to_quat(rc.matrix_to_euler(m, axes), axes), q).max()
         < ROUND_TRIP_TOLERANCE
     )
-    np.testing.assert_allclose(rc.matrix_to_rotvec(m), rc.quat_to_rotvec(q), atol=2e-15)
+    np.testing.assert_allclose(
+        rc.matrix_to_rotation_vector(m), rc.quat_to_rotation_vector(q), atol=2e-15
+    )
     np.testing.assert_allclose(rc.axis_angle_to_matrix(axis, angle), m, atol=2e-15)
 
 

@@ -14,16 +14,16 @@
 
 """Check that the table of the 24 axes strings in docs/conventions.md says what the code does."""
 
+import glob
 import os
 import re
 
+from conftest import REPO_ROOT
 import numpy as np
 import rotation_converter.core as rc
 from scipy.spatial.transform import Rotation
 
-DOC = os.path.join(
-    os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'docs', 'conventions.md'
-)
+DOC = os.path.join(REPO_ROOT, 'docs', 'conventions.md')
 ROW = re.compile(
     r'^\| `(\w{4})` \| `(\w{3})` \| (\w+) \| ([\w -]+) \| R = (\S+) '
     r'\| (\S+ \S+) \| ([\w, ]+) \| `(\w{4})`'
@@ -57,3 +57,22 @@ def test_each_row_matches_the_code():
             product = product @ Rotation.from_rotvec(rotvec).as_matrix()
         np.testing.assert_allclose(rc.euler_to_matrix(angles, name), product, atol=1e-15)
         np.testing.assert_allclose(rc.euler_to_matrix(angles[::-1], same), product, atol=1e-15)
+
+
+ARCHITECTURE = os.path.join(REPO_ROOT, 'docs', 'architecture.md')
+# A path in backquotes (`rotation_converter/bag/pipeline.py`, `test/test_core_*.py`), with an
+# optional ': name' of what is defined there.
+NAMED_PATH = re.compile(r'`((?:rotation_converter|test|docs|config)/[\w/.*-]+)(?:: (\w+))?`')
+
+
+def test_the_architecture_map_names_files_and_functions_that_exist():
+    with open(ARCHITECTURE, encoding='utf-8') as f:
+        named = NAMED_PATH.findall(f.read())
+    assert len(named) > 40
+    for path, name in named:
+        found = glob.glob(os.path.join(REPO_ROOT, path))
+        assert found, f'docs/architecture.md names {path}, which does not exist'
+        if name:
+            with open(found[0], encoding='utf-8') as f:
+                assert re.search(rf'^\s*(def|class) {name}\b|^{name} = ', f.read(), re.M), (
+                    f'docs/architecture.md: {path} has no {name}')

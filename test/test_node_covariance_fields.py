@@ -25,7 +25,7 @@ several quaternions (reported once, skipped) and refused field paths.
 
 import math
 
-from node_helpers import Probe, start_node
+from node_helpers import node_and_probe, param, set_ok
 import numpy as np
 import pytest
 from rotation_converter import core, messages
@@ -51,14 +51,8 @@ ROTATION_COVARIANCE = np.array(
 )
 
 
-def param(name, value):
-    from rclpy.parameter import Parameter
-
-    return Parameter(name, value=value)
-
-
 @pytest.fixture(scope='module')
-def setup(rclpy):
+def fields_node(rclpy):
     from geometry_msgs.msg import PoseArray, Vector3Stamped
     from nav_msgs.msg import Odometry
     from rotation_converter_interfaces.msg import EulerWithCovarianceStamped
@@ -68,15 +62,14 @@ def setup(rclpy):
     # Quoted: [ and ] are YAML flow syntax, as in
     # `ros2 run ... -p 'inputs:=["/poses:poses[1].orientation"]'`.
     quoted = ','.join(f'"{entry}"' for entry in INPUTS)
-    node = start_node(
+    with node_and_probe(
+        rclpy,
         '-p',
         f'outputs:=[{",".join(OUTPUTS)}]',
         '-p',
         f'inputs:=[{quoted}]',
         name='node_covariance_fields',
-    )
-    probe = Probe(rclpy, 'test_node_covariance_fields', node)
-    try:
+    ) as (node, probe):
         pubs = {
             ODOM: probe.publisher(Odometry, ODOM),
             IMU: probe.publisher(Imu, IMU),
@@ -106,14 +99,6 @@ def setup(rclpy):
             what='the node to subscribe to PoseArray',
         )
         yield probe, node, pubs, got
-    finally:
-        probe.close()
-        node.close()
-
-
-def set_ok(probe, name, value):
-    (result,) = probe.set_parameters(param(name, value))
-    assert result.successful, (name, value, result.reason)
 
 
 def odometry(q, index):
@@ -155,8 +140,8 @@ def assert_matches_core(
     )
 
 
-def test_odometry_euler_covariance_is_the_core_propagation_of_the_rotational_block(setup):
-    probe, _, pubs, got = setup
+def test_odometry_euler_covariance_is_the_core_propagation_of_the_rotational_block(fields_node):
+    probe, _, pubs, got = fields_node
     received = got[ODOM, 'euler_covariance']
     for index, q in enumerate(QUATS):
         pubs[ODOM].publish(odometry(q, index))
@@ -170,8 +155,8 @@ def test_odometry_euler_covariance_is_the_core_propagation_of_the_rotational_blo
         assert np.all(np.isfinite(msg.covariance)) and msg.covariance[0] > 0
 
 
-def test_imu_markers_are_not_available_and_interpretations_and_degrees_apply_live(setup):
-    probe, _, pubs, got = setup
+def test_imu_markers_are_not_available_and_interpretations_and_degrees_apply_live(fields_node):
+    probe, _, pubs, got = fields_node
     received, euler = got[IMU, 'euler_covariance'], got[IMU, 'euler']
     q = QUATS[2]
     marker = [-1.0] + [0.0] * 8
@@ -209,10 +194,10 @@ def test_imu_markers_are_not_available_and_interpretations_and_degrees_apply_liv
     assert not result.successful and 'fixed_axes' in result.reason, result.reason
 
 
-def test_pose_array_by_introspection_publishes_one_output_set_per_element(setup):
+def test_pose_array_by_introspection_publishes_one_output_set_per_element(fields_node):
     from geometry_msgs.msg import Pose, PoseArray
 
-    probe, node, pubs, got = setup
+    probe, node, pubs, got = fields_node
     msg = PoseArray()
     msg.header.frame_id = 'map'
     msg.header.stamp.sec = 77
@@ -245,10 +230,10 @@ def test_pose_array_by_introspection_publishes_one_output_set_per_element(setup)
     assert node.output().count(needle) == 1, node.output()
 
 
-def test_explicit_field_path_converts_that_element(setup):
+def test_explicit_field_path_converts_that_element(fields_node):
     from geometry_msgs.msg import Pose, PoseArray
 
-    probe, _, pubs, got = setup
+    probe, _, pubs, got = fields_node
     received = got[POSE_ONE, 'euler']
     msg = PoseArray()
     for q in QUATS:
@@ -265,10 +250,10 @@ def test_explicit_field_path_converts_that_element(setup):
     assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_euler(QUATS[1])), abs=TOLERANCE)
 
 
-def test_type_with_several_quaternions_is_reported_once_with_the_paths(setup):
+def test_type_with_several_quaternions_is_reported_once_with_the_paths(fields_node):
     from visualization_msgs.msg import InteractiveMarker
 
-    probe, node, pubs, _ = setup
+    probe, node, pubs, _ = fields_node
     pubs[MARKER].publish(InteractiveMarker())
     needle = (
         f'/{MARKER}: visualization_msgs/msg/InteractiveMarker has 3 geometry_msgs/Quaternion '
@@ -293,16 +278,16 @@ BAD_INPUTS = [
 
 
 @pytest.mark.parametrize('value,needle', BAD_INPUTS, ids=[repr(v) for v, _ in BAD_INPUTS])
-def test_bad_field_paths_are_refused_with_a_reason(setup, value, needle):
-    probe = setup[0]
+def test_bad_field_paths_are_refused_with_a_reason(fields_node, value, needle):
+    probe = fields_node[0]
     (result,) = probe.set_parameters(param('inputs', value))
     assert not result.successful
     assert needle in result.reason, result.reason
     assert probe.get_parameters('inputs')['inputs'][1] == INPUTS
 
 
-def test_inputs_of_types_without_covariance_publish_no_euler_covariance(setup):
-    probe = setup[0]
+def test_inputs_of_types_without_covariance_publish_no_euler_covariance(fields_node):
+    probe = fields_node[0]
     graph = dict(probe.node.get_topic_names_and_types())
     assert graph[f'/{ODOM}/euler_covariance'] == [
         'rotation_converter_interfaces/msg/EulerWithCovarianceStamped'
@@ -314,8 +299,8 @@ def test_inputs_of_types_without_covariance_publish_no_euler_covariance(setup):
     )  # really found by introspection
 
 
-def test_node_log_names_the_introspected_paths(setup):
-    node = setup[1]
+def test_node_log_names_the_introspected_paths(fields_node):
+    node = fields_node[1]
     output = node.output()
     assert f'/{POSES} (geometry_msgs/msg/PoseArray at poses[*].orientation' in output, output
     assert f'/{POSE_ONE} (geometry_msgs/msg/PoseArray at {POSE_ONE_PATH}' in output, output

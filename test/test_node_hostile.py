@@ -79,7 +79,7 @@ def core_quat(type_name, values):
     """Return the canonical quaternion the core gives for the values, or None if it refuses."""
     try:
         if type_name in messages.VECTOR_LAYOUTS:
-            return core.rotvec_to_quat(values)
+            return core.rotation_vector_to_quat(values)
         return core.quat_canonical(values)
     except ValueError:  # ConversionError, and math errors of huge values
         return None

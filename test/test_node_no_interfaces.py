@@ -22,7 +22,7 @@ machine where that package was never built.
 
 import os
 
-from node_helpers import Probe, start_node
+from node_helpers import node_and_probe
 import pytest
 from rotation_converter import core
 
@@ -45,23 +45,19 @@ QUAT = (0.0, 0.6, 0.0, 0.8)
 
 
 @pytest.fixture(scope='module')
-def setup(rclpy, tmp_path_factory):
+def node_without_interfaces(rclpy, tmp_path_factory):
     site = tmp_path_factory.mktemp('no_interfaces')
     (site / 'sitecustomize.py').write_text(BLOCKER)
     pythonpath = os.pathsep.join(filter(None, [str(site), os.environ.get('PYTHONPATH')]))
-    node = start_node(env={'PYTHONPATH': pythonpath}, name='node_no_interfaces')
-    probe = Probe(rclpy, 'test_node_no_interfaces', node)
-    try:
+    env = {'PYTHONPATH': pythonpath}
+    with node_and_probe(rclpy, env=env, name='node_no_interfaces') as (node, probe):
         yield probe, node
-    finally:
-        probe.close()
-        node.close()
 
 
-def test_standard_outputs_still_work(setup):
+def test_standard_outputs_still_work(node_without_interfaces):
     from geometry_msgs.msg import PoseStamped, QuaternionStamped, Vector3Stamped
 
-    probe, _ = setup
+    probe, _ = node_without_interfaces
     pose = probe.publisher(PoseStamped, 'pose')
     vector = probe.publisher(Vector3Stamped, 'vector')
     euler = probe.collect(Vector3Stamped, '/pose/euler')
@@ -77,11 +73,12 @@ def test_standard_outputs_still_work(setup):
     rotvec.vector.y = 0.5
     vector.publish(rotvec)
     q = vector_quaternion.wait_count(probe, 1)[0].quaternion
-    assert [q.x, q.y, q.z, q.w] == pytest.approx(list(core.rotvec_to_quat((0.0, 0.5, 0.0))))
+    expected = core.rotation_vector_to_quat((0.0, 0.5, 0.0))
+    assert [q.x, q.y, q.z, q.w] == pytest.approx(list(expected))
 
 
-def test_axis_angle_and_service_are_skipped_with_one_error(setup):
-    probe, node = setup
+def test_axis_angle_and_service_are_skipped_with_one_error(node_without_interfaces):
+    probe, node = node_without_interfaces
     probe.spin_until(
         lambda: '/pose/euler' in dict(probe.node.get_topic_names_and_types()),
         what='the node to publish /pose/euler',

@@ -20,7 +20,7 @@ SetParameters), which is what `ros2 param set` calls.  One node subprocess
 for the module; each test puts back what it changed.
 """
 
-from node_helpers import installed_params_file, Probe, start_node
+from node_helpers import installed_params_file, node_and_probe, param, Probe, set_ok, start_node
 import pytest
 from rotation_converter import core
 import yaml
@@ -32,31 +32,20 @@ TOLERANCE = 1e-9
 QUAT = (0.1, -0.3, 0.5, 0.8062257748298549)
 
 
-def param(name, value):
-    from rclpy.parameter import Parameter
-
-    return Parameter(name, value=value)
-
-
 def shipped_defaults():
     with open(PARAMS_FILE) as f:
         return yaml.safe_load(f)['/**']['ros__parameters']
 
 
 @pytest.fixture(scope='module')
-def setup(rclpy):
+def pose_node(rclpy):
     from geometry_msgs.msg import PoseStamped, Vector3Stamped
 
-    node = start_node(name='node_parameters')
-    probe = Probe(rclpy, 'test_node_parameters', node)
-    try:
+    with node_and_probe(rclpy, name='node_parameters') as (node, probe):
         pose = probe.publisher(PoseStamped, 'pose')
         euler = probe.collect(Vector3Stamped, '/pose/euler')
         probe.wait_connected([pose], [euler])
         yield probe, node, pose, euler
-    finally:
-        probe.close()
-        node.close()
 
 
 def publish_pose(pose_publisher, q=QUAT):
@@ -68,9 +57,9 @@ def publish_pose(pose_publisher, q=QUAT):
     pose_publisher.publish(msg)
 
 
-def euler_now(setup):
+def euler_now(pose_node):
     """Publish QUAT on pose and return the next /pose/euler values."""
-    probe, _, pose, euler = setup
+    probe, _, pose, euler = pose_node
     euler.clear()
     publish_pose(pose)
     euler.wait_count(probe, 1)
@@ -78,13 +67,8 @@ def euler_now(setup):
     return [v.x, v.y, v.z]
 
 
-def set_ok(probe, name, value):
-    (result,) = probe.set_parameters(param(name, value))
-    assert result.successful, (name, value, result.reason)
-
-
-def test_shipped_params_file_lists_every_parameter_with_its_default(setup):
-    probe = setup[0]
+def test_shipped_params_file_lists_every_parameter_with_its_default(pose_node):
+    probe = pose_node[0]
     from rcl_interfaces.srv import ListParameters
 
     client = probe.node.create_client(ListParameters, '/rotation_converter/list_parameters')
@@ -97,8 +81,8 @@ def test_shipped_params_file_lists_every_parameter_with_its_default(setup):
         assert value == defaults[name], name
 
 
-def test_descriptors_describe_and_constrain(setup):
-    probe = setup[0]
+def test_descriptors_describe_and_constrain(pose_node):
+    probe = pose_node[0]
     from rcl_interfaces.srv import DescribeParameters
 
     client = probe.node.create_client(
@@ -165,22 +149,23 @@ def test_params_file_is_loaded(rclpy, tmp_path):
             node.close()
 
 
-def test_euler_axes_and_degrees_change_live(setup):
-    probe = setup[0]
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+def test_euler_axes_and_degrees_change_live(pose_node):
+    probe = pose_node[0]
+    assert euler_now(pose_node) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
     set_ok(probe, 'euler_axes', 'rzyx')
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'rzyx')), abs=TOLERANCE)
+    expected = core.quat_to_euler(QUAT, 'rzyx')
+    assert euler_now(pose_node) == pytest.approx(list(expected), abs=TOLERANCE)
     set_ok(probe, 'degrees', True)
-    assert euler_now(setup) == pytest.approx(
+    assert euler_now(pose_node) == pytest.approx(
         list(core.quat_to_euler(QUAT, 'rzyx', True)), abs=1e-7
     )
     set_ok(probe, 'euler_axes', 'XYZ')  # scipy's spelling of rxyz
-    assert euler_now(setup) == pytest.approx(
+    assert euler_now(pose_node) == pytest.approx(
         list(core.quat_to_euler(QUAT, 'rxyz', True)), abs=1e-7
     )
     set_ok(probe, 'euler_axes', 'sxyz')
     set_ok(probe, 'degrees', False)
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+    assert euler_now(pose_node) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
 
 
 INVALID = [
@@ -197,20 +182,20 @@ INVALID = [
 
 
 @pytest.mark.parametrize('name,value,needle', INVALID, ids=[f'{n}={v!r}' for n, v, _ in INVALID])
-def test_invalid_values_are_refused_and_the_old_value_stays(setup, name, value, needle):
-    probe = setup[0]
+def test_invalid_values_are_refused_and_the_old_value_stays(pose_node, name, value, needle):
+    probe = pose_node[0]
     before = probe.get_parameters(name)[name]
     (result,) = probe.set_parameters(param(name, value))
     assert not result.successful
     assert result.reason and needle in result.reason, result.reason
     assert probe.get_parameters(name)[name] == before
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+    assert euler_now(pose_node) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
 
 
-def test_outputs_change_live(setup):
+def test_outputs_change_live(pose_node):
     from geometry_msgs.msg import Vector3Stamped
 
-    probe, _, pose, _ = setup
+    probe, _, pose, _ = pose_node
     rotvec = probe.collect(Vector3Stamped, '/pose/rotation_vector')
     set_ok(probe, 'outputs', ['euler', 'rotation_vector'])
     probe.wait_connected([], [rotvec])
@@ -221,7 +206,8 @@ def test_outputs_change_live(setup):
     publish_pose(pose)
     rotvec.wait_count(probe, 1)
     v = rotvec[0].vector
-    assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT)), abs=TOLERANCE)
+    expected = core.quat_to_rotation_vector(QUAT)
+    assert [v.x, v.y, v.z] == pytest.approx(list(expected), abs=TOLERANCE)
     set_ok(probe, 'outputs', ['euler', 'axis_angle'])
     probe.spin_until(
         lambda: '/pose/axis_angle' in dict(probe.node.get_topic_names_and_types()),
@@ -229,10 +215,10 @@ def test_outputs_change_live(setup):
     )
 
 
-def test_vector_input_change_live(setup):
+def test_vector_input_change_live(pose_node):
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 
-    probe = setup[0]
+    probe = pose_node[0]
     vector = probe.publisher(Vector3Stamped, 'vector')
     quaternion = probe.collect(QuaternionStamped, '/vector/quaternion')
     probe.wait_connected([vector], [quaternion])
@@ -250,7 +236,7 @@ def test_vector_input_change_live(setup):
     vector.publish(msg)
     quaternion.wait_count(probe, 2)
     for got, expected in (
-        (quaternion[0], core.rotvec_to_quat(angles)),
+        (quaternion[0], core.rotation_vector_to_quat(angles)),
         (quaternion[1], core.euler_to_quat(angles, 'sxyz', True)),
     ):
         q = got.quaternion
@@ -259,11 +245,11 @@ def test_vector_input_change_live(setup):
     set_ok(probe, 'degrees', False)
 
 
-def test_inputs_change_live(setup):
+def test_inputs_change_live(pose_node):
     from geometry_msgs.msg import Vector3Stamped
     from sensor_msgs.msg import Imu
 
-    probe = setup[0]
+    probe = pose_node[0]
     imu = probe.publisher(Imu, 'extra/imu')
     euler = probe.collect(Vector3Stamped, '/extra/imu/euler')
     set_ok(probe, 'inputs', ['extra/imu'])
@@ -281,11 +267,11 @@ def test_inputs_change_live(setup):
     )
 
 
-def test_qos_and_queue_depth_change_live(setup):
+def test_qos_and_queue_depth_change_live(pose_node):
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.qos import ReliabilityPolicy
 
-    probe, _, pose, _ = setup
+    probe, _, pose, _ = pose_node
 
     def node_subscription_reliability():
         infos = [
@@ -319,17 +305,17 @@ def test_qos_and_queue_depth_change_live(setup):
         what='the reliable subscription back',
     )
     probe.wait_connected(
-        [pose], [setup[3]]
+        [pose], [pose_node[3]]
     )  # the module's reliable /pose/euler subscription reconnects
-    assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
+    assert euler_now(pose_node) == pytest.approx(list(core.quat_to_euler(QUAT)), abs=TOLERANCE)
 
 
-def test_degrees_covers_every_angle(setup):
+def test_degrees_covers_every_angle(pose_node):
     """Check degrees: Euler angles, axis-angle angles, rotation vectors, out and in (vectors)."""
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
     from rotation_converter_interfaces.msg import AxisAngleStamped
 
-    probe, _, pose, _ = setup
+    probe, _, pose, _ = pose_node
     axis_angle = probe.collect(AxisAngleStamped, '/pose/axis_angle')
     rotvec = probe.collect(Vector3Stamped, '/pose/rotation_vector')
     vector = probe.publisher(Vector3Stamped, 'vector')
@@ -338,7 +324,7 @@ def test_degrees_covers_every_angle(setup):
     set_ok(probe, 'degrees', True)
     try:
         probe.wait_connected([pose, vector], [axis_angle, rotvec, quaternion])
-        assert euler_now(setup) == pytest.approx(list(core.quat_to_euler(QUAT, 'sxyz', True)))
+        assert euler_now(pose_node) == pytest.approx(list(core.quat_to_euler(QUAT, 'sxyz', True)))
         axis_angle.wait_count(probe, 1)
         rotvec.wait_count(probe, 1)
         axis, angle = core.quat_to_axis_angle(QUAT, True)
@@ -346,7 +332,7 @@ def test_degrees_covers_every_angle(setup):
         assert [a.axis.x, a.axis.y, a.axis.z, a.angle] == pytest.approx(list(axis) + [angle])
         assert angle > 3.2  # degrees, not radians
         v = rotvec[-1].vector
-        assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotvec(QUAT, True)))
+        assert [v.x, v.y, v.z] == pytest.approx(list(core.quat_to_rotation_vector(QUAT, True)))
         msg = Vector3Stamped()
         msg.vector.x, msg.vector.y, msg.vector.z = (
             30.0,
@@ -356,7 +342,7 @@ def test_degrees_covers_every_angle(setup):
         vector.publish(msg)
         q = quaternion.wait_count(probe, 1)[-1].quaternion
         assert [q.x, q.y, q.z, q.w] == pytest.approx(
-            list(core.rotvec_to_quat((30.0, -45.0, 60.0), True)), abs=TOLERANCE
+            list(core.rotation_vector_to_quat((30.0, -45.0, 60.0), True)), abs=TOLERANCE
         )
     finally:
         set_ok(probe, 'degrees', False)

@@ -21,7 +21,7 @@ One node in namespace /robot with remapped inputs (as `ros2 run rotation_convert
 rotation_converter_node --ros-args -r __ns:=/robot -r pose:=/elsewhere/pose ...`).
 """
 
-from node_helpers import Probe, start_node
+from node_helpers import node_and_probe
 import pytest
 from rotation_converter import core
 
@@ -43,14 +43,9 @@ QUAT = (0.2, 0.4, -0.1, 0.8888194417315589)
 
 
 @pytest.fixture(scope='module')
-def setup(rclpy):
-    node = start_node(*ROS_ARGS, name='node_remap')
-    probe = Probe(rclpy, 'test_node_remap', node)
-    try:
+def remapped_node(rclpy):
+    with node_and_probe(rclpy, *ROS_ARGS, name='node_remap') as (node, probe):
         yield probe
-    finally:
-        probe.close()
-        node.close()
 
 
 def check_orientation_flow(probe, msg_type, input_topic, output_topics, fill):
@@ -73,11 +68,11 @@ def set_quat(o):
     o.x, o.y, o.z, o.w = QUAT
 
 
-def test_remapped_absolute_input(setup):
+def test_remapped_absolute_input(remapped_node):
     from geometry_msgs.msg import PoseStamped
 
     euler, _ = check_orientation_flow(
-        setup,
+        remapped_node,
         PoseStamped,
         '/elsewhere/pose',
         ['/elsewhere/pose/euler', '/elsewhere/pose/axis_angle'],
@@ -88,11 +83,11 @@ def test_remapped_absolute_input(setup):
     )
 
 
-def test_namespaced_input_and_remapped_output(setup):
+def test_namespaced_input_and_remapped_output(remapped_node):
     from geometry_msgs.msg import QuaternionStamped
 
     _, axis_angle = check_orientation_flow(
-        setup,
+        remapped_node,
         QuaternionStamped,
         '/robot/quaternion',
         ['/robot/quaternion/euler', '/out/quaternion_axis_angle'],
@@ -107,22 +102,28 @@ def test_namespaced_input_and_remapped_output(setup):
     ] == pytest.approx(list(axis) + [angle])
 
 
-def test_remapped_inputs_parameter_topic(setup):
+def test_remapped_inputs_parameter_topic(remapped_node):
     from sensor_msgs.msg import Imu
 
-    check_orientation_flow(
-        setup,
+    euler, axis_angle = check_orientation_flow(
+        remapped_node,
         Imu,
         '/sensors/imu',
         ['/sensors/imu/euler', '/sensors/imu/axis_angle'],
         lambda m: set_quat(m.orientation),
     )
+    assert [euler.vector.x, euler.vector.y, euler.vector.z] == pytest.approx(
+        list(core.quat_to_euler(QUAT))
+    )
+    axis, angle = core.quat_to_axis_angle(QUAT)
+    got = [axis_angle.axis.x, axis_angle.axis.y, axis_angle.axis.z, axis_angle.angle]
+    assert got == pytest.approx(list(axis) + [angle])
 
 
-def test_remapped_relative_vector_input(setup):
+def test_remapped_relative_vector_input(remapped_node):
     from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
 
-    probe = setup
+    probe = remapped_node
     publisher = probe.publisher(Vector3Stamped, '/robot/arm/tcp_rotation')
     quaternion = probe.collect(QuaternionStamped, '/robot/arm/tcp_rotation/quaternion')
     probe.wait_connected([publisher], [quaternion])
@@ -130,13 +131,14 @@ def test_remapped_relative_vector_input(setup):
     msg.vector.x, msg.vector.y, msg.vector.z = 0.0, 0.0, 1.0
     publisher.publish(msg)
     q = quaternion.wait_count(probe, 1)[0].quaternion
-    assert [q.x, q.y, q.z, q.w] == pytest.approx(list(core.rotvec_to_quat((0.0, 0.0, 1.0))))
+    expected = core.rotation_vector_to_quat((0.0, 0.0, 1.0))
+    assert [q.x, q.y, q.z, q.w] == pytest.approx(list(expected))
 
 
-def test_service_and_parameters_live_in_the_namespace(setup):
+def test_service_and_parameters_live_in_the_namespace(remapped_node):
     from rotation_converter_interfaces.srv import Convert
 
-    probe = setup
+    probe = remapped_node
     client = probe.node.create_client(Convert, '/robot/rotation_converter/convert')
     request = Convert.Request(representation='rotation_vector')
     request.rotation_vector.z = 0.5

@@ -22,7 +22,7 @@ output enabled and one extra input per supported type through ``inputs``.
 import math
 import time
 
-from node_helpers import NODE_NAME, Probe, start_node
+from node_helpers import node_and_probe, NODE_NAME
 import numpy as np
 import pytest
 from rotation_converter import core, messages
@@ -95,7 +95,7 @@ def make_message(type_name, values, index):
 
 def expected_outputs(type_name, values):
     q = (
-        core.rotvec_to_quat(values)
+        core.rotation_vector_to_quat(values)
         if type_name in messages.VECTOR_LAYOUTS
         else core.quat_canonical(values)
     )
@@ -103,7 +103,7 @@ def expected_outputs(type_name, values):
     return {
         'euler': list(core.quat_to_euler(q)),
         'axis_angle': list(axis) + [angle],
-        'rotation_vector': list(core.quat_to_rotvec(q)),
+        'rotation_vector': list(core.quat_to_rotation_vector(q)),
         'quaternion': list(q),
     }
 
@@ -119,17 +119,16 @@ def output_values(kind, msg):
 
 
 @pytest.fixture(scope='module')
-def setup(rclpy):
+def topics_node(rclpy):
     inputs = list(EXTRA_INPUTS) + [UNSUPPORTED_INPUT]
-    node = start_node(
+    with node_and_probe(
+        rclpy,
         '-p',
         f'outputs:=[{",".join(ALL_OUTPUTS)}]',
         '-p',
         f'inputs:=[{",".join(inputs)}]',
         name='node_topics',
-    )
-    probe = Probe(rclpy, 'test_node_topics', node)
-    try:
+    ) as (node, probe):
         publishers, received = {}, {}
         for topic, type_name in CASES.items():
             publishers[topic] = probe.publisher(message_class(type_name), topic)
@@ -144,14 +143,11 @@ def setup(rclpy):
             [p for topic, p in publishers.items() if topic != UNSUPPORTED_INPUT], received.values()
         )
         yield probe, node, publishers, received
-    finally:
-        probe.close()
-        node.close()
 
 
 @pytest.mark.parametrize('topic', list(CASES))
-def test_every_output_of_every_input_type(setup, topic):
-    probe, _, publishers, received = setup
+def test_every_output_of_every_input_type(topics_node, topic):
+    probe, _, publishers, received = topics_node
     type_name = CASES[topic]
     values = rotations(type_name)
     for index, value in enumerate(values):
@@ -182,8 +178,8 @@ def test_every_output_of_every_input_type(setup, topic):
         got.clear()
 
 
-def test_output_topics_have_the_documented_types(setup):
-    probe = setup[0]
+def test_output_topics_have_the_documented_types(topics_node):
+    probe = topics_node[0]
     graph = dict(probe.node.get_topic_names_and_types())
     for topic, type_name in CASES.items():
         for kind in outputs_of(type_name):
@@ -191,8 +187,8 @@ def test_output_topics_have_the_documented_types(setup):
     assert '/vector/rotation_vector' not in graph  # a vector input never republishes what it holds
 
 
-def test_unsupported_type_is_reported_once_and_skipped(setup):
-    probe, node, _, _ = setup
+def test_unsupported_type_is_reported_once_and_skipped(topics_node):
+    probe, node, _, _ = topics_node
     needle = f'/{UNSUPPORTED_INPUT}: unsupported type std_msgs/msg/String'
     probe.spin_until(lambda: needle in node.output(), what='the unsupported-type error')
     probe.spin_for(1.5)  # several discovery periods
@@ -201,10 +197,10 @@ def test_unsupported_type_is_reported_once_and_skipped(setup):
     assert not any(name.startswith(f'/{UNSUPPORTED_INPUT}/') for name in graph)
 
 
-def test_diagnostics_report_each_input(setup, rclpy):
+def test_diagnostics_report_each_input(topics_node, rclpy):
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
-    probe = setup[0]
+    probe = topics_node[0]
     arrays = probe.collect(DiagnosticArray, '/diagnostics')
     arrays.wait_count(probe, 1, timeout=5.0)
     statuses = {s.name: s for s in arrays[-1].status}

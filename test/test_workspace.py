@@ -35,7 +35,13 @@ import subprocess
 import sys
 import xml.etree.ElementTree as ElementTree
 
-from conftest import in_development_environment, REPO_ROOT, wait_for
+from conftest import (
+    in_development_environment,
+    REPO_ROOT,
+    REPRESENTATIVE_MODULES,
+    wait_for,
+    WORKSPACE_SUITE_ENV,
+)
 import pytest
 
 pytestmark = pytest.mark.skipif(
@@ -73,7 +79,14 @@ def _ros_prefix_env(tmp_root):
     env['COLCON_HOME'] = str(tmp_root / 'colcon_home')  # no user colcon settings
     for name in ('PYTHONPATH', 'VIRTUAL_ENV', 'ROTATION_CONVERTER_TEST_DOMAIN_ID'):
         env.pop(name, None)
+    # The colcon test there runs a representative part of the suite (conftest.py) unless
+    # make test-workspace-full asks for all of it.
+    env[WORKSPACE_SUITE_ENV] = _workspace_suite()
     return env
+
+
+def _workspace_suite():
+    return 'full' if os.environ.get(WORKSPACE_SUITE_ENV) == 'full' else 'representative'
 
 
 def _repository_files():
@@ -197,11 +210,16 @@ def test_colcon_test_passes_in_the_workspace(workspace):
     skipped = {f"{case.get('classname')}.{case.get('name')}: {skip.get('message')} {skip.text}"
                for case, skip in skips if skip is not None}
     assert int(suite.get('failures')) == 0 and int(suite.get('errors')) == 0, summary.stdout
-    assert len(cases) > 300, f'only {len(cases)} tests ran'
+    full = _workspace_suite() == 'full'
+    assert len(cases) > (300 if full else 60), f'only {len(cases)} tests ran'
     assert all(any(reason in c for reason in ALLOWED_SKIPS) for c in skipped), skipped
-    for module in ('test_node_topics', 'test_node_service', 'test_bag', 'test_cli_convert'):
-        assert any(module in (case.get('classname') or '') for case in cases
-                   if case.find('skipped') is None), f'no {module} test ran'
+    ran = {(case.get('classname') or '').split('.')[-1] for case in cases
+           if case.find('skipped') is None}
+    modules = ('test_node_topics', 'test_node_service', 'test_bag', 'test_cli_convert')
+    for module in modules if full else REPRESENTATIVE_MODULES:
+        assert module in ran, f'no {module} test ran'
+    if not full:
+        assert ran <= set(REPRESENTATIVE_MODULES), sorted(ran - set(REPRESENTATIVE_MODULES))
 
 
 def test_installed_executables(workspace):

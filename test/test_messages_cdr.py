@@ -156,7 +156,7 @@ def test_writers_give_the_core_values_in_every_unit(kind):
         elif kind == 'rotation_vector':
             got, expected = (
                 [msg.vector.x, msg.vector.y, msg.vector.z],
-                core.quat_to_rotvec(q, degrees),
+                core.quat_to_rotation_vector(q, degrees),
             )
         elif kind == 'quaternion':
             o = msg.quaternion

@@ -22,7 +22,8 @@ import rotation_converter.core as rc
 from rotation_oracle import random_quats, rotation_distance
 from scipy.spatial.transform import Rotation
 
-pytestmark = pytest.mark.filterwarnings('error')
+# np126: also run against numpy 1.26 (make test-np126).
+pytestmark = [pytest.mark.np126, pytest.mark.filterwarnings('error')]
 
 
 def test_first_and_third_angles_are_never_minus_pi():
@@ -86,15 +87,15 @@ def test_numpy_scalars_in_lists_are_converted_exactly():
 @pytest.mark.parametrize(
     'call',
     [
-        lambda: rc.rotvec_to_quat([1e155, 0.0, 0.0]),
-        lambda: rc.rotvec_to_quat(np.array([[1e160, 0.0, 0.0]])),
+        lambda: rc.rotation_vector_to_quat([1e155, 0.0, 0.0]),
+        lambda: rc.rotation_vector_to_quat(np.array([[1e160, 0.0, 0.0]])),
     ],
 )
 def test_rotation_vectors_whose_norm_overflows_are_errors(call):
     with pytest.raises(rc.ConversionError, match='too long'):
         call()
     assert np.isnan(
-        rc.rotvec_to_quat(np.array([[1e160, 0, 0], [0, 0, 1.0]]), invalid='nan')[0]
+        rc.rotation_vector_to_quat(np.array([[1e160, 0, 0], [0, 0, 1.0]]), invalid='nan')[0]
     ).all()
 
 
@@ -181,11 +182,11 @@ def test_many_180_degree_rotations_stay_vectorized():
 
 def test_single_and_batch_agree_on_random_and_round_inputs():
     q = random_quats(2000, seed=50)
-    for function in (rc.quat_to_rotvec, rc.quat_canonical, rc.quat_to_matrix):
+    for function in (rc.quat_to_rotation_vector, rc.quat_canonical, rc.quat_to_matrix):
         batch = function(q)
         for row in range(0, 2000, 97):
             np.testing.assert_allclose(
                 function(tuple(q[row].tolist())), batch[row], rtol=0, atol=1e-15
             )
     expected = Rotation.from_quat(q).as_rotvec()
-    np.testing.assert_allclose(rc.quat_to_rotvec(q), expected, atol=2e-15)
+    np.testing.assert_allclose(rc.quat_to_rotation_vector(q), expected, atol=2e-15)
