@@ -62,6 +62,7 @@ from .table_output import CsvOutput, ParquetOutput, table_layout
 from .. import core
 from ..files.atomic import publish_all
 from ..files.errors import Named, ParameterError
+from ..messages.vocabulary import angle_unit
 
 __all__ = [
     'Series',
@@ -177,7 +178,7 @@ class Summary:
         """Return the one-paragraph summary the command prints."""
         names = sorted(set(self.topics))
         elements = len(self.series) - len(names)
-        units = 'degrees' if options.degrees else 'radians'
+        units = angle_unit(options.degrees, spelled_out=True)
         target = (
             f'euler {core.euler_convention(options.axes).name}'
             if options.to == 'euler'

@@ -47,6 +47,7 @@ from .outputs import Needs, RawMessages
 from .reading import NANOSECONDS_PER_SECOND, SeriesKey
 from ..files.atomic import AtomicFile
 from ..files.errors import BagError
+from ..messages.vocabulary import angle_unit
 
 __all__ = ['PLOT_MAX_SERIES', 'PLOT_MAX_TOPICS', 'PlotOutput']
 
@@ -247,7 +248,7 @@ class PlotOutput:
             axes.set_axis_off()
             return figure
         grid = figure.subplots(len(rows), EULER_ANGLES, squeeze=False, sharex=True)
-        unit = 'deg' if self.degrees else 'rad'
+        unit = angle_unit(self.degrees)
         cap = HALF_TURN_DEGREES if self.degrees else np.pi
         start = self.start_ns or 0
         for row, (topic, traces) in zip(grid, rows):

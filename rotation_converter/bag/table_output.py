@@ -35,6 +35,7 @@ from .. import core
 from ..files.atomic import AtomicFile
 from ..files.errors import BagError
 from ..files.tables import Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows
+from ..messages.vocabulary import angle_unit
 
 __all__ = ['CsvOutput', 'ParquetOutput', 'block_of', 'table_layout']
 
@@ -46,13 +47,13 @@ def table_layout(options: Options, with_topic: bool = True) -> Layout:
     """Return the columns and description (representation, axes, units) of ``options``' table."""
     values = value_columns(options)
     stds = std_columns(options)
-    unit = 'deg' if options.degrees else 'rad'
+    unit = angle_unit(options.degrees)
     units = tuple(
         unit if options.to == 'euler' or name in ANGLE_COLUMNS else '' for name in values
     ) + (unit,) * len(stds)
     description: dict[str, Any] = {
         'representation': options.to,
-        'units': 'degrees' if options.degrees else 'radians',
+        'units': angle_unit(options.degrees, spelled_out=True),
         'quaternion_order': 'x, y, z, w',
         'unwrap': options.unwrap,
         'normalize': options.normalize,

@@ -83,8 +83,14 @@ AXIS_ANGLE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/AxisAngleStamped'
 EULER_WITH_COVARIANCE_STAMPED_TYPE = 'rotation_converter_interfaces/msg/EulerWithCovarianceStamped'
 
 
-def angle_unit(degrees: bool) -> str:
-    """Return the unit of every angle under the degrees rule: 'deg' or 'rad'."""
+def angle_unit(degrees: bool, spelled_out: bool = False) -> str:
+    """
+    Return the unit of every angle under the degrees rule: 'deg' or 'rad'.
+
+    ``spelled_out``: 'degrees' or 'radians' (summaries and file metadata).
+    """
+    if spelled_out:
+        return 'degrees' if degrees else 'radians'
     return 'deg' if degrees else 'rad'
 
 
