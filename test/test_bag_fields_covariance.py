@@ -44,13 +44,14 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rotation_converter import core, messages
-from rotation_converter.bag import BagError, read_orientations, reading
+from rotation_converter.bag import BagError, read_orientations, reading, selection
 from rotation_converter.bag.definitions import (
     EULER_WITH_COVARIANCE_STAMPED_MSG,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
 )
 from rotation_converter.messages import batch
 from rotation_converter.messages.fieldpaths import parse_field_path
+from rotation_converter.messages.vocabulary import QUATERNION
 
 REPO = Path(REPO_ROOT)
 BASE_SEC = 1_700_000_000
@@ -564,7 +565,7 @@ def test_several_quaternions_and_bad_fields_are_one_line_errors(bag, tmp_path):
 def test_tf_fast_decoder_equals_the_generic_path(bag):
     msgs = [m for t, _ty, _r, m in messages_of_test_bag() if t == '/tf']
     path = parse_field_path(batch.TF_ROTATION_PATH)
-    source = reading.TopicSource('/tf', batch.TF_MESSAGE_TYPE, reading.QUATERNION, path, True)
+    source = selection.TopicSource('/tf', batch.TF_MESSAGE_TYPE, QUATERNION, path, True)
     for little_endian in (True, False):
         raws = [
             bytes(STORE.serialize_cdr(m, batch.TF_MESSAGE_TYPE, little_endian=little_endian))

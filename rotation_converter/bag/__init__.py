@@ -33,7 +33,7 @@ from .pipeline import (
     Summary,
     UnreadMessagesWarning,
 )
-from .reading import parse_fields, Skipped
+from .selection import parse_fields, Skipped
 from .table_output import block_of, table_layout
 from ..files.errors import BagError
 

@@ -30,9 +30,10 @@ from typing import Optional
 
 import numpy as np
 
-from .reading import QUATERNION, Rows, SeriesKey
+from .reading import Rows, SeriesKey
 from .. import core
 from ..core.continuity import quat_sign_continuity, unwrap_angles
+from ..messages.vocabulary import QUATERNION
 # The shared names, under the names the bag tool's modules import from here.
 from ..messages.vocabulary import REPRESENTATIONS as TARGETS  # noqa: F401
 from ..messages.vocabulary import VECTOR_INPUTS  # noqa: F401

@@ -42,6 +42,7 @@ from .conversion import (
     value_columns,
     VECTOR_INPUTS,
 )
+from .inputs import open_inputs
 from .outputs import BagToolOutput
 from .paths import check_paths, NamedPath
 from .plot import PlotOutput
@@ -49,15 +50,11 @@ from .reading import (
     CHUNK_MESSAGES,
     iter_chunks,
     NANOSECONDS_PER_SECOND,
-    open_inputs,
-    parse_fields,
-    select_topics,
     SeriesKey,
-    Skipped,
-    TopicSource,
     UNREAD,
     unread_topics,
 )
+from .selection import parse_fields, select_topics, Skipped, TopicSource
 from .table_output import CsvOutput, ParquetOutput, table_layout
 from .. import core
 from ..files.atomic import publish_all
