@@ -88,11 +88,15 @@ check-tools:
 	$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || \
 	  { echo "ERROR: $(PYTHON) is not Python 3.11" >&2; exit 1; }
 
+# pip installs without compiling every module of every wheel to bytecode up front (most of the
+# ROS wheels' modules are never imported here): Python compiles what it imports, once.
+PIP_INSTALL = python -m pip install -q --no-compile
+
 # 1. .venv with the pinned ROS 2 Jazzy wheels and the pinned dev tools.
 $(STAMPS)/venv: requirements/ros-jazzy.txt requirements/dev.txt | check-tools
 	@echo "== setup: .venv (pinned ROS 2 Jazzy wheels and dev tools)"
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/python -m pip install -q -r requirements/ros-jazzy.txt -r requirements/dev.txt
+	$(VENV)/bin/$(PIP_INSTALL) -r requirements/ros-jazzy.txt -r requirements/dev.txt
 	@mkdir -p $(STAMPS) && touch $@
 
 # 2. rotation_converter_interfaces, built with CMake and installed into .venv
@@ -130,7 +134,7 @@ $(STAMPS)/editable: $(STAMPS)/venv Makefile pyproject.toml setup.py setup.cfg pa
 $(STAMPS)/np126: requirements/np126.txt | check-tools
 	@echo "== setup: .venv-np126 (numpy 1.26, no ROS)"
 	test -x $(VENV_NP126)/bin/python || $(PYTHON) -m venv $(VENV_NP126)
-	$(VENV_NP126)/bin/python -m pip install -q -r requirements/np126.txt
+	$(VENV_NP126)/bin/$(PIP_INSTALL) -r requirements/np126.txt
 	@mkdir -p $(STAMPS) && touch $@
 
 setup-np126: $(STAMPS)/np126
@@ -139,7 +143,7 @@ setup-np126: $(STAMPS)/np126
 $(STAMPS)/ros-prefix: requirements/ros-jazzy.txt requirements/dev.txt | check-tools
 	@echo "== setup: .venv-ros (a ROS prefix without this project, for the workspace test)"
 	test -x $(VENV_ROS)/bin/python || $(PYTHON) -m venv $(VENV_ROS)
-	$(VENV_ROS)/bin/python -m pip install -q -r requirements/ros-jazzy.txt -r requirements/dev.txt
+	$(VENV_ROS)/bin/$(PIP_INSTALL) -r requirements/ros-jazzy.txt -r requirements/dev.txt
 	@mkdir -p $(STAMPS) && touch $@
 
 setup-ros-prefix: $(STAMPS)/ros-prefix
