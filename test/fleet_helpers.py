@@ -21,11 +21,14 @@ has Imu, PoseStamped and TF topics with stamps that a float would lose.
 """
 
 import hashlib
+import json
 from pathlib import Path
+import shutil
 import subprocess
+import sys
 
 from bag_helpers import header, pose, quat, STORE, T, vec, write_bag
-from conftest import installed_command
+from conftest import installed_command, wait_for
 import numpy as np
 import pyarrow as pa
 import pyarrow.dataset as ds
@@ -43,6 +46,8 @@ FLEET_BAGS = {
     'fleet/robot2/drive_mcap': 'mcap',
 }
 CORRUPT_BAG = 'fleet/robot2/broken'
+DASK = str(Path(sys.executable).parent / 'dask')
+START_SECONDS = 60
 
 
 def quaternions(count, seed):
@@ -241,3 +246,61 @@ def assert_tables_equal(a, b):
             np.testing.assert_array_equal(x.to_numpy(), y.to_numpy(), err_msg=name)
         else:
             assert x.to_pylist() == y.to_pylist(), name
+
+
+def start_dask_cluster(start, folder, workers=('w1', 'w2'), tls=()):
+    """
+    Start a scheduler and single-thread workers on 127.0.0.1; return (address, {name: process}).
+
+    ``start``: start_process (or ManagedProcess); ``tls``: the --tls-* options of
+    ``dask scheduler`` and ``dask worker``, which make it a TLS cluster.
+    """
+    scheduler_file = Path(folder) / 'scheduler.json'
+    protocol = ['--protocol', 'tls'] if tls else []
+    scheduler = start(
+        [DASK, 'scheduler', *protocol, '--host', '127.0.0.1', '--port', '0', '--no-dashboard',
+         '--scheduler-file', str(scheduler_file), *tls],
+        name='dask-scheduler',
+    )
+    assert wait_for(scheduler_file.is_file, START_SECONDS), scheduler.output()
+    address = json.loads(scheduler_file.read_text())['address']
+    assert address.startswith(('tcp://127.0.0.1:', 'tls://127.0.0.1:')), address
+    processes = {'scheduler': scheduler}
+    for name in workers:
+        processes[name] = start(
+            [DASK, 'worker', '--scheduler-file', str(scheduler_file), '--host', '127.0.0.1',
+             '--nthreads', '1', '--no-nanny', '--no-dashboard', '--name', name, *tls],
+            name=f'dask-worker-{name}',
+        )
+    return address, processes
+
+
+def make_certificates(folder):
+    """
+    Make, with the openssl command, the PEM files of a TLS cluster and of an unrelated one.
+
+    Returns {name: path}: ``ca`` (the CA's certificate), ``cert`` and ``key``
+    (signed by it), ``other_ca``, ``other_cert`` and ``other_key`` (another CA's),
+    ``garbage`` (a file that is not PEM).
+    """
+    openssl = shutil.which('openssl')
+    assert openssl, 'the TLS tests make their certificates with openssl: install it (apt)'
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    ec = ['-newkey', 'ec', '-pkeyopt', 'ec_paramgen_curve:prime256v1', '-nodes']
+
+    def run(*args):
+        subprocess.run([openssl, *args], cwd=folder, check=True, capture_output=True)
+
+    for prefix in ('', 'other_'):
+        run('req', '-x509', *ec, '-days', '2', '-subj', f'/CN={prefix}test-ca',
+            '-keyout', f'{prefix}ca.key', '-out', f'{prefix}ca.pem')
+        run('req', *ec, '-subj', f'/CN={prefix}test-node', '-keyout', f'{prefix}node.key',
+            '-out', f'{prefix}node.csr')
+        run('x509', '-req', '-in', f'{prefix}node.csr', '-CA', f'{prefix}ca.pem', '-CAkey',
+            f'{prefix}ca.key', '-CAcreateserial', '-days', '2', '-out', f'{prefix}node.pem')
+    (folder / 'garbage.pem').write_text('not a certificate\n')
+    names = {'ca': 'ca.pem', 'cert': 'node.pem', 'key': 'node.key', 'other_ca': 'other_ca.pem',
+             'other_cert': 'other_node.pem', 'other_key': 'other_node.key',
+             'garbage': 'garbage.pem'}
+    return {name: folder / file for name, file in names.items()}

@@ -20,20 +20,23 @@ again on the other worker, no partial file is visible, and the dataset
 equals, byte for byte, that of the embedded local cluster.
 """
 
-import json
 import os
-from pathlib import Path
 import signal
-import sys
 
 from conftest import wait_for
-from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
+from fleet_helpers import (
+    dataset_files,
+    fleet_command,
+    hidden_files,
+    make_large_fleet,
+    run_cli,
+    START_SECONDS,
+    start_dask_cluster,
+)
 import pytest
 
 BAGS = 6
 MESSAGES = 120_000
-DASK = str(Path(sys.executable).parent / 'dask')
-START_SECONDS = 60
 
 
 @pytest.fixture(scope='module')
@@ -44,43 +47,8 @@ def large_fleet(tmp_path_factory):
 @pytest.fixture
 def cluster(tmp_path, start_process):
     """Start a scheduler and two workers on 127.0.0.1; yield (address, {name: process}, client)."""
-    scheduler_file = tmp_path / 'scheduler.json'
-    scheduler = start_process(
-        [
-            DASK,
-            'scheduler',
-            '--host',
-            '127.0.0.1',
-            '--port',
-            '0',
-            '--no-dashboard',
-            '--scheduler-file',
-            str(scheduler_file),
-        ],
-        name='dask-scheduler',
-    )
-    assert wait_for(scheduler_file.is_file, START_SECONDS), scheduler.output()
-    address = json.loads(scheduler_file.read_text())['address']
-    assert address.startswith('tcp://127.0.0.1:'), address
-    workers = {}
-    for name in ('w1', 'w2'):
-        workers[name] = start_process(
-            [
-                DASK,
-                'worker',
-                '--scheduler-file',
-                str(scheduler_file),
-                '--host',
-                '127.0.0.1',
-                '--nthreads',
-                '1',
-                '--no-nanny',
-                '--no-dashboard',
-                '--name',
-                name,
-            ],
-            name=f'dask-worker-{name}',
-        )
+    address, processes = start_dask_cluster(start_process, tmp_path)
+    workers = {name: process for name, process in processes.items() if name != 'scheduler'}
     from distributed import Client
 
     with Client(address, timeout=START_SECONDS) as client:

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Fleet scale: many recordings to one Hive-partitioned Parquet (or CSV) dataset, on Dask.
+Fleet scale: many recordings to one Hive-partitioned Parquet (or CSV) dataset, here or on Dask.
 
 Command: ``python -m rotation_converter fleet SOURCE... --out DIR`` (see command.py).
 Python: ``convert_fleet(sources, out, options)`` -> FleetSummary, and
@@ -24,13 +24,14 @@ Python: ``convert_fleet(sources, out, options)`` -> FleetSummary, and
 from .command import main
 from .dataset import read_dataset
 from .discovery import BagSource, escape, find_bags, unescape
-from .engine import convert_fleet, FleetSummary
+from .engine import ClusterSecurityWarning, convert_fleet, FleetSummary, tls_security
 from .task import BagResult, FleetOptions, FORMATS
 
 __all__ = [
     'FORMATS',
     'BagResult',
     'BagSource',
+    'ClusterSecurityWarning',
     'FleetOptions',
     'FleetSummary',
     'convert_fleet',
@@ -38,5 +39,6 @@ __all__ = [
     'find_bags',
     'main',
     'read_dataset',
+    'tls_security',
     'unescape',
 ]

@@ -26,9 +26,10 @@ from __future__ import annotations
 import logging
 import os
 import sys
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
+import warnings
 
-from .engine import convert_fleet
+from .engine import ClusterSecurityWarning, convert_fleet, tls_security
 from .task import FleetOptions, FORMATS
 from ..bag.command import (
     _OneLineParser,
@@ -43,6 +44,11 @@ __all__ = ['build_parser', 'main']
 PROG = 'rotation_converter fleet'
 EXIT_FAILED_BAGS = 1
 EXIT_BAD_INPUT = 2
+TLS_OPTIONS = {
+    '--tls-ca-file': "the CA that signed the scheduler's certificate",
+    '--tls-cert': "this client's certificate",
+    '--tls-key': "this client's private key",
+}
 
 
 def build_parser() -> _OneLineParser:
@@ -64,14 +70,16 @@ def build_parser() -> _OneLineParser:
         '--jobs',
         type=int,
         metavar='N',
-        help=f'worker processes of the local cluster (default: the cores, {os.cpu_count()})',
+        help=f'worker processes on this machine (default: the cores, {os.cpu_count()})',
     )
     parser.add_argument(
         '--cluster',
         metavar='ADDRESS',
-        help='send the tasks to this Dask scheduler (e.g. tcp://10.0.0.5:8786) instead; its '
+        help='send the tasks to this Dask scheduler (e.g. tls://10.0.0.5:8786) instead; its '
         'workers must see the bags and DIR at the same paths',
     )
+    for option, what in TLS_OPTIONS.items():
+        parser.add_argument(option, metavar='FILE', help=f'{what} (PEM), for a tls:// --cluster')
     parser.add_argument(
         '--force', action='store_true', help='convert every bag again, also finished ones'
     )
@@ -86,6 +94,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.jobs is not None and args.cluster is not None:
         print(f'{PROG}: error: give --jobs or --cluster, not both', file=sys.stderr)
         return EXIT_BAD_INPUT
+    tls_files = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    if args.cluster is None and any(tls_files):
+        print(f'{PROG}: error: the --tls-* options need --cluster tls://...', file=sys.stderr)
+        return EXIT_BAD_INPUT
     options = FleetOptions(
         conversion=conversion_options(args),
         topics=tuple(args.topics) if args.topics else None,
@@ -95,20 +107,26 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # Dask's own log lines (a worker lost, a task retried) would bury the summary.
     logging.getLogger('distributed').setLevel(logging.ERROR)
     progress = FleetProgress(sys.stderr)
-    summary, status = run_until_stopped(
-        PROG,
-        lambda: convert_fleet(
+
+    def run() -> Any:
+        security = tls_security(*tls_files) if any(tls_files) else None
+        return convert_fleet(
             args.sources,
             args.out,
             options,
             jobs=args.jobs,
             cluster=args.cluster,
+            security=security,
             force=args.force,
             progress=progress,
-        ),
-        progress,
-        'finished bags are kept, a rerun goes on',
-    )
+        )
+
+    with warnings.catch_warnings():
+        warnings.simplefilter('always', ClusterSecurityWarning)
+        warnings.showwarning = _one_line_warning
+        summary, status = run_until_stopped(
+            PROG, run, progress, 'finished bags are kept, a rerun goes on'
+        )
     if summary is None:
         return status
     progress.finish()
@@ -118,3 +136,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     else:
         print(summary.paragraph())
     return EXIT_FAILED_BAGS if summary.failed else 0
+
+
+def _one_line_warning(message: Any, category: Any, *_args: Any, **_kwargs: Any) -> None:
+    print(f'{PROG}: warning: {message}', file=sys.stderr)

@@ -13,14 +13,17 @@
 # limitations under the License.
 
 """
-``convert_fleet``: every bag of a fleet as one Dask task, on a local cluster or an existing one.
+``convert_fleet``: every bag of a fleet as one task, on worker processes here or a Dask cluster.
 
-Embedded (default): a LocalCluster of ``jobs`` worker processes (one thread
-each) on 127.0.0.1, no dashboard, started for the run and stopped after it.
-``cluster='tcp://host:8786'``: the same tasks go to that scheduler, whose
-workers must see the bags and the output folder at the same paths.  Dask
-retries the task of a worker that died on another worker; a bag's partitions
-appear only once complete, and its manifest record after them.
+Local (default): ``jobs`` worker processes of this machine (pool.run_local),
+started for the run, fed over pipes: nothing listens, so no one else can
+send them work.  ``cluster='tls://host:8786'`` (or ``tcp://``): the same
+task function goes to that Dask scheduler, whose workers must see the bags
+and the output folder at the same paths; ``security`` (a
+distributed.security.Security, see ``tls_security``) says how to reach it,
+else Dask's configuration does.  Either way, a task whose worker died runs
+again on another worker; a bag's partitions appear only once complete, and
+its manifest record after them.
 """
 
 from __future__ import annotations
@@ -28,15 +31,19 @@ from __future__ import annotations
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-import logging
+import ipaddress
 import os
 from pathlib import Path
 import secrets
+import ssl
 import time
 from typing import Any, Optional, Union
+from urllib.parse import urlsplit
+import warnings
 
 from .dataset import check_out, input_files, load_record, MANIFEST_DIR, sweep_temporaries
 from .discovery import BagSource, find_bags, METADATA_FILE
+from .pool import run_local
 from .task import (
     bag_record,
     BagJob,
@@ -53,11 +60,13 @@ from ..bag.errors import BagError
 from ..bag.pipeline import check_options
 from ..bag.reading import parse_fields
 
-__all__ = ['FleetSummary', 'convert_fleet']
+__all__ = ['ClusterSecurityWarning', 'FleetSummary', 'convert_fleet', 'tls_security']
 
 PathArg = Union[str, 'os.PathLike[str]']
 CONNECT_SECONDS = 10  # to reach a --cluster scheduler
-LOOPBACK = '127.0.0.1'
+SECURITY_SECTION = 'docs/fleet.md#security'
+# The alerts of a scheduler that did not accept the client's certificate.
+TLS_REFUSED = ('UNKNOWN_CA', 'CERTIFICATE_REQUIRED', 'BAD_CERTIFICATE')
 IDENTITY_KEYS = ('bag', 'input', 'files', 'options', 'format', 'version')
 MEBIBYTE = 1024 * 1024
 
@@ -174,35 +183,124 @@ def _is_complete(out: Path, job: BagJob) -> Optional[BagResult]:
     )
 
 
-@contextmanager
-def _client(jobs: int, cluster: Optional[str]) -> Iterator[Any]:
-    """Yield a Dask client of the scheduler at ``cluster``, or of a LocalCluster of ``jobs``."""
-    from distributed import Client, LocalCluster
+class ClusterSecurityWarning(UserWarning):
+    """A --cluster connection that is neither encrypted nor authenticated, beyond this machine."""
 
-    if cluster is not None:
-        try:
-            client = Client(cluster, timeout=CONNECT_SECONDS)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise BagError(f'--cluster {cluster}', f'cannot reach the scheduler ({exc})') from None
-        with client:
-            yield client
-        return
-    with (
-        LocalCluster(
-            n_workers=jobs,
-            threads_per_worker=1,
-            processes=True,
-            host=LOOPBACK,
-            scheduler_port=0,
-            # No dashboard; the HTTP servers that remain (health checks): loopback, a free port.
-            dashboard_address=f'{LOOPBACK}:0',
-            worker_dashboard_address=f'{LOOPBACK}:0',
-            scheduler_kwargs={'dashboard': False},
-            silence_logs=logging.ERROR,
-        ) as local,
-        Client(local) as client,
-    ):
+
+def tls_security(
+    ca_file: Optional[PathArg] = None,
+    cert: Optional[PathArg] = None,
+    key: Optional[PathArg] = None,
+) -> Any:
+    """
+    Return the distributed.security.Security of a TLS client: the CA, its certificate, its key.
+
+    ``ca_file``: PEM file of the CA that signed the scheduler's certificate;
+    ``cert``: PEM file of this client's certificate (its key too, if ``key``
+    is not given); ``key``: PEM file of its private key.  What is not given
+    comes from Dask's configuration (distributed.comm.tls).  Raises BagError,
+    naming the option and the file, for a missing or unusable file.
+    """
+    from distributed.security import Security
+
+    given = {'--tls-ca-file': ca_file, '--tls-cert': cert, '--tls-key': key}
+    for option, path in given.items():
+        if path is not None and not os.path.isfile(path):
+            raise BagError(f'{option} {path}', 'no such file')
+    security = Security(
+        tls_ca_file=None if ca_file is None else os.fspath(ca_file),
+        tls_client_cert=None if cert is None else os.fspath(cert),
+        tls_client_key=None if key is None else os.fspath(key),
+        require_encryption=True,
+    )
+    try:
+        security.get_connection_args('client')  # reads and checks the files
+    except (ssl.SSLError, OSError, ValueError) as exc:
+        options = ', '.join(f'{option} {path}' for option, path in given.items() if path)
+        raise BagError(options or '--tls', f'not a usable certificate or key ({exc})') from None
+    return security
+
+
+def _loopback(host: str) -> bool:
+    if host == 'localhost':
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def _check_cluster(cluster: str, security: Any) -> Any:
+    """Return the Security to reach ``cluster`` with; refuse (BagError) what cannot work."""
+    from distributed.security import Security
+
+    where = f'--cluster {cluster}'
+    parts = urlsplit(cluster if '://' in cluster else f'tcp://{cluster}')
+    if parts.scheme not in ('tcp', 'tls'):
+        raise BagError(where, f'expected a tcp:// or tls:// address, got {parts.scheme}://')
+    tls = security is not None and security.get_connection_args('client').get('ssl_context')
+    if parts.scheme == 'tcp':
+        if tls:
+            raise BagError(where, 'the --tls-* options need a tls:// address')
+        if not _loopback(parts.hostname or ''):
+            warnings.warn(
+                f'{cluster} is neither encrypted nor authenticated: whoever reaches the '
+                f'scheduler can run code on its workers; see {SECURITY_SECTION}',
+                ClusterSecurityWarning,
+                stacklevel=3,
+            )
+        return security
+    security = Security() if security is None else security  # Dask's configuration
+    if not security.get_connection_args('client').get('ssl_context'):
+        raise BagError(
+            where,
+            'needs a certificate: give --tls-ca-file, --tls-cert and --tls-key (or set '
+            "them in Dask's configuration, distributed.comm.tls)",
+        )
+    return security
+
+
+@contextmanager
+def _client(cluster: str, security: Any) -> Iterator[Any]:
+    """Yield a Dask client of the scheduler at ``cluster``; BagError when it cannot connect."""
+    from distributed import Client
+
+    security = _check_cluster(cluster, security)
+    tls = cluster.startswith('tls://')
+    try:
+        client = Client(cluster, timeout=CONNECT_SECONDS, security=security)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise BagError(f'--cluster {cluster}', _connect_failure(exc, tls)) from None
+    with client:
         yield client
+
+
+def _connect_failure(exc: BaseException, tls: bool) -> str:
+    """Say in one line why the scheduler could not be reached, with Dask's and ssl's reasons."""
+    reasons: list[str] = []
+    cause: Optional[BaseException] = exc
+    while cause is not None and len(reasons) < 5:
+        text = ' '.join(f'{type(cause).__name__}: {cause}'.split())
+        if text not in reasons:
+            reasons.append(text)
+        cause = cause.__cause__ or cause.__context__
+    detail = ' <- '.join(reasons)
+    if 'CERTIFICATE_VERIFY_FAILED' in detail:
+        problem = "the scheduler's certificate is not signed by the CA of --tls-ca-file"
+    elif tls and any(word in detail for word in TLS_REFUSED):
+        problem = "the scheduler refused this client's certificate (--tls-cert)"
+    elif tls and 'EOF occurred' in detail:
+        problem = (
+            "the scheduler ended the TLS handshake: it refused this client's certificate "
+            '(--tls-cert), or it does not speak TLS'
+        )
+    elif tls and 'Timed out' not in detail:
+        problem = 'no TLS connection with the scheduler (does it speak TLS?)'
+    elif not tls and 'ConnectionResetError' in detail:
+        problem = 'the scheduler closed the connection (a TLS scheduler does: give tls://...)'
+    else:
+        problem = 'cannot reach the scheduler'
+    return f'{problem} ({detail})'
 
 
 def _workers(client: Any) -> int:
@@ -216,6 +314,7 @@ def convert_fleet(
     jobs: Optional[int] = None,
     cluster: Optional[str] = None,
     *,
+    security: Any = None,
     force: bool = False,
     progress: Any = None,
 ) -> FleetSummary:
@@ -224,8 +323,11 @@ def convert_fleet(
 
     ``sources``: bags or folders searched for bags (see discovery).
     ``options``: FleetOptions (or the bag tool's Options); ``jobs``: worker
-    processes of the local cluster (default: the machine's cores);
-    ``cluster``: address of a running Dask scheduler instead.  Bags an
+    processes here (default: the machine's cores, at most one per bag);
+    ``cluster``: address of a running Dask scheduler instead (a plain
+    ``tcp://`` one beyond this machine warns, ClusterSecurityWarning), and
+    ``security``: how to reach it (a distributed.security.Security, e.g. of
+    ``tls_security``; default: Dask's configuration).  Bags an
     earlier run finished with the same input and options are skipped unless
     ``force``.  ``progress``: a progress.FleetProgress (start, bag_done).
     Raises BagError for usage errors (nothing is written then); a bag that
@@ -252,9 +354,12 @@ def convert_fleet(
             results[bag.name] = done
             if progress is not None:
                 progress.bag_done(0)
-    if todo:
-        workers = min(jobs or os.cpu_count() or 1, len(todo))
-        with _client(workers, cluster) as client:  # a scheduler out of reach: nothing written
+    if todo and cluster is None:
+        _prepare(out, out_path)
+        summary.workers = min(jobs or os.cpu_count() or 1, len(todo))
+        results.update(run_local(todo, summary.workers, progress))
+    elif todo:
+        with _client(cluster, security) as client:  # a scheduler out of reach: nothing written
             _prepare(out, out_path)
             summary.workers = _workers(client)
             results.update(_run(client, todo, progress))
@@ -276,7 +381,7 @@ def _prepare(out: PathArg, out_path: Path) -> None:
 
 
 def _run(client: Any, todo: Sequence[BagJob], progress: Any) -> dict[str, BagResult]:
-    """Submit one task per bag and collect the results as they finish."""
+    """Submit one task per bag to the Dask cluster and collect the results as they finish."""
     from distributed import as_completed
 
     token = secrets.token_hex(4)

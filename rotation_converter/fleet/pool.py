@@ -1,0 +1,188 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The local engine: worker processes on this machine, fed over pipes, no socket anywhere.
+
+Each worker is a new interpreter (multiprocessing's ``spawn``: nothing of
+the command's threads or locks is inherited) with two pipes to the command,
+one for the bags to convert and one for their results, and runs
+``convert_one``, the task of the ``--cluster`` path, one bag at a time.
+Nothing listens, so no other process, of this user or another, can send it
+work.  A worker that dies (killed, out of memory) costs only its bag's
+attempt: the bag goes to a new worker, and fails once it has ended
+MAX_ATTEMPTS workers.  Workers end with the command, even when it is killed
+with SIGKILL (PR_SET_PDEATHSIG on Linux; elsewhere after their current bag,
+when their pipe closes), and leave Ctrl-C to the command (SIGINT is blocked
+in them), which stops them.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+import ctypes
+from dataclasses import dataclass
+import multiprocessing
+from multiprocessing.connection import Connection, wait
+import os
+import signal
+from typing import Any, Optional
+
+from .task import BagJob, BagResult, convert_one, FAILED
+
+__all__ = ['MAX_ATTEMPTS', 'run_local']
+
+MAX_ATTEMPTS = 3  # workers a bag may end before it is failed (as Dask's allowed-failures)
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+STOP_SECONDS = 10  # for a worker to end after its pipe closed, before it is killed
+SPAWN = multiprocessing.get_context('spawn')
+
+
+def _die_with(parent: int) -> None:
+    """Have the kernel kill this process when the command ends (Linux), however it ends."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (AttributeError, OSError):
+        pass  # no prctl: the worker ends when its task pipe closes
+    if os.getppid() != parent:  # the command ended before prctl took effect
+        os._exit(1)
+
+
+def _serve(parent: int, tasks: Connection, results: Connection) -> None:
+    """Run in a worker process: convert each bag received until the pipe closes or says None."""
+    _die_with(parent)
+    while True:
+        try:
+            job = tasks.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        results.send(convert_one(job))
+
+
+@contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """Block SIGINT in this thread for a moment: a process started meanwhile inherits the mask."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@dataclass
+class _Worker:
+    process: Any
+    tasks: Connection
+    results: Connection
+    job: Optional[BagJob] = None
+
+    @classmethod
+    def start(cls) -> '_Worker':
+        task_reader, task_writer = SPAWN.Pipe(duplex=False)
+        result_reader, result_writer = SPAWN.Pipe(duplex=False)
+        process = SPAWN.Process(
+            target=_serve,
+            args=(os.getpid(), task_reader, result_writer),
+            name='rotation_converter-fleet-worker',
+            daemon=True,
+        )
+        with _sigint_blocked():
+            process.start()
+        task_reader.close()
+        result_writer.close()
+        return cls(process, task_writer, result_reader)
+
+    def give(self, job: Optional[BagJob]) -> None:
+        self.job = job
+        if job is None:
+            self.tasks.close()  # nothing left: the worker ends now
+        else:
+            self.tasks.send(job)
+
+    def death(self) -> str:
+        self.process.join()
+        code = self.process.exitcode
+        if code is not None and code < 0:
+            return f'killed by {signal.Signals(-code).name}'
+        return f'exit status {code}'
+
+    def stop(self) -> None:
+        """End the process: close its pipe, then SIGTERM if it is still busy, then SIGKILL."""
+        self.tasks.close()
+        if self.job is not None:
+            self.process.terminate()
+        self.process.join(STOP_SECONDS)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.results.close()
+
+
+def run_local(todo: Sequence[BagJob], jobs: int, progress: Any) -> dict[str, BagResult]:
+    """Convert every bag of ``todo`` on ``jobs`` worker processes; {bag name: BagResult}."""
+    queue = deque(todo)
+    attempts: dict[str, int] = {}
+    results: dict[str, BagResult] = {}
+    workers = [_Worker.start() for _ in range(min(jobs, len(queue)))]
+    try:
+        for worker in workers:
+            worker.give(queue.popleft())
+        while any(worker.job is not None for worker in workers):
+            busy = [worker for worker in workers if worker.job is not None]
+            ready = wait([w.results for w in busy] + [w.process.sentinel for w in busy])
+            for index, worker in enumerate(workers):
+                if worker.job is None or not (
+                    worker.results in ready or worker.process.sentinel in ready
+                ):
+                    continue
+                job = worker.job
+                try:
+                    result: Optional[BagResult] = worker.results.recv()
+                except (EOFError, OSError):  # the worker died
+                    result = _after_death(job, worker.death(), attempts, queue)
+                    worker.job = None
+                    worker.stop()
+                    if queue:
+                        worker = workers[index] = _Worker.start()
+                if result is not None:
+                    results[job.source.name] = result
+                    if progress is not None:
+                        progress.bag_done(result.messages, result.status == FAILED)
+                if worker.process.is_alive():
+                    worker.give(queue.popleft() if queue else None)
+    finally:
+        for worker in workers:
+            worker.stop()
+    return results
+
+
+def _after_death(
+    job: BagJob, how: str, attempts: dict[str, int], queue: deque
+) -> Optional[BagResult]:
+    """Put the bag of a dead worker back in front of the queue, or fail it after MAX_ATTEMPTS."""
+    name = job.source.name
+    attempts[name] = attempts.get(name, 0) + 1
+    if attempts[name] < MAX_ATTEMPTS:
+        queue.appendleft(job)
+        return None
+    return BagResult(
+        name,
+        str(job.source.path),
+        FAILED,
+        reason=f'its worker process ended {MAX_ATTEMPTS} times while converting it ({how})',
+    )
