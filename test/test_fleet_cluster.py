@@ -30,8 +30,8 @@ from fleet_helpers import (
     hidden_files,
     make_large_fleet,
     run_cli,
-    START_SECONDS,
     start_dask_cluster,
+    START_SECONDS,
 )
 import pytest
 

@@ -13,14 +13,15 @@
 # limitations under the License.
 
 """
-A fleet run killed with SIGKILL at any moment, then rerun, gives an uninterrupted run's dataset.
+A fleet run stopped by SIGKILL, Ctrl-C or SIGTERM, then rerun, gives a clean run's dataset.
 
-The run (the command and its local cluster's processes: its whole process
-group; or the command alone, whose cluster's processes then end too) is killed
-once some bags are finished and others are being written;
-the rerun removes the hidden temporaries and the partitions of unfinished
-bags, converts those again, and the folder then equals, file for file and
-byte for byte, that of a run that was never interrupted.
+The run (the command and its worker processes: its whole process group; or
+the command alone, whose workers then end too) is stopped once some bags are
+finished and others are being written; the rerun removes the hidden
+temporaries and the partitions of unfinished bags, converts those again, and
+the folder then equals, file for file and byte for byte, that of a run that
+was never interrupted.  A worker process killed during a run costs only one
+attempt of its bag; a bag that ends three workers fails alone.
 """
 
 import os
@@ -29,6 +30,11 @@ import signal
 from conftest import wait_for
 from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
 import pytest
+
+STOPPED = {
+    'ctrl-c': (signal.SIGINT, 130, 'interrupted'),
+    'sigterm': (signal.SIGTERM, 143, 'terminated'),
+}
 
 BAGS = 6
 MESSAGES = 120_000
@@ -53,6 +59,24 @@ def _group_alive(pgid):
     except ProcessLookupError:
         return False
     return True
+
+
+def _workers(pid):
+    """Return the pids of the run's worker processes (its spawned children)."""
+    try:
+        with open(f'/proc/{pid}/task/{pid}/children') as f:
+            children = [int(child) for child in f.read().split()]
+    except OSError:
+        return []
+    found = []
+    for child in children:
+        try:
+            with open(f'/proc/{child}/cmdline', 'rb') as f:
+                if b'spawn_main' in f.read():
+                    found.append(child)
+        except OSError:
+            pass  # ended meanwhile
+    return found
 
 
 def _manifest_records(out):
@@ -93,3 +117,61 @@ def test_sigkill_and_rerun_equals_a_clean_run(
     assert f'{records} already complete' in rerun.stdout, rerun.stdout
     assert hidden_files(out) == []
     assert dataset_files(out) == clean_run
+
+
+@pytest.mark.parametrize('how', sorted(STOPPED))
+def test_ctrl_c_and_sigterm_stop_the_workers_and_a_rerun_goes_on(
+    large_fleet, clean_run, tmp_path, start_process, how
+):
+    sig, status, word = STOPPED[how]
+    out = tmp_path / 'ds'
+    run = start_process(fleet_command(large_fleet, '--out', out, '--jobs', 2), name='fleet')
+    reached = wait_for(lambda: _manifest_records(out) or run.poll() is not None, 120)
+    assert reached and run.poll() is None, f'the run ended before it was stopped: {run.output()}'
+    if how == 'ctrl-c':
+        os.killpg(run.pid, sig)  # what a terminal sends: the whole foreground group
+    else:
+        os.kill(run.pid, sig)  # a service manager or kill: the command alone
+    assert run.popen.wait(timeout=60) == status, run.output()
+    output = run.output()
+    assert 'Traceback' not in output and output.strip().splitlines()[-1] == (
+        f'rotation_converter fleet: {word}; finished bags are kept, a rerun goes on'
+    ), output
+    assert wait_for(lambda: not _group_alive(run.pid), 30), 'a process of the run survived'
+    rerun = run_cli('fleet', large_fleet, '--out', out, '--jobs', 2)
+    assert rerun.returncode == 0, rerun.stderr
+    assert hidden_files(out) == [] and dataset_files(out) == clean_run
+
+
+def test_a_killed_worker_costs_only_one_attempt_of_its_bag(
+    large_fleet, clean_run, tmp_path, start_process
+):
+    out = tmp_path / 'ds'
+    run = start_process(fleet_command(large_fleet, '--out', out, '--jobs', 2), name='fleet')
+    assert wait_for(lambda: hidden_files(out) if out.is_dir() else run.poll() is not None, 120)
+    workers = _workers(run.pid)
+    assert run.poll() is None and len(workers) == 2, run.output()
+    os.kill(workers[0], signal.SIGKILL)  # as the out-of-memory killer would
+    assert run.popen.wait(timeout=300) == 0, run.output()
+    assert f'{BAGS} converted' in run.output() and '0 failed' in run.output(), run.output()
+    assert hidden_files(out) == [] and dataset_files(out) == clean_run
+
+
+def test_a_bag_that_ends_three_workers_fails_alone(large_fleet, tmp_path, start_process):
+    out = tmp_path / 'ds'
+    first, second = sorted(large_fleet.glob('robot*/drive_*'))[:2]
+    run = start_process(
+        fleet_command(first, second, '--out', out, '--jobs', 1, '--quiet'), name='fleet'
+    )
+    killed = set()
+    while len(killed) < 3:  # the first three workers: each was given the first bag
+        new = wait_for(lambda: [p for p in _workers(run.pid) if p not in killed], 60, 0.01)
+        assert new, run.output()
+        os.kill(new[0], signal.SIGKILL)
+        killed.add(new[0])
+    assert run.popen.wait(timeout=300) == 1, run.output()
+    lines = run.output().strip().splitlines()
+    assert len(lines) == 1, lines
+    assert lines[0].startswith(f'rotation_converter fleet: failed: {first.name}'), lines
+    assert 'its worker process ended 3 times while converting it (killed by SIGKILL)' in lines[0]
+    assert [p.name for p in (out / '_manifest').iterdir()] == [f'{second.name}.json']

@@ -31,15 +31,15 @@ import sys
 import time
 
 from bag_helpers import one_line_error
-from conftest import ManagedProcess, wait_for
+from conftest import ManagedProcess
 from fleet_helpers import (
     dataset_files,
     fleet_command,
     make_certificates,
     make_large_fleet,
     run_cli,
-    START_SECONDS,
     start_dask_cluster,
+    START_SECONDS,
 )
 import pytest
 
@@ -160,7 +160,7 @@ def small_fleet(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def tls_cluster(tmp_path_factory, certificates):
-    """A TLS scheduler and one worker on 127.0.0.1; yield its address."""
+    """Start a TLS scheduler and one worker on 127.0.0.1; yield its address."""
     processes = []
 
     def start(args, name):
@@ -180,7 +180,7 @@ def tls_cluster(tmp_path_factory, certificates):
 
 @pytest.fixture(scope='module')
 def tcp_cluster(tmp_path_factory):
-    """A plain scheduler and one worker on 127.0.0.1; yield its address."""
+    """Start a plain scheduler and one worker on 127.0.0.1; yield its address."""
     processes = []
 
     def start(args, name):
