@@ -23,12 +23,17 @@ time, peak RSS), as a user runs it:
     rosbags alone reading and deserializing it (bench_bag.py's script);
 (b) the same bag to CSV (`bag BAG --csv`) against the same baseline;
 (c) --bags bags of --fleet-messages each: `fleet --jobs 2` against
-    `fleet --jobs 1` (local clusters started by the command), and `fleet
+    `fleet --jobs 1` (the command's own worker processes), and `fleet
     --cluster` on a running 2-worker cluster (a `dask scheduler` and two
     `dask worker` processes on 127.0.0.1, started here and stopped at the end)
-    against `--jobs 2`.  Peak memory per worker is what the fleet summary reports.
+    against `--jobs 2`.  Peak memory per worker is what the fleet summary reports;
+(d) with ``--baseline SRC`` (a source tree of another version, made with
+    ``git archive COMMIT rotation_converter | tar -x -C SRC``): --small-bags
+    bags of --small-messages each, `fleet` with its defaults, this version
+    against that one (run from SRC through PYTHONPATH, from a scratch folder).
 
     python bench/bench_fleet.py --rounds 3
+    python bench/bench_fleet.py --parts small --baseline /tmp/base --rounds 7
 """
 
 from __future__ import annotations
@@ -44,6 +49,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_bag import generate, measure, OUT, ROSBAGS_ALONE  # noqa: E402
@@ -65,10 +71,15 @@ def _tool(*args: str) -> list[str]:
     return [PYTHON, '-m', 'rotation_converter', *args]
 
 
-def measure_fleet(args: list[str]) -> tuple[float, float]:
-    """(wall seconds, peak RSS MiB of a worker) of one fleet run."""
+def measure_fleet(
+    args: list[str], source: Optional[Path] = None, cwd: Optional[Path] = None
+) -> tuple[float, float]:
+    """(wall seconds, peak RSS MiB of a worker) of one fleet run, importing from ``source``."""
+    env = dict(os.environ)
+    if source is not None:
+        env['PYTHONPATH'] = str(source)
     started = time.perf_counter()
-    result = subprocess.run(args, capture_output=True, text=True)
+    result = subprocess.run(args, capture_output=True, text=True, env=env, cwd=cwd)
     seconds = time.perf_counter() - started
     if result.returncode != 0:
         raise SystemExit(f'failed: {" ".join(args)}\n{result.stderr}')
@@ -168,7 +179,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--messages', type=int, default=1_000_000)
     parser.add_argument('--bags', type=int, default=8)
-    parser.add_argument('--fleet-messages', type=int, default=250_000)
+    parser.add_argument('--fleet-messages', type=int, default=150_000)
+    parser.add_argument('--small-bags', type=int, default=4)
+    parser.add_argument('--small-messages', type=int, default=7_500)
+    parser.add_argument(
+        '--baseline', type=Path, help='source tree of the version to compare (d) against'
+    )
     parser.add_argument(
         '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
     )
@@ -177,10 +193,12 @@ def main() -> int:
         '--parts',
         nargs='+',
         default=['single', 'fleet'],
-        choices=['single', 'fleet'],
-        help='single: (a) and (b); fleet: (c) and the cluster',
+        choices=['single', 'fleet', 'small'],
+        help='single: (a) and (b); fleet: (c) and the cluster; small: (d), needs --baseline',
     )
     args = parser.parse_args()
+    if 'small' in args.parts and args.baseline is None:
+        parser.error('--parts small needs --baseline SRC')
     OUT.mkdir(exist_ok=True)
     bigs = {storage: OUT / f'fleet_imu_{storage}_{args.messages}' for storage in args.storages}
     fleet_storage = args.storages[-1]
@@ -189,16 +207,25 @@ def main() -> int:
         for storage, big in bigs.items():
             if not big.exists():
                 generate(big, args.messages, storage)
-    if 'fleet' in args.parts and not fleet.exists():
-        for index in range(args.bags):
-            bag = fleet / f'robot{index % 2}' / f'drive_{index}'
-            generate(bag, args.fleet_messages, fleet_storage)
+    small = OUT / f'fleet_{args.small_bags}x{args.small_messages}_{fleet_storage}'
+    for folder, bags, messages, part in (
+        (fleet, args.bags, args.fleet_messages, 'fleet'),
+        (small, args.small_bags, args.small_messages, 'small'),
+    ):
+        if part in args.parts and not folder.exists():
+            for index in range(bags):
+                generate(folder / f'robot{index % 2}' / f'drive_{index}', messages, fleet_storage)
     scratch = Path(tempfile.mkdtemp(prefix='bench_fleet_', dir=OUT))
     started_load = load()
     print(f'load before: {started_load}', file=sys.stderr)
     try:
         single_results = _single(bigs, scratch, args.rounds) if 'single' in args.parts else {}
         fleet_results = _fleet(fleet, scratch, args.rounds) if 'fleet' in args.parts else {}
+        small_results = (
+            _small(small, scratch, args.rounds, args.baseline.resolve())
+            if 'small' in args.parts
+            else {}
+        )
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     print(
@@ -212,6 +239,13 @@ def main() -> int:
         total = args.bags * args.fleet_messages
         print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({fleet_storage}):\n')
         _print_fleet(fleet_results, total)
+    if small_results:
+        total = args.small_bags * args.small_messages
+        print(
+            f'\n{args.small_bags} bags of {args.small_messages:,} Imu messages ({fleet_storage}), '
+            f'`fleet` with its defaults, baseline {args.baseline}:\n'
+        )
+        _print_small(small_results, total)
     return 0
 
 
@@ -252,6 +286,33 @@ def _fleet(fleet: Path, scratch: Path, rounds: int) -> dict:
         cluster.close()
 
 
+def _small(fleet: Path, scratch: Path, rounds: int, baseline: Path) -> dict:
+    """(d): the defaults, this version against the source tree ``baseline``."""
+    where = subprocess.run(
+        [PYTHON, '-c', 'import rotation_converter; print(rotation_converter.__file__)'],
+        capture_output=True, text=True, env={**os.environ, 'PYTHONPATH': str(baseline)},
+        cwd=scratch, check=True,
+    ).stdout.strip()
+    if not where.startswith(str(baseline)):
+        raise SystemExit(f'the baseline imports {where}, not {baseline}')
+
+    def fleet_run(source: Optional[Path]):
+        def run() -> tuple[float, float]:
+            out = scratch / 'small_ds'
+            shutil.rmtree(out, ignore_errors=True)
+            return measure_fleet(_tool('fleet', str(fleet), '--out', str(out)), source, scratch)
+
+        return run
+
+    return _rounds({'baseline': fleet_run(baseline), 'this': fleet_run(None)}, rounds)
+
+
+def _print_small(results: dict, total: int) -> None:
+    _print_ratios(results, total, {'faster than the baseline': _median(results['baseline'])})
+    ratios = [b[0] / t[0] for b, t in zip(results['baseline'], results['this'])]
+    print(f'\nper round, baseline / this: {", ".join(f"{r:.2f}x" for r in ratios)}')
+
+
 def _print_single(results: dict, messages: int) -> None:
     print(f'One bag of {messages:,} Imu messages:\n')
     print('| run | median | every round (s) | speed vs rosbags alone | peak RSS (median) |')
@@ -268,19 +329,21 @@ def _print_single(results: dict, messages: int) -> None:
 
 
 def _print_fleet(results: dict, total: int) -> None:
-    jobs1 = _median(results['--jobs 1'])
-    jobs2 = _median(results['--jobs 2'])
-    print(
-        '| run | median | every round (s) | speed vs --jobs 1 | vs --jobs 2 '
-        '| peak RSS of a worker |'
-    )
-    print('| --- | ---: | --- | ---: | ---: | ---: |')
+    references = {'speed vs --jobs 1': '--jobs 1', 'vs --jobs 2': '--jobs 2'}
+    _print_ratios(results, total, {k: _median(results[v]) for k, v in references.items()})
+
+
+def _print_ratios(results: dict, total: int, references: dict[str, float]) -> None:
+    """Print one row per case: median, every round, the ratio to each reference, peak RSS."""
+    print(f'| run | median | every round (s) | {" | ".join(references)} | peak RSS of a worker |')
+    print(f'| --- | ---: | --- | {"---: | " * len(references)}---: |')
     for name, samples in results.items():
         median = _median(samples)
         rss = statistics.median(mib for _s, mib in samples)
+        ratios = ' | '.join(f'{reference / median:.2f}x' for reference in references.values())
         print(
-            f'| {name} | {median:.2f} s ({total / median / 1000:.0f} k msg/s) | {_all(samples)} | '
-            f'{jobs1 / median:.2f}x | {jobs2 / median:.2f}x | {rss:.0f} MiB |'
+            f'| {name} | {median:.2f} s ({total / median / 1000:.1f} k msg/s) | {_all(samples)} | '
+            f'{ratios} | {rss:.0f} MiB |'
         )
 
 

@@ -187,6 +187,13 @@ def fleet_command(*args):
     return [*installed_command('rotation_converter'), 'fleet', *map(str, args)]
 
 
+def converted_files(fleet, out, *options):
+    """Run the fleet command on ``fleet`` (must exit 0); return dataset_files of its dataset."""
+    result = run_cli('fleet', fleet, '--out', out, *options)
+    assert result.returncode == 0, result.stderr
+    return dataset_files(out)
+
+
 def dataset_files(out):
     """Return {relative path: sha256} of every file of a dataset folder (hidden ones too)."""
     found = {}

@@ -28,7 +28,14 @@ import os
 import signal
 
 from conftest import wait_for
-from fleet_helpers import dataset_files, fleet_command, hidden_files, make_large_fleet, run_cli
+from fleet_helpers import (
+    converted_files,
+    dataset_files,
+    fleet_command,
+    hidden_files,
+    make_large_fleet,
+    run_cli,
+)
 import pytest
 
 STOPPED = {
@@ -47,10 +54,7 @@ def large_fleet(tmp_path_factory):
 
 @pytest.fixture(scope='module')
 def clean_run(large_fleet, tmp_path_factory):
-    out = tmp_path_factory.mktemp('clean') / 'ds'
-    result = run_cli('fleet', large_fleet, '--out', out, '--jobs', 2)
-    assert result.returncode == 0, result.stderr
-    return dataset_files(out)
+    return converted_files(large_fleet, tmp_path_factory.mktemp('clean') / 'ds', '--jobs', 2)
 
 
 def _group_alive(pgid):

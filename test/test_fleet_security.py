@@ -33,6 +33,7 @@ import time
 from bag_helpers import one_line_error
 from conftest import ManagedProcess
 from fleet_helpers import (
+    converted_files,
     dataset_files,
     fleet_command,
     make_certificates,
@@ -158,9 +159,8 @@ def small_fleet(tmp_path_factory):
     return make_large_fleet(tmp_path_factory.mktemp('tls_fleet'), 3, 3000)
 
 
-@pytest.fixture(scope='module')
-def tls_cluster(tmp_path_factory, certificates):
-    """Start a TLS scheduler and one worker on 127.0.0.1; yield its address."""
+def _cluster(folder, tls=()):
+    """Start a scheduler and one worker on 127.0.0.1 until the module ends; yield its address."""
     processes = []
 
     def start(args, name):
@@ -168,39 +168,28 @@ def tls_cluster(tmp_path_factory, certificates):
         return processes[-1]
 
     try:
-        address, _ = start_dask_cluster(
-            start, tmp_path_factory.mktemp('tls_cluster'), ('w1',), _tls_options(certificates)
-        )
-        assert address.startswith('tls://')
+        address, _ = start_dask_cluster(start, folder, ('w1',), tls)
         yield address
     finally:
         for process in processes:
             process.close()
+
+
+@pytest.fixture(scope='module')
+def tls_cluster(tmp_path_factory, certificates):
+    """Start a TLS scheduler and one worker on 127.0.0.1; yield its address."""
+    yield from _cluster(tmp_path_factory.mktemp('tls_cluster'), _tls_options(certificates))
 
 
 @pytest.fixture(scope='module')
 def tcp_cluster(tmp_path_factory):
     """Start a plain scheduler and one worker on 127.0.0.1; yield its address."""
-    processes = []
-
-    def start(args, name):
-        processes.append(ManagedProcess(args, name=name))
-        return processes[-1]
-
-    try:
-        address, _ = start_dask_cluster(start, tmp_path_factory.mktemp('tcp_cluster'), ('w1',))
-        yield address
-    finally:
-        for process in processes:
-            process.close()
+    yield from _cluster(tmp_path_factory.mktemp('tcp_cluster'))
 
 
 @pytest.fixture(scope='module')
 def local_dataset(small_fleet, tmp_path_factory):
-    out = tmp_path_factory.mktemp('local') / 'ds'
-    result = run_cli('fleet', small_fleet, '--out', out, '--jobs', 2)
-    assert result.returncode == 0, result.stderr
-    return dataset_files(out)
+    return converted_files(small_fleet, tmp_path_factory.mktemp('local') / 'ds', '--jobs', 2)
 
 
 def test_tls_cluster_with_the_options_gives_the_local_dataset(

@@ -138,8 +138,10 @@ def run_local(todo: Sequence[BagJob], jobs: int, progress: Any) -> dict[str, Bag
     queue = deque(todo)
     attempts: dict[str, int] = {}
     results: dict[str, BagResult] = {}
-    workers = [_Worker.start() for _ in range(min(jobs, len(queue)))]
+    workers: list[_Worker] = []
     try:
+        for _ in range(min(jobs, len(queue))):
+            workers.append(_Worker.start())  # all of them first: they import side by side
         for worker in workers:
             worker.give(queue.popleft())
         while any(worker.job is not None for worker in workers):
