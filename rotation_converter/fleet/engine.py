@@ -237,7 +237,7 @@ def _check_cluster(cluster: str, security: Any) -> Any:
     where = f'--cluster {cluster}'
     parts = urlsplit(cluster if '://' in cluster else f'tcp://{cluster}')
     if parts.scheme not in ('tcp', 'tls'):
-        raise BagError(where, f'expected a tcp:// or tls:// address, got {parts.scheme}://')
+        return security  # another of Dask's transports (ucx://, ws://, ...): Dask's to judge
     tls = security is not None and security.get_connection_args('client').get('ssl_context')
     if parts.scheme == 'tcp':
         if tls:
