@@ -111,8 +111,11 @@ class _Worker:
         self.job = job
         if job is None:
             self.tasks.close()  # nothing left: the worker ends now
-        else:
+            return
+        try:
             self.tasks.send(job)
+        except OSError:
+            pass  # it died already: run_local sees its end, and the job goes to another
 
     def death(self) -> str:
         self.process.join()
