@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Fleet scale: many recordings to one Hive-partitioned Parquet (or CSV) dataset, on Dask.
+Fleet scale: many recordings to one Hive-partitioned Parquet (or CSV) dataset, here or on Dask.
 
 Command: ``rotation_converter fleet SOURCE... --out DIR`` (rotation_converter/cli/fleet.py).
 Python: ``convert_fleet(sources, out, options)`` -> FleetSummary, and
@@ -23,18 +23,20 @@ Python: ``convert_fleet(sources, out, options)`` -> FleetSummary, and
 
 from .dataset import read_dataset
 from .discovery import BagSource, escape, find_bags, unescape
-from .engine import convert_fleet, FleetSummary
+from .engine import ClusterSecurityWarning, convert_fleet, FleetSummary, tls_security
 from .task import BagResult, FleetOptions, FORMATS
 
 __all__ = [
     'FORMATS',
     'BagResult',
     'BagSource',
+    'ClusterSecurityWarning',
     'FleetOptions',
     'FleetSummary',
     'convert_fleet',
     'escape',
     'find_bags',
     'read_dataset',
+    'tls_security',
     'unescape',
 ]
