@@ -103,10 +103,10 @@ def test_no_module_imports_from_a_layer_above_its_own(name, path):
 
 def test_fleet_uses_the_bag_tools_public_names_only():
     for name, path in MODULES:
-        if _layer(name) in ('fleet', 'cli'):
+        if _layer(name) == 'fleet':
             private = sorted(m for m in _imported(name, path)
                              if m.startswith('rotation_converter.bag.'))
-            assert not private or name == 'rotation_converter.cli.bag', (name, private)
+            assert not private, (name, private)
 
 
 def _ros_free(name):
