@@ -155,21 +155,21 @@ def run_local(todo: Sequence[BagJob], jobs: int, progress: Any) -> dict[str, Bag
                     worker.results in ready or worker.process.sentinel in ready
                 ):
                     continue
-                job = worker.job
+                job, worker.job = worker.job, None
                 try:
                     result: Optional[BagResult] = worker.results.recv()
                 except (EOFError, OSError):  # the worker died
                     result = _after_death(job, worker.death(), attempts, queue)
-                    worker.job = None
-                    worker.stop()
-                    if queue:
-                        worker = workers[index] = _Worker.start()
                 if result is not None:
                     results[job.source.name] = result
                     if progress is not None:
                         progress.bag_done(result.messages, result.status == FAILED)
-                if worker.process.is_alive():
-                    worker.give(queue.popleft() if queue else None)
+                if not worker.process.is_alive():  # died, before or after its result
+                    worker.stop()
+                    if not queue:
+                        continue
+                    worker = workers[index] = _Worker.start()
+                worker.give(queue.popleft() if queue else None)
     finally:
         for worker in workers:
             worker.stop()
