@@ -31,6 +31,8 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 LIBRARY_DOC = os.path.join(REPO, 'docs', 'library.md')
 MODULES = [
     'rotation_converter.core.axis_angle',
+    'rotation_converter.core.combine',
+    'rotation_converter.core.compare',
     'rotation_converter.core.continuity',
     'rotation_converter.core.conventions',
     'rotation_converter.core.covariance',
