@@ -218,7 +218,7 @@ def test_other_axes_name_the_angles_and_convert_with_them():
 
 
 def test_interpolated_mounting_offset_is_recovered_to_a_hundredth_of_a_degree():
-    """Reference 30 Hz, IMU 200 Hz, R_imu = R_ref R_off with = Rz(-90) Rx(180), noise 0.02 deg."""
+    """Ref 30 Hz, IMU 200 Hz: R_imu = R_ref R_off, R_off = Rz(-90) Rx(180), noise 0.02 deg."""
     rng = np.random.default_rng(RNG_SEED)
     t_ref = np.arange(0.0, 60.0, 1 / 30)
     t_imu = np.arange(0.0025, 60.0, 1 / 200)
