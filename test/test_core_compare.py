@@ -283,6 +283,11 @@ def test_nees_is_three_for_honest_covariances_and_scales_with_them():
 IDENTITY = (0.0, 0.0, 0.0, 1.0)
 
 
+def counts(**nonzero):
+    """Return unpaired counts: every reason, zero unless given."""
+    return {reason: nonzero.get(reason, 0) for reason in rc.UNPAIRED_REASONS}
+
+
 def quats(n):
     return np.tile(IDENTITY, (n, 1))
 
@@ -296,8 +301,8 @@ def test_nearest_pairing_counts_are_exact():
     assert c.pairs == 2
     assert c.t_ref.tolist() == [0.0, 1.0] and c.t_est.tolist() == [0.004, 1.009]
     assert c.unpaired == {
-        'reference': {'invalid': 0, 'outside_overlap': 1, 'beyond_max_gap': 1, 'not_used': 0},
-        'estimate': {'invalid': 0, 'outside_overlap': 0, 'beyond_max_gap': 0, 'not_used': 4},
+        'reference': counts(outside_overlap=1, beyond_max_gap=1),
+        'estimate': counts(not_used=4),
     }
 
 
@@ -309,9 +314,7 @@ def test_nearest_pairing_lets_the_source_with_fewer_samples_lead_and_drops_nan_r
     c = rc.compare_orientations(t_ref, quats(5), t_est, q_est, max_gap=0.002)
     assert c.pairs == 2
     assert c.t_est.tolist() == [0.101, 0.199] and c.t_ref.tolist() == [0.1, 0.2]
-    assert c.unpaired['estimate'] == {
-        'invalid': 1, 'outside_overlap': 0, 'beyond_max_gap': 0, 'not_used': 0
-    }
+    assert c.unpaired['estimate'] == counts(invalid=1)
     assert c.unpaired['reference']['not_used'] == 3
 
 
@@ -328,8 +331,8 @@ def test_interpolated_pairing_counts_are_exact():
     assert c.t_est.tolist() == [0.05, 0.15, 0.5] and c.t_ref.tolist() == c.t_est.tolist()
     assert np.allclose(c.raw_angle, 0.0, atol=1e-12)  # yaw is linear in time: slerp is exact
     assert c.unpaired == {
-        'reference': {'invalid': 0, 'outside_overlap': 0, 'beyond_max_gap': 0, 'not_used': 1},
-        'estimate': {'invalid': 0, 'outside_overlap': 2, 'beyond_max_gap': 1, 'not_used': 0},
+        'reference': counts(not_used=1),
+        'estimate': counts(outside_overlap=2, beyond_max_gap=1),
     }
 
 
@@ -351,7 +354,6 @@ def test_no_pair_is_a_clear_error(t_est, interpolate, needle):
 @pytest.mark.parametrize(
     'kwargs, needle',
     [
-        ({'t_ref': [0.0, 0.0]}, 'given twice'),
         ({'t_ref': [0.0, math.nan]}, 'must be finite'),
         ({'q_ref': quats(3)}, r'shape \(N, 4\) with N = 2'),
         ({'q_ref': [IDENTITY, (0, 0, 0, 2.0)]}, 'not within'),
@@ -366,3 +368,11 @@ def test_bad_input_names_the_problem(kwargs, needle):
     options = {key: args.pop(key) for key in ('max_gap', 'axes') if key in args}
     with pytest.raises(rc.ConversionError, match=needle):
         rc.compare_orientations(**args, **options)
+
+
+def test_repeated_stamps_keep_the_first_sample_and_are_counted():
+    t_ref = np.array([0.0, 0.1, 0.1, 0.2])
+    q_ref = rc.euler_to_quat([(0, 0, 0), (0, 0, 0), (0, 0, 3.0), (0, 0, 0)])
+    c = rc.compare_orientations(t_ref, q_ref, [0.1, 0.2], quats(2))
+    assert c.pairs == 2 and np.allclose(c.raw_angle, 0.0)
+    assert c.unpaired['reference']['repeated_stamp'] == 1

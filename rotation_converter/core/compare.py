@@ -67,7 +67,8 @@ INVALID = 'invalid'  # a NaN row, or a rotation that is not one (rejected by the
 OUTSIDE_OVERLAP = 'outside_overlap'  # outside the other source's time range
 BEYOND_MAX_GAP = 'beyond_max_gap'  # inside it, but no partner (or reference gap) within max_gap
 NOT_USED = 'not_used'  # a sample of the denser source no pair chose (or interpolated from)
-UNPAIRED_REASONS = (INVALID, OUTSIDE_OVERLAP, BEYOND_MAX_GAP, NOT_USED)
+REPEATED_STAMP = 'repeated_stamp'  # a later sample with the stamp of an earlier one: left out
+UNPAIRED_REASONS = (INVALID, REPEATED_STAMP, OUTSIDE_OVERLAP, BEYOND_MAX_GAP, NOT_USED)
 STATISTICS = ('rmse', 'mean', 'median', 'max', 'min', 'std')
 
 
@@ -211,6 +212,7 @@ class _Source(NamedTuple):
     q: np.ndarray
     cov: Optional[np.ndarray]
     invalid: int
+    repeated: int
 
 
 def _source(
@@ -234,19 +236,21 @@ def _source(
                 f'cov_{what} must have one 3x3 covariance per stamp ({len(t)}), got {len(cov)}'
             )
     valid = np.isfinite(q).all(axis=1)
-    valid_order = order[valid[order]]
-    t, q = t[valid_order], q[valid_order]
+    kept = order[valid[order]]
+    first = np.ones(len(kept), dtype=bool)  # the first of equal stamps
+    first[1:] = np.diff(t[kept]) != 0.0
+    kept = kept[first]
+    t, q = t[kept], q[kept]
     norm2 = np.einsum('ij,ij->i', q, q)
     quat_norm_check(q, norm2, normalize, 'raise')
     q = q / np.sqrt(norm2)[:, np.newaxis]
-    if (np.diff(t) == 0.0).any():
-        twice = float(t[1:][np.diff(t) == 0.0][0])
-        raise ConversionError(f't_{what}: stamp {twice!r} is given twice; stamps must differ')
-    return _Source(t, q, None if cov is None else cov[valid_order], int((~valid).sum()))
+    return _Source(
+        t, q, None if cov is None else cov[kept], int((~valid).sum()), int((~first).sum())
+    )
 
 
-def _counts(invalid: int, outside: int, beyond: int, not_used: int) -> dict[str, int]:
-    return dict(zip(UNPAIRED_REASONS, (invalid, outside, beyond, not_used)))
+def _counts(side: _Source, outside: int, beyond: int, not_used: int) -> dict[str, int]:
+    return dict(zip(UNPAIRED_REASONS, (side.invalid, side.repeated, outside, beyond, not_used)))
 
 
 def _no_pairs(ref: _Source, est: _Source, max_gap: float, nearest_gap: float) -> ConversionError:
@@ -286,11 +290,9 @@ def _pair_nearest(ref: _Source, est: _Source, max_gap: float):
     index, distance = _nearest(lead.t, other.t)
     kept = distance <= max_gap
     inside = (lead.t >= other.t[0]) & (lead.t <= other.t[-1])
-    lead_counts = _counts(
-        lead.invalid, int((~kept & ~inside).sum()), int((~kept & inside).sum()), 0
-    )
+    lead_counts = _counts(lead, int((~kept & ~inside).sum()), int((~kept & inside).sum()), 0)
     used = np.unique(index[kept])
-    other_counts = _counts(other.invalid, 0, 0, len(other.t) - len(used))
+    other_counts = _counts(other, 0, 0, len(other.t) - len(used))
     lead_index = np.flatnonzero(kept)
     other_index = index[kept]
     nearest_gap = float(distance.min()) if len(distance) else math.inf
@@ -327,9 +329,9 @@ def _pair_interpolated(ref: _Source, est: _Source, max_gap: float):
     used[lower[fraction < 1.0]] = True
     used[upper[fraction > 0.0]] = True
     unpaired = {
-        'reference': _counts(ref.invalid, 0, 0, int((~used).sum())),
+        'reference': _counts(ref, 0, 0, int((~used).sum())),
         'estimate': _counts(
-            est.invalid, int((~found.inside).sum()), int((found.inside & ~within).sum()), 0
+            est, int((~found.inside).sum()), int((found.inside & ~within).sum()), 0
         ),
     }
     gaps = found.gap[found.inside]
@@ -402,7 +404,8 @@ def compare_orientations(
     Parameters
     ----------
     t_ref, t_est : array_like, shape (N,), (M,)
-        Stamps in seconds, any order, no two equal within a source.
+        Stamps in seconds, any order; of samples with equal stamps in one
+        source only the first is used (the others count as repeated_stamp).
     q_ref, q_est : array_like, shape (N, 4), (M, 4)
         Orientations (x, y, z, w) of the reference and the estimate in the
         same world frame; NaN rows are invalid samples.
@@ -430,7 +433,7 @@ def compare_orientations(
     Raises
     ------
     ConversionError
-        For wrong shapes, non-finite or repeated stamps, a negative or
+        For wrong shapes, non-finite stamps, a negative or
         non-finite max_gap, unknown axes, an invalid quaternion, no valid
         sample, no overlap in time, or no pair within max_gap.
 
