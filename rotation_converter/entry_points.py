@@ -15,7 +15,7 @@
 """
 Start the front ends that need ROS or rosbags, or say in one line what is missing.
 
-``rotation_converter {node,bag,fleet,demo}``, ``rotation_converter_node`` and
+``rotation_converter {node,bag,fleet,compare,demo}``, ``rotation_converter_node`` and
 ``rotation_converter_bag`` all come through here, so that a missing rclpy,
 message package or rosbags gives one line on stderr naming the fix and exit
 status 2 instead of a traceback.
@@ -40,6 +40,7 @@ FRONT_ENDS = {
     'node': 'rotation_converter.ros.main',
     'bag': 'rotation_converter.bag',
     'fleet': 'rotation_converter.fleet',
+    'compare': 'rotation_converter.bag.compare_command',
     'demo': 'rotation_converter.demo',
 }
 _ROS_FIX = (

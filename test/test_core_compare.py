@@ -341,7 +341,7 @@ def test_interpolated_pairing_counts_are_exact():
     [
         ([10.0, 11.0], False, 'no overlap in time'),
         ([0.5, 0.55], False, r'no pair within max_gap 0.01 s \(the closest is 0.45 s\)'),
-        ([0.5, 0.55], True, r'no pair within max_gap 0.01 s \(the closest is 1 s\)'),
+        ([0.5, 0.55], True, r'at most max_gap 0.01 s apart \(.* are 1 s apart or more\)'),
     ],
 )
 def test_no_pair_is_a_clear_error(t_est, interpolate, needle):

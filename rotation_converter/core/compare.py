@@ -154,7 +154,8 @@ class Comparison(NamedTuple):
                 'spread': offset.spread,
             },
             'residual': {name: stats._asdict() for name, stats in self.residual.items()},
-            'drift': {'per': 'minute', **self.drift},
+            'drift': dict(self.drift),
+            'drift_unit': f'{self.unit}/min',
         }
         if self.nees_stats is not None:
             summary['nees'] = {
@@ -253,7 +254,9 @@ def _counts(side: _Source, outside: int, beyond: int, not_used: int) -> dict[str
     return dict(zip(UNPAIRED_REASONS, (side.invalid, side.repeated, outside, beyond, not_used)))
 
 
-def _no_pairs(ref: _Source, est: _Source, max_gap: float, nearest_gap: float) -> ConversionError:
+def _no_pairs(
+    ref: _Source, est: _Source, max_gap: float, nearest_gap: float, interpolate: bool
+) -> ConversionError:
     if not len(ref.t) or not len(est.t):
         empty = 'reference' if not len(ref.t) else 'estimate'
         return ConversionError(f'the {empty} has no valid sample: nothing to compare')
@@ -262,6 +265,12 @@ def _no_pairs(ref: _Source, est: _Source, max_gap: float, nearest_gap: float) ->
     if ref.t[-1] + max_gap < est.t[0] or est.t[-1] + max_gap < ref.t[0]:
         return ConversionError(
             f'no overlap in time: the reference spans {span_ref}, the estimate {span_est}'
+        )
+    if interpolate:
+        return ConversionError(
+            f'no estimate stamp lies between reference samples at most max_gap {max_gap:g} s '
+            f'apart (the reference samples around them are {nearest_gap:.6g} s apart or more): '
+            'give a larger max_gap'
         )
     return ConversionError(
         f'no pair within max_gap {max_gap:g} s (the closest is {nearest_gap:.6g} s): '
@@ -456,11 +465,11 @@ def compare_orientations(
     ref = _source('ref', t_ref, q_ref, cov_ref, normalize)
     est = _source('est', t_est, q_est, cov_est, normalize)
     if not len(ref.t) or not len(est.t):
-        raise _no_pairs(ref, est, gap, math.inf)
+        raise _no_pairs(ref, est, gap, math.inf, interpolate)
     pair = _pair_interpolated if interpolate else _pair_nearest
     t_pair_ref, q_pair_ref, c_pair_ref, est_index, unpaired, nearest_gap = pair(ref, est, gap)
     if not len(est_index):
-        raise _no_pairs(ref, est, gap, nearest_gap)
+        raise _no_pairs(ref, est, gap, nearest_gap, interpolate)
     t_pair_est, q_pair_est = est.t[est_index], est.q[est_index]
     relative = canonical_unit_quat(quat_multiply(quat_conjugate(q_pair_ref), q_pair_est))
     raw_angle = _angle(relative, degrees)
