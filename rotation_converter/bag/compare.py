@@ -41,6 +41,7 @@ from .reading import (
     describe_inputs,
     NANOSECONDS_PER_SECOND,
     open_inputs,
+    parse_fields,
     select_topics,
     SeriesKey,
 )
@@ -51,6 +52,7 @@ from ..vocabulary import FIELD_SEPARATOR, split_topic_path
 __all__ = ['BagComparison', 'Source', 'compare_bag', 'parse_source']
 
 HEADER_STAMP, RECEIVE_TIME = 'header_stamp', 'receive_time'
+FIELD_OPTION = '--field '
 PathArg = Union[str, PathLike]
 
 
@@ -120,17 +122,18 @@ class BagComparison:
         digits = 2 if c.degrees else 4
         names = c.angle_names
 
-        def angle(value: float) -> str:
-            return f'{value:.{digits}f}'
+        def angle(value: float, sign: str = '') -> str:
+            text = f'{value:{sign}.{digits}f}'
+            return f'{0.0:{sign}.{digits}f}' if float(text) == 0.0 else text  # no '-0.00'
 
         rotated = ', '.join(f'{n} {angle(v)}' for n, v in zip(names, c.offset.euler.tolist()))
-        drifts = ', '.join(f'{n} {c.drift[n]:+.{digits}f}' for n in names)
+        drifts = ', '.join(f'{n} {angle(c.drift[n], "+")}' for n in names)
         lines = [
             f'estimate = reference rotated by {rotated} {c.unit} '
             f'(spread {angle(c.offset.spread)} {c.unit}); '
             f'residual rmse {angle(c.residual["angle"].rmse)} {c.unit}; '
             + (
-                f'yaw drift {c.drift["yaw"]:+.{digits}f} {c.unit}/min'
+                f'yaw drift {angle(c.drift["yaw"], "+")} {c.unit}/min'
                 if 'yaw' in c.drift
                 else f'drift {drifts} {c.unit}/min'
             ),
@@ -187,14 +190,33 @@ def _wanted(paths: Sequence[Path], specs: Sequence[tuple[str, str]], vector_inpu
     try:
         wanted = []
         for option, spec, topic, suffix in parsed:
+            by_child_frame = False
             try:
-                selection = select_topics(reader, paths, [topic], vector_input)
+                if suffix is None:
+                    select_topics(reader, paths, [topic], vector_input)
+                else:
+                    by_child_frame = _per_child_frame(reader, paths, topic, vector_input)
+                    if not by_child_frame:
+                        fields = parse_fields({topic: suffix})
+                        select_topics(reader, paths, [topic], vector_input, fields)
             except BagError as exc:
-                raise BagError(f'{option} {spec}', exc.problem) from None
-            wanted.append(_Wanted(option, spec, topic, suffix, selection.sources[0].elementwise))
+                problem = exc.problem
+                if problem.startswith(FIELD_OPTION):  # the bag tool's option: say ours
+                    problem = problem.split(': ', 1)[-1]
+                raise BagError(f'{option} {spec}', problem) from None
+            wanted.append(_Wanted(option, spec, topic, suffix, by_child_frame))
         return wanted
     finally:
         reader.close()
+
+
+def _per_child_frame(reader: Any, paths: Sequence[Path], topic: str, vector_input: Any) -> bool:
+    """Tell whether a topic's orientations are per element ([*], as in TFMessage) by type."""
+    try:
+        selection = select_topics(reader, paths, [topic], vector_input)
+    except BagError:
+        return False  # e.g. several orientations: the suffix is the field path that chooses
+    return selection.sources[0].elementwise
 
 
 def _read(
