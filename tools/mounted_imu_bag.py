@@ -65,11 +65,15 @@ def attitude(t: np.ndarray) -> np.ndarray:
 
 
 def imu_orientation(
-    t: np.ndarray, noise_deg: float, drift_deg_per_min: float, seed: int = SEED
+    t: np.ndarray,
+    noise_deg: float,
+    drift_deg_per_min: float,
+    mount_deg: tuple[float, float, float] = MOUNT_SXYZ_DEG,
+    seed: int = SEED,
 ) -> np.ndarray:
     """Return the IMU's (N, 4) quaternions: R_drift R_noise R_true R_mount."""
     rng = np.random.default_rng(seed)
-    mount = core.euler_to_quat(MOUNT_SXYZ_DEG, degrees=True)
+    mount = core.euler_to_quat(mount_deg, degrees=True)
     noise = core.rotvec_to_quat(rng.standard_normal((len(t), 3)) * noise_deg, degrees=True)
     zeros = np.zeros(len(t))
     drift = core.euler_to_quat(
@@ -92,6 +96,7 @@ def write(
     seconds: float = DEFAULT_SECONDS,
     noise_deg: float = DEFAULT_NOISE_DEG,
     drift_deg_per_min: float = DEFAULT_DRIFT_DEG_PER_MIN,
+    mount_deg: tuple[float, float, float] = MOUNT_SXYZ_DEG,
 ) -> tuple[int, int]:
     """Write the bag (sqlite3); return the numbers of odometry and IMU messages."""
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -99,7 +104,7 @@ def write(
     t_odom = np.arange(0.0, seconds, 1.0 / ODOM_HZ)
     t_imu = np.arange(IMU_DELAY_S, seconds, 1.0 / IMU_HZ)
     q_odom = attitude(t_odom)
-    q_imu = imu_orientation(t_imu, noise_deg, drift_deg_per_min)
+    q_imu = imu_orientation(t_imu, noise_deg, drift_deg_per_min, mount_deg)
     imu_var = math.radians(noise_deg) ** 2
     odom_var = math.radians(ODOM_STD_DEG) ** 2
     imu_cov = [imu_var, 0.0, 0.0, 0.0, imu_var, 0.0, 0.0, 0.0, imu_var]
@@ -173,8 +178,16 @@ def main() -> None:
         default=DEFAULT_DRIFT_DEG_PER_MIN,
         help='IMU yaw drift, deg per minute (default 0.5)',
     )
+    parser.add_argument(
+        '--mount',
+        type=float,
+        nargs=3,
+        default=MOUNT_SXYZ_DEG,
+        metavar=('ROLL', 'PITCH', 'YAW'),
+        help='the IMU in the vehicle frame, sxyz degrees (default 180 0 -90)',
+    )
     args = parser.parse_args()
-    odom, imu = write(args.output, args.seconds, args.noise, args.drift)
+    odom, imu = write(args.output, args.seconds, args.noise, args.drift, tuple(args.mount))
     print(f'wrote {odom} {ODOM_TYPE} messages on {ODOM_TOPIC} and {imu} {IMU_TYPE} on '
           f'{IMU_TOPIC} to {args.output}')
 

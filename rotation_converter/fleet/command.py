@@ -25,9 +25,11 @@ from __future__ import annotations
 
 import logging
 import os
+from pathlib import Path
 import sys
 from typing import Optional, Sequence
 
+from .compare import add_compare_arguments, compare_options, comparisons_line
 from .engine import convert_fleet
 from .task import FleetOptions, FORMATS
 from ..bag.command import (
@@ -36,6 +38,7 @@ from ..bag.command import (
     conversion_options,
     run_until_stopped,
 )
+from ..bag.errors import BagError
 from ..progress import FleetProgress
 
 __all__ = ['build_parser', 'main']
@@ -77,6 +80,7 @@ def build_parser() -> _OneLineParser:
     )
     parser.add_argument('--quiet', action='store_true', help='no summary (failures still listed)')
     add_conversion_arguments(parser)
+    add_compare_arguments(parser)
     return parser
 
 
@@ -86,11 +90,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if args.jobs is not None and args.cluster is not None:
         print(f'{PROG}: error: give --jobs or --cluster, not both', file=sys.stderr)
         return EXIT_BAD_INPUT
+    try:
+        compare = compare_options(args)
+    except BagError as exc:
+        print(f'{PROG}: error: {exc}', file=sys.stderr)
+        return EXIT_BAD_INPUT
     options = FleetOptions(
         conversion=conversion_options(args),
         topics=tuple(args.topics) if args.topics else None,
         fields=tuple(args.field) if args.field else None,
         file_format=args.format,
+        compare=compare,
     )
     # Dask's own log lines (a worker lost, a task retried) would bury the summary.
     logging.getLogger('distributed').setLevel(logging.ERROR)
@@ -117,4 +127,6 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'{PROG}: failed: {bag.name} ({bag.path}): {bag.reason}', file=sys.stderr)
     else:
         print(summary.paragraph())
+        if compare is not None:
+            print(comparisons_line(Path(summary.out)))
     return EXIT_FAILED_BAGS if summary.failed else 0

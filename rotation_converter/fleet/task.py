@@ -31,6 +31,7 @@ import resource
 import time
 from typing import Any, Optional
 
+from .compare import CompareOptions, update_comparison
 from .dataset import input_files, partition_path, remove_bag, write_record
 from .discovery import BagSource
 from .. import __version__
@@ -56,13 +57,15 @@ class FleetOptions:
 
     ``topics``: the topics to convert (default: every topic with an
     orientation); ``fields``: 'TOPIC:PATH' field paths; ``file_format``:
-    parquet or csv.
+    parquet or csv; ``compare``: two sources to compare in each bag (one
+    row per bag in DIR_compare, see fleet/compare.py).
     """
 
     conversion: Options = Options()
     topics: Optional[tuple[str, ...]] = None
     fields: Optional[tuple[str, ...]] = None
     file_format: str = 'parquet'
+    compare: Optional[CompareOptions] = None
 
     def record(self) -> dict[str, Any]:
         """Return the options as the manifest stores them (JSON)."""
@@ -72,6 +75,8 @@ class FleetOptions:
         for key in ('topics', 'fields'):
             if record[key] is not None:
                 record[key] = list(record[key])
+        if record['compare'] is None:
+            del record['compare']  # as manifests written before --compare existed hold it
         return record
 
 
@@ -231,6 +236,10 @@ def convert_one(job: BagJob) -> BagResult:
             )
             parts.finish()
             parts.publish()
+            compare_note = update_comparison(
+                out, name, job.source.path, options.compare, options.conversion,
+                options.file_format,
+            )
         except BaseException:
             parts.discard()
             remove_bag(out, name)
@@ -238,6 +247,8 @@ def convert_one(job: BagJob) -> BagResult:
         notes = list(summary.notes)
         if summary.not_converted:
             notes.append(f'not converted: {not_converted_text(summary.not_converted)}')
+        if compare_note:
+            notes.append(compare_note)
         partitions = parts.manifest()
         record = bag_record(job, files)
         record.update(
