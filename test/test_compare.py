@@ -136,8 +136,8 @@ def test_yaw_drift_of_a_planar_run_is_reported_within_two_percent(tmp_path):
     rng = np.random.default_rng(18)
     t_ref = np.arange(0.0, 120.0, 1 / 30)
     t_imu = np.arange(0.0, 120.0, 1 / 200)
-    ref_ns = (BASE * NS + np.round(t_ref * NS)).astype(np.int64).tolist()
-    imu_ns = (BASE * NS + np.round(t_imu * NS)).astype(np.int64).tolist()
+    ref_ns = (BASE * NS + np.round(t_ref * NS).astype(np.int64)).tolist()
+    imu_ns = (BASE * NS + np.round(t_imu * NS).astype(np.int64)).tolist()
     yaw = lambda t: 1.0 * np.sin(2 * np.pi * t / 30.0)  # noqa: E731
     q_ref = Rotation.from_euler('z', yaw(t_ref)[:, None]).as_quat()
     drift = np.radians(0.5) * t_imu / 60.0
@@ -227,7 +227,7 @@ def test_a_source_with_empty_headers_is_paired_by_receive_time(tmp_path):
 def test_tables_hold_one_row_per_pair_checked_against_scipy(tmp_path):
     rng = np.random.default_rng(5)
     t = np.arange(0.0, 10.0, 0.1)
-    ns = (BASE * NS + np.round(t * NS)).astype(np.int64).tolist()
+    ns = (BASE * NS + np.round(t * NS).astype(np.int64)).tolist()
     ref = Rotation.random(len(t), random_state=rng)
     est = Rotation.from_rotvec(0.05 * rng.standard_normal((len(t), 3))) * ref * MOUNT
     messages = [('/pose', 'geometry_msgs/msg/PoseStamped', n, stamped_pose(n, q))

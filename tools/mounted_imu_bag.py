@@ -86,9 +86,8 @@ def imu_orientation(
 
 
 def _stamps(t: np.ndarray) -> list[int]:
-    return (BASE_SEC * NANOSECONDS_PER_SECOND + np.round(t * NANOSECONDS_PER_SECOND)).astype(
-        np.int64
-    ).tolist()
+    offsets = np.round(t * NANOSECONDS_PER_SECOND).astype(np.int64)  # exact: int64, not float
+    return (BASE_SEC * NANOSECONDS_PER_SECOND + offsets).tolist()
 
 
 def write(

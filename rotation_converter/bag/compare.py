@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+import math
 from os import PathLike
 from pathlib import Path
 from typing import Any, Optional, Union
@@ -52,6 +53,8 @@ from ..vocabulary import FIELD_SEPARATOR, split_topic_path
 __all__ = ['BagComparison', 'Source', 'compare_bag', 'parse_source']
 
 HEADER_STAMP, RECEIVE_TIME = 'header_stamp', 'receive_time'
+# Beyond this spread (degrees) no constant rotation explains the difference: the summary says so.
+LARGE_SPREAD_DEG = 5.0
 FIELD_OPTION = '--field '
 PathArg = Union[str, PathLike]
 
@@ -122,9 +125,15 @@ class BagComparison:
         digits = 2 if c.degrees else 4
         names = c.angle_names
 
+        half_turn = 180.0 if c.degrees else math.pi
+
         def angle(value: float, sign: str = '') -> str:
             text = f'{value:{sign}.{digits}f}'
-            return f'{0.0:{sign}.{digits}f}' if float(text) == 0.0 else text  # no '-0.00'
+            if float(text) == 0.0:
+                return f'{0.0:{sign}.{digits}f}'  # no '-0.00'
+            if f'{-value:.{digits}f}' == f'{half_turn:.{digits}f}':
+                return f'{half_turn:{sign}.{digits}f}'  # -180.00 and 180.00 are one angle
+            return text
 
         rotated = ', '.join(f'{n} {angle(v)}' for n, v in zip(names, c.offset.euler.tolist()))
         drifts = ', '.join(f'{n} {angle(c.drift[n], "+")}' for n in names)
@@ -145,6 +154,13 @@ class BagComparison:
         unpaired = _unpaired_text(c.unpaired)
         if unpaired:
             lines.append(f'unpaired: {unpaired}')
+        spread_deg = c.offset.spread if c.degrees else math.degrees(c.offset.spread)
+        if spread_deg > LARGE_SPREAD_DEG:
+            lines.append(
+                f'note: the pairs spread by {angle(c.offset.spread)} {c.unit} around the offset: '
+                'no constant rotation turns one source into the other (do both give the '
+                'orientation in the same world frame?); the offset and the drift are averages'
+            )
         if c.nees_stats is not None:
             lines.append(
                 f'NEES mean {c.nees_stats.mean:.3g} over {int(np.isfinite(c.nees).sum())} pairs '
