@@ -50,7 +50,7 @@ from .. import core
 from ..fieldpaths import FieldPathError
 from ..vocabulary import FIELD_SEPARATOR, split_topic_path
 
-__all__ = ['BagComparison', 'Source', 'compare_bag', 'parse_source']
+__all__ = ['BagComparison', 'Source', 'compare_bag', 'format_angle', 'parse_source']
 
 HEADER_STAMP, RECEIVE_TIME = 'header_stamp', 'receive_time'
 # Beyond this spread (degrees) no constant rotation explains the difference: the summary says so.
@@ -122,18 +122,11 @@ class BagComparison:
     def summary_text(self) -> str:
         """Return the human summary: the offset, its spread, the residual and the drift."""
         c = self.comparison
-        digits = 2 if c.degrees else 4
         names = c.angle_names
 
-        half_turn = 180.0 if c.degrees else math.pi
 
         def angle(value: float, sign: str = '') -> str:
-            text = f'{value:{sign}.{digits}f}'
-            if float(text) == 0.0:
-                return f'{0.0:{sign}.{digits}f}'  # no '-0.00'
-            if f'{-value:.{digits}f}' == f'{half_turn:.{digits}f}':
-                return f'{half_turn:{sign}.{digits}f}'  # -180.00 and 180.00 are one angle
-            return text
+            return format_angle(value, c.degrees, sign)
 
         rotated = ', '.join(f'{n} {angle(v)}' for n, v in zip(names, c.offset.euler.tolist()))
         drifts = ', '.join(f'{n} {angle(c.drift[n], "+")}' for n in names)
@@ -167,6 +160,18 @@ class BagComparison:
                 'with both covariances (3 when the claimed uncertainty is honest)'
             )
         return '\n'.join(lines)
+
+
+def format_angle(value: float, degrees: bool, sign: str = '') -> str:
+    """Format an angle for people: 2 decimals in degrees, 4 in radians, no -0.00, no -180.00."""
+    digits = 2 if degrees else 4
+    half_turn = 180.0 if degrees else math.pi
+    text = f'{value:{sign}.{digits}f}'
+    if float(text) == 0.0:
+        return f'{0.0:{sign}.{digits}f}'
+    if f'{-value:.{digits}f}' == f'{half_turn:.{digits}f}':
+        return f'{half_turn:{sign}.{digits}f}'  # -180.00 and 180.00 are one angle
+    return text
 
 
 def _unpaired_text(unpaired: dict[str, dict[str, int]]) -> str:

@@ -32,7 +32,7 @@ from typing import Any, Optional, Sequence
 
 from .atomic import AtomicFile, publish_all
 from .command import _OneLineParser, EXIT_BAD_INPUT, run_until_stopped
-from .compare import BagComparison, compare_bag
+from .compare import BagComparison, compare_bag, format_angle
 from .conversion import VECTOR_INPUTS
 from .errors import BagError
 from .paths import check_paths, NamedPath
@@ -184,12 +184,11 @@ def figure(result: BagComparison) -> Any:
             if math.isfinite(slope):
                 fit = stats.mean + slope * (c.t_est - c.t_est.mean())
                 axes.plot(t, fit, linewidth=LINE_WIDTH, color='C3', linestyle='--')
-        axes.text(
-            0.995, 0.95, text, transform=axes.transAxes, ha='right', va='top', fontsize=9,
-            bbox={'facecolor': 'white', 'alpha': 0.8, 'linewidth': 0},
-        )
+        axes.set_title(text, loc='right', fontsize=9)
     grid[-1].set_xlabel(f'estimate stamp since the first pair [s] ({c.pairs} pairs)')
-    offset = ', '.join(f'{n} {v:.2f}' for n, v in zip(c.angle_names, c.offset.euler.tolist()))
+    offset = ', '.join(
+        f'{n} {format_angle(v, c.degrees)}' for n, v in zip(c.angle_names, c.offset.euler.tolist())
+    )
     fig.suptitle(
         f'{result.estimate.spec} against {result.reference.spec}: estimate = reference rotated '
         f'by {offset} {c.unit} (spread {c.offset.spread:.3g} {c.unit}); residual E = '
