@@ -16,8 +16,8 @@
 Command line: ``rotation_converter {convert,node,bag,fleet,compare,demo} ...``.
 
 ``convert`` needs no ROS: it converts one rotation to every representation.
-``node``, ``bag``, ``fleet``, ``compare`` and ``demo`` hand their arguments to those front ends, which
-import ROS or rosbags only when called.  Errors: one line on stderr, status 2.
+``node``, ``bag``, ``fleet``, ``compare`` and ``demo`` hand their arguments to those front ends,
+which import ROS or rosbags only when called.  Errors: one line on stderr, status 2.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""``rotation_converter compare``: generated bags with a known truth, outputs, errors, real bags."""
+"""``rotation_converter compare``: generated bags with known truth, outputs, errors, real bags."""
 
 import csv
 import json
@@ -127,8 +127,9 @@ def test_mounting_offset_is_recovered_to_a_hundredth_of_a_degree(tmp_path):
     assert summary['reference']['time'] == summary['estimate']['time'] == 'header_stamp'
     # the IMU claims (0.02 deg)^2 per axis, the odometry almost nothing: honest
     assert 2.8 < summary['nees']['mean'] < 3.2
-    assert stdout.startswith('estimate = reference rotated by roll ')
-    assert 'pitch 0.00, yaw -90.00 deg' in stdout.splitlines()[0]
+    assert stdout.startswith(
+        'estimate = reference rotated by roll 180.00, pitch 0.00, yaw -90.00 deg'
+    )
 
 
 def test_yaw_drift_of_a_planar_run_is_reported_within_two_percent(tmp_path):
@@ -167,7 +168,7 @@ def counts(**nonzero):
 
 
 def hand_made_bag(tmp_path):
-    """Reference /pose at 0, 1, 2, 5 s; estimate /imu at 0.004, 0.5, 1.009, 1.011, 2.02, 3 s."""
+    """Write /pose at 0, 1, 2, 5 s and /imu at 0.004, 0.5, 1.009, 1.011, 2.02, 3 s."""
     identity = (0.0, 0.0, 0.0, 1.0)
     ref = [0, 1_000_000_000, 2_000_000_000, 5_000_000_000]
     est = [4_000_000, 500_000_000, 1_009_000_000, 1_011_000_000, 2_020_000_000, 3_000_000_000]
@@ -301,7 +302,7 @@ def test_bad_input_is_one_line_and_exit_status_2(tmp_path):
         (('--reference', '/pose', '--estimate', '/imu', '--max-gap', '0.001'),
          ('no pair within --max-gap 0.001 s', 'the closest is 0.004 s')),
         (('--reference', '/pose:pose.position', '--estimate', '/imu'),
-         ('--reference /pose:pose.position', "'pose.position' leads to a geometry_msgs/msg/Point")),
+         ('--reference /pose:pose.position', "'pose.position' leads to a geometry_msgs/msg/Poi")),
         (('--reference', '/pose', '--estimate', '/imu', '--axes', 'qqq'), ('unknown Euler axes',)),
         (('--reference', '/pose', '--estimate', '/imu', '--max-gap', '-1'), ('--max-gap must',)),
         (('--reference', '/pose', '--estimate', '/imu', '--nees'),
@@ -339,9 +340,14 @@ def test_real_odometry_against_its_tf_frame_agrees(tmp_path):
         tmp_path, real('walker_bot/bag_list'), '--reference', '/odom', '--estimate',
         '/tf:base_footprint', '--degrees',
     )
-    assert summary['pairs'] > 500
+    assert summary['pairs'] == 590
     assert summary['raw']['angle']['max'] < 1e-6
     assert summary['estimate']['child_frame'] == 'base_footprint'
+    imu, _ = compare_json(
+        tmp_path, real('walker_bot/bag_list'), '--reference', '/odom', '--estimate', '/imu',
+        '--degrees',
+    )
+    assert imu['offset']['spread'] < 0.015 and imu['offset']['axis_angle']['angle'] < 0.015
 
 
 def test_real_imu_against_wheel_odometry(tmp_path):
@@ -354,3 +360,6 @@ def test_real_imu_against_wheel_odometry(tmp_path):
     assert math.isfinite(summary['drift']['yaw'])
     assert summary['reference']['type'] == 'nav_msgs/msg/Odometry'
     assert stdout.startswith('estimate = reference rotated by ')
+    # no constant rotation explains the difference, and the summary says so
+    assert 11.5 < summary['offset']['spread'] < 12.0
+    assert 'note: the pairs spread by 11.72 deg around the offset' in stdout

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 r"""
-Write a synthetic bag of two orientation sources: odometry at 30 Hz and a mis-mounted IMU at 200 Hz.
+Write a synthetic bag of two orientation sources: 30 Hz odometry and a mis-mounted 200 Hz IMU.
 
 A vehicle weaving left and right (yaw +-60 degrees, roll and pitch of a
 few degrees) publishes its true orientation on /odom (nav_msgs/Odometry,

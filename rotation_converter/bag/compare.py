@@ -124,7 +124,6 @@ class BagComparison:
         c = self.comparison
         names = c.angle_names
 
-
         def angle(value: float, sign: str = '') -> str:
             return format_angle(value, c.degrees, sign)
 
@@ -140,8 +139,9 @@ class BagComparison:
                 else f'drift {drifts} {c.unit}/min'
             ),
             f'{c.pairs} pairs ({"interpolated" if c.interpolate else "nearest"}, '
-            f'max gap {c.max_gap:g} s) of {self.reference.spec} (reference, {len(self.reference.stamp_ns)} '
-            f'samples) and {self.estimate.spec} (estimate, {len(self.estimate.stamp_ns)} samples); '
+            f'max gap {c.max_gap:g} s) of {self.reference.spec} (reference, '
+            f'{len(self.reference.stamp_ns)} samples) and {self.estimate.spec} (estimate, '
+            f'{len(self.estimate.stamp_ns)} samples); '
             f'raw angle rmse {angle(c.raw.rmse)} {c.unit}; drift per minute: {drifts} {c.unit}',
         ]
         unpaired = _unpaired_text(c.unpaired)

@@ -26,8 +26,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 from typing import Any, Optional, Sequence
 
 from .atomic import AtomicFile, publish_all
@@ -44,7 +44,7 @@ from ..progress import MessageProgress
 __all__ = ['build_parser', 'main', 'pairs_table', 'write_outputs']
 
 PROG = 'rotation_converter compare'
-NANOSECONDS_PER_SECOND = 1_000_000_000
+PANEL_HEIGHT_SHARE = 0.7  # of the bag plot's row height: four panels of one line each
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -86,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         '--nees',
         action='store_true',
-        help='also the normalized error of the residual from both sources\' rotational '
+        help="also the normalized error of the residual from both sources' rotational "
         'covariances (Imu, Odometry, PoseWithCovariance)',
     )
     parser.add_argument(
@@ -165,9 +165,8 @@ def figure(result: BagComparison) -> Any:
 
     c = result.comparison
     rows = 4
-    fig = Figure(
-        figsize=(FIGURE_WIDTH_INCHES, ROW_HEIGHT_INCHES * rows * 0.7), dpi=DPI, layout='constrained'
-    )
+    height = ROW_HEIGHT_INCHES * rows * PANEL_HEIGHT_SHARE
+    fig = Figure(figsize=(FIGURE_WIDTH_INCHES, height), dpi=DPI, layout='constrained')
     grid = fig.subplots(rows, 1, sharex=True, squeeze=True)
     t = c.t_est - (c.t_est[0] if len(c.t_est) else 0.0)
     series = [*c.residual_euler.T, c.residual_angle]

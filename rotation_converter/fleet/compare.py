@@ -33,11 +33,11 @@ import shutil
 from typing import Any, Optional
 
 from .discovery import escape
+from .. import core
 from ..bag.atomic import AtomicFile, publish_all
 from ..bag.compare import compare_bag
 from ..bag.conversion import Options
 from ..bag.errors import BagError
-from .. import core
 
 __all__ = [
     'COMPARE_SUFFIX',
@@ -96,7 +96,9 @@ def compare_options(args: argparse.Namespace) -> Optional[CompareOptions]:
     if args.compare is None:
         return None
     if not (args.max_gap >= 0.0 and args.max_gap != float('inf')):
-        raise BagError('--max-gap', f'must be a non-negative number of seconds, got {args.max_gap}')
+        raise BagError(
+            '--max-gap', f'must be a non-negative number of seconds, got {args.max_gap}'
+        )
     reference, estimate = args.compare
     check_compare_folder(Path(args.out))
     return CompareOptions(reference, estimate, args.max_gap, args.interpolate)
@@ -204,7 +206,12 @@ def _row(options: CompareOptions, conversion: Options, bag: Path) -> dict[str, A
 
 
 def update_comparison(
-    out: Path, bag: str, path: Path, options: Optional[CompareOptions], conversion: Options, fmt: str
+    out: Path,
+    bag: str,
+    path: Path,
+    options: Optional[CompareOptions],
+    conversion: Options,
+    fmt: str,
 ) -> Optional[str]:
     """
     Write (atomically) the comparison row of one bag, or remove an old one without --compare.
@@ -246,7 +253,7 @@ def update_comparison(
 
 
 def comparisons_line(out: Path) -> str:
-    """Return the line the fleet command prints about DIR_compare: rows, and those with a problem."""
+    """Return the fleet command's line about DIR_compare: rows, and those with a problem."""
     import pyarrow.dataset as ds
 
     folder = compare_folder(out)
