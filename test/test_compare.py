@@ -31,6 +31,7 @@ from bag_helpers import (
     write_bag,
 )
 from conftest import installed_command, REPO_ROOT
+from fleet_helpers import _imu as imu_message
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -72,17 +73,7 @@ def stamped_pose(ns, q, frame='odom'):
 
 
 def imu(ns, q):
-    zero9 = np.zeros(9)
-    v = T['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.0)
-    return T['sensor_msgs/msg/Imu'](
-        header=header(*divmod(ns, NS), 'imu_link'),
-        orientation=T['geometry_msgs/msg/Quaternion'](x=q[0], y=q[1], z=q[2], w=q[3]),
-        orientation_covariance=zero9,
-        angular_velocity=v,
-        angular_velocity_covariance=zero9,
-        linear_acceleration=v,
-        linear_acceleration_covariance=zero9,
-    )
+    return imu_message(header(*divmod(ns, NS), 'imu_link'), q, T)
 
 
 def tf_message(ns, frames):

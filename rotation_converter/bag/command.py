@@ -60,12 +60,30 @@ def build_parser() -> argparse.ArgumentParser:
         'receive-time order. Invalid samples (NaN, Inf, zero or non-unit quaternions) are '
         'counted and written as NaN rows.',
     )
-    parser.add_argument(
-        'inputs', nargs='+', metavar='INPUT', help='bag folder, .db3, .mcap or ROS 1 .bag file'
-    )
+    add_input_argument(parser, 'INPUT')
     add_conversion_arguments(parser)
     add_output_arguments(parser)
     return parser
+
+
+def add_input_argument(parser: argparse.ArgumentParser, metavar: str) -> None:
+    """Add the bags to read (shared with the compare command)."""
+    parser.add_argument(
+        'inputs', nargs='+', metavar=metavar, help='bag folder, .db3, .mcap or ROS 1 .bag file'
+    )
+
+
+def add_reading_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add how rotations are read: Vector3 input and far-from-unit quaternions (also compare's)."""
+    parser.add_argument(
+        '--vector-input',
+        choices=VECTOR_INPUTS,
+        help='also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler '
+        'angles (--axes)',
+    )
+    parser.add_argument(
+        '--normalize', action='store_true', help='accept quaternions whose norm is far from 1'
+    )
 
 
 def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
@@ -101,20 +119,12 @@ def add_conversion_arguments(parser: argparse.ArgumentParser) -> None:
         help='every angle in degrees: Euler angles, axis-angle angles and rotation vectors, in '
         'the output and in Vector3 input with --vector-input',
     )
-    parser.add_argument(
-        '--vector-input',
-        choices=VECTOR_INPUTS,
-        help='also convert Vector3/Vector3Stamped topics, read as rotation vectors or Euler '
-        'angles (--axes)',
-    )
+    add_reading_arguments(parser)
     parser.add_argument(
         '--unwrap',
         action='store_true',
         help='Euler angles continuous over time (no jumps at +-180 deg); quaternion sign '
         'continuity',
-    )
-    parser.add_argument(
-        '--normalize', action='store_true', help='accept quaternions whose norm is far from 1'
     )
     parser.add_argument(
         '--covariance',

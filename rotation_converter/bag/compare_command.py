@@ -31,9 +31,14 @@ import sys
 from typing import Any, Optional, Sequence
 
 from .atomic import AtomicFile, publish_all
-from .command import _OneLineParser, EXIT_BAD_INPUT, run_until_stopped
+from .command import (
+    _OneLineParser,
+    add_input_argument,
+    add_reading_arguments,
+    EXIT_BAD_INPUT,
+    run_until_stopped,
+)
 from .compare import BagComparison, compare_bag, format_angle
-from .conversion import VECTOR_INPUTS
 from .errors import BagError
 from .paths import check_paths, NamedPath
 from .plot import DPI, FIGURE_WIDTH_INCHES, LINE_WIDTH, ROW_HEIGHT_INCHES
@@ -58,9 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
         'the field path PATH; on a TF topic TOPIC:CHILD_FRAME (e.g. /tf:base_link). Times: '
         'header stamps, or receive times for a source without them. See docs/compare.md.',
     )
-    parser.add_argument(
-        'inputs', nargs='+', metavar='BAG', help='bag folder, .db3, .mcap or ROS 1 .bag file'
-    )
+    add_input_argument(parser, 'BAG')
     parser.add_argument('--reference', required=True, metavar='TOPIC[:PATH]')
     parser.add_argument('--estimate', required=True, metavar='TOPIC[:PATH]')
     parser.add_argument(
@@ -89,14 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="also the normalized error of the residual from both sources' rotational "
         'covariances (Imu, Odometry, PoseWithCovariance)',
     )
-    parser.add_argument(
-        '--normalize', action='store_true', help='accept quaternions whose norm is far from 1'
-    )
-    parser.add_argument(
-        '--vector-input',
-        choices=VECTOR_INPUTS,
-        help='a Vector3(Stamped) source holds rotation vectors or Euler angles (--axes)',
-    )
+    add_reading_arguments(parser)
     parser.add_argument('--json', metavar='FILE', help='write the summary as JSON')
     parser.add_argument('--csv', metavar='FILE', help='write one CSV row per pair')
     parser.add_argument('--parquet', metavar='FILE', help='write one Parquet row per pair')
