@@ -318,6 +318,14 @@ def test_nearest_pairing_lets_the_source_with_fewer_samples_lead_and_drops_nan_r
     assert c.unpaired['reference']['not_used'] == 3
 
 
+def test_nearest_pairing_takes_the_earlier_on_a_tie_and_may_reuse_a_sample():
+    c = rc.compare_orientations([1.0], quats(1), [0.5, 1.5], quats(2), max_gap=1.0)
+    assert c.t_est.tolist() == [0.5]
+    reused = rc.compare_orientations([0.0, 0.002], quats(2), [0.001, 5.0], quats(2))
+    assert reused.t_est.tolist() == [0.001, 0.001]
+    assert reused.unpaired['estimate'] == counts(not_used=1)
+
+
 def test_interpolated_pairing_counts_are_exact():
     # reference at 0, 0.1, 0.2, then a dropout to 0.5; estimates before, inside, in the gap,
     # on a sample, after.

@@ -259,26 +259,33 @@ def _read(
 
 def _pick(item: _Wanted, parts: dict[SeriesKey, list[Converted]], where: str) -> SeriesKey:
     """Return the key of the one series ``item`` names, or a BagError saying what to write."""
-    keys = [key for key in parts if (key if isinstance(key, str) else key[0]).split('[')[0]
-            == item.topic]
+    # a key is the topic, '<topic>[<i>]' (an element) or (topic, child frame)
+    keys = [key for key in parts if _key_topic(key) == item.topic]
     children = [key[1] for key in keys if not isinstance(key, str)]
     name = f'{item.option} {item.spec}'
     if item.by_child_frame and item.suffix is not None:
         if (item.topic, item.suffix) in parts:
             return (item.topic, item.suffix)
         known = ', '.join(sorted(children)) or 'none'
-        raise BagError(where, f'{name}: no child frame {item.suffix!r} on {item.topic} '
-                       f'(its child frames: {known})')
+        raise BagError(
+            where,
+            f'{name}: no child frame {item.suffix!r} on {item.topic} (its child frames: {known})',
+        )
     if not keys:
         raise BagError(where, f'{name}: topic {item.topic!r} has no message')
     if len(keys) > 1:
         if children:
-            hint = (f'choose a child frame as {item.topic}{FIELD_SEPARATOR}CHILD, one of: '
-                    + ', '.join(sorted(children)))
+            hint = f'choose a child frame as {item.topic}{FIELD_SEPARATOR}CHILD, one of: ' + (
+                ', '.join(sorted(children))
+            )
         else:
             hint = 'give a field path that names one orientation (a fixed index, not [*])'
         raise BagError(where, f'{name}: {len(keys)} series on {item.topic}; {hint}')
     return keys[0]
+
+
+def _key_topic(key: SeriesKey) -> str:
+    return key.split('[')[0] if isinstance(key, str) else key[0]
 
 
 def _source(
@@ -346,11 +353,11 @@ def read_sources(
         both = _read(paths, wanted, options)
         reads = [both, both]
     converter = Converter(options)
-    return tuple(
-        _source(item, key, parts[key], converter)
-        for item, parts in zip(wanted, reads)
-        for key in [_pick(item, parts, where)]
-    )
+    sources = []
+    for item, parts in zip(wanted, reads):
+        key = _pick(item, parts, where)
+        sources.append(_source(item, key, parts[key], converter))
+    return sources[0], sources[1]
 
 
 def compare_bag(

@@ -48,6 +48,7 @@ __all__ = [
     'compare_options',
     'comparison_path',
     'comparisons_line',
+    'remove_comparison',
     'row_schema',
     'update_comparison',
 ]
@@ -116,6 +117,17 @@ def _bag_folder(out: Path, bag: str) -> Path:
 def comparison_path(out: Path, bag: str, fmt: str) -> Path:
     """Return the file of one bag's comparison row."""
     return _bag_folder(out, bag) / f'{PART_NAME}.{fmt}'
+
+
+def remove_comparison(out: Path, bag: str) -> None:
+    """Remove a bag's comparison row (before the bag is converted again, or when it fails)."""
+    folder = _bag_folder(out, bag)
+    if folder.is_dir():
+        shutil.rmtree(folder)
+    try:
+        compare_folder(out).rmdir()  # once no bag has a row
+    except OSError:
+        pass  # other bags' rows are there, or it never was
 
 
 def check_compare_folder(out: Path) -> None:
@@ -214,17 +226,15 @@ def update_comparison(
     fmt: str,
 ) -> Optional[str]:
     """
-    Write (atomically) the comparison row of one bag, or remove an old one without --compare.
+    Write (atomically) the comparison row of one bag; nothing without --compare.
 
     Return a note for the bag's summary when the comparison has a problem.
     """
-    folder = _bag_folder(out, bag)
     if options is None:
-        if folder.is_dir():
-            shutil.rmtree(folder)
         return None
     import pyarrow as pa
 
+    folder = _bag_folder(out, bag)
     row = _row(options, conversion, path)
     schema = row_schema(conversion.axes)
     table = pa.Table.from_pylist([row], schema=schema)
@@ -245,9 +255,6 @@ def update_comparison(
     except BaseException:
         target.discard()
         raise
-    for other in folder.iterdir():
-        if other != target.final and not other.name.startswith('.'):
-            other.unlink()  # the row of an earlier run in the other format
     problem = row.get('problem')
     return f'compare: {problem}' if problem else None
 

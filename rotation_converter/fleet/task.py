@@ -31,7 +31,7 @@ import resource
 import time
 from typing import Any, Optional
 
-from .compare import CompareOptions, update_comparison
+from .compare import CompareOptions, remove_comparison, update_comparison
 from .dataset import input_files, partition_path, remove_bag, write_record
 from .discovery import BagSource
 from .. import __version__
@@ -222,6 +222,7 @@ def convert_one(job: BagJob) -> BagResult:
     try:
         files = input_files(job.source)
         remove_bag(out, name)
+        remove_comparison(out, name)
         parts = PartitionSet(
             out, name, table_layout(options.conversion, with_topic=False), options.file_format
         )
@@ -243,6 +244,7 @@ def convert_one(job: BagJob) -> BagResult:
         except BaseException:
             parts.discard()
             remove_bag(out, name)
+            remove_comparison(out, name)
             raise
         notes = list(summary.notes)
         if summary.not_converted:
