@@ -14,6 +14,7 @@
 
 """Combining rotations (relative, slerp, mean) and compare_orientations, checked against scipy."""
 
+import json
 import math
 
 import numpy as np
@@ -384,3 +385,17 @@ def test_repeated_stamps_keep_the_first_sample_and_are_counted():
     c = rc.compare_orientations(t_ref, q_ref, [0.1, 0.2], quats(2))
     assert c.pairs == 2 and np.allclose(c.raw_angle, 0.0)
     assert c.unpaired['reference']['repeated_stamp'] == 1
+
+
+def test_reports_are_python_numbers_and_numpy_arrays():
+    """The types of a Comparison: floats, ints, str, dicts of them, float64 arrays per pair."""
+    t = [0.0, 1.0, 2.0]
+    c = rc.compare_orientations(t, quats(3), t, quats(3))
+    assert type(c.pairs) is int and type(c.max_gap) is float and type(c.offset.angle) is float
+    assert all(type(v) is float for v in (*c.raw, c.offset.spread, *c.drift.values()))
+    assert all(type(n) is int for side in c.unpaired.values() for n in side.values())
+    for array in (c.t_ref, c.t_est, c.raw_angle, c.residual_euler, c.offset.quaternion):
+        assert type(array) is np.ndarray and array.dtype == np.float64
+    assert c.residual_euler.shape == (3, 3) and c.offset.euler.shape == (3,)
+    assert all(type(v) is float for v in rc.statistics(np.arange(4)))
+    assert json.loads(json.dumps(c.as_dict()))['pairs'] == 3

@@ -76,13 +76,19 @@ CASES = {
     'matrix_to_euler': ((MATRIX,), (MATRIX_2,), {}),
     'matrix_to_quat': ((MATRIX,), (MATRIX_2,), {}),
     'matrix_to_rotvec': ((MATRIX,), (MATRIX_2,), {}),
+    'quat_angle': ((QUAT,), (QUAT_2,), {'normalize': True, 'degrees': True}),
     'quat_canonical': ((QUAT,), (QUAT_2,), {'normalize': True}),
     'quat_conjugate': ((QUAT,), (QUAT_2,), {}),
     'quat_from_representation': (('euler', EULER), None, {}),
     'quat_inverse': ((QUAT,), (QUAT_2,), {}),
     'quat_multiply': ((QUAT, QUAT_2), (QUAT_2, QUAT), {}),
+    'quat_mean': (((QUAT, QUAT_2),), ((QUAT_2, QUAT_2),), {'normalize': True}),
     'quat_normalize': ((QUAT,), (QUAT_2,), {}),
+    'quat_relative': ((QUAT, QUAT_2), (QUAT_2, QUAT), {'normalize': True}),
     'quat_sign_continuity': ((QUAT,), (QUAT_2,), {}),
+    'quat_slerp': ((QUAT, QUAT_2, 2), (QUAT_2, QUAT, 3), {'normalize': True}),
+    # one series at one stamp: a batch of stamps lists is not a series, an error
+    'quat_slerp_at': (((0, 2), (QUAT, QUAT_2), 1), None, {'normalize': True}),
     'quat_to_axis_angle': ((QUAT,), (QUAT_2,), {'normalize': True}),
     'quat_to_euler': ((QUAT,), (QUAT_2,), {'normalize': True, 'axes': 'szxz'}),
     'quat_to_euler_with_gimbal_lock': ((QUAT,), (QUAT_2,), {'normalize': True}),
@@ -95,6 +101,8 @@ CASES = {
 }
 # Public functions that take no numbers.
 NOT_NUMERIC = {'euler_angle_names', 'euler_convention'}
+# Reports on whole series, with counts and per-name tables: types checked in test_core_compare.
+REPORTS = {'compare_orientations', 'statistics'}
 # Functions of a time series: a batch of two rows is a series, not two separate items.
 SERIES = {'unwrap_angles'}
 
@@ -155,7 +163,7 @@ def leaves(result):
 
 def test_every_public_function_has_a_case():
     functions = {name for name in rc.__all__ if inspect.isfunction(getattr(rc, name))}
-    assert functions - NOT_NUMERIC == set(CASES)
+    assert functions - NOT_NUMERIC - REPORTS == set(CASES)
 
 
 def test_the_example_of_the_angle_is_a_float_however_written():
