@@ -34,6 +34,8 @@ pytestmark = pytest.mark.np126
 LIBRARY_DOC = os.path.join(REPO_ROOT, 'docs', 'library.md')
 MODULES = [
     'rotation_converter.core.axis_angle',
+    'rotation_converter.core.combine',
+    'rotation_converter.core.compare',
     'rotation_converter.core.continuity',
     'rotation_converter.core.conventions',
     'rotation_converter.core.covariance',

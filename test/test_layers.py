@@ -45,7 +45,8 @@ ALLOWED = {
 }
 # Modules that need more than numpy: pyarrow (tables), rosbags (bag, fleet and their commands).
 NOT_ROS_FREE = ('rotation_converter.bag', 'rotation_converter.fleet', 'rotation_converter.ros',
-                'rotation_converter.cli.bag', 'rotation_converter.cli.fleet')
+                'rotation_converter.cli.bag', 'rotation_converter.cli.compare',
+                'rotation_converter.cli.fleet')
 NEEDS_PYARROW = ('rotation_converter.files.tables',)
 BLOCKED = ('rclpy', 'rosbags', 'pyarrow', 'geometry_msgs', 'sensor_msgs', 'nav_msgs',
            'std_msgs', 'tf2_msgs', 'rosidl_runtime_py', 'rotation_converter_interfaces')

@@ -23,6 +23,7 @@ Python: ``read_orientations(path)`` -> {topic or (topic, child_frame): Series};
 """
 
 from .bag_output import STORAGES
+from .compare import compare_bag
 from .conversion import Converted, Options, TARGETS
 from .pipeline import (
     check_options,
@@ -49,6 +50,7 @@ __all__ = [
     'UnreadMessagesWarning',
     'block_of',
     'check_options',
+    'compare_bag',
     'convert_bag',
     'not_converted_text',
     'parse_fields',

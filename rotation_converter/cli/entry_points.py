@@ -15,7 +15,7 @@
 """
 Start the front ends that need ROS or rosbags, or say in one line what is missing.
 
-``rotation_converter {convert,node,bag,fleet,demo}``, ``rotation_converter_node``
+``rotation_converter {convert,node,bag,fleet,compare,demo}``, ``rotation_converter_node``
 and ``rotation_converter_bag`` all come through here, so that a missing rclpy,
 message package or rosbags gives one line on stderr naming the fix and exit
 status 2 instead of a traceback.
@@ -47,6 +47,7 @@ COMMANDS = {
     'node': 'rotation_converter.ros.main',
     'bag': 'rotation_converter.cli.bag',
     'fleet': 'rotation_converter.cli.fleet',
+    'compare': 'rotation_converter.cli.compare',
     'demo': 'rotation_converter.ros.demo',
 }
 _ROS_FIX = (

@@ -25,14 +25,17 @@ from __future__ import annotations
 
 import logging
 import os
+from pathlib import Path
 import sys
 from typing import Any, Optional, Sequence
 import warnings
 
 from .bag import add_conversion_arguments, conversion_options
-from .common import EXIT_FAILED, EXIT_OK, fail, OneLineParser, run_until_stopped
+from .common import error_text, EXIT_FAILED, EXIT_OK, fail, OneLineParser, run_until_stopped
 from .progress import FleetProgress
+from ..files.errors import BagError
 from ..fleet import ClusterSecurityWarning, convert_fleet, FleetOptions, FORMATS, tls_security
+from ..fleet.compare import add_compare_arguments, compare_options, comparisons_line
 
 __all__ = ['build_parser', 'main']
 
@@ -78,6 +81,7 @@ def build_parser() -> OneLineParser:
     )
     parser.add_argument('--quiet', action='store_true', help='no summary (failures still listed)')
     add_conversion_arguments(parser)
+    add_compare_arguments(parser)
     return parser
 
 
@@ -89,11 +93,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     tls_files = (args.tls_ca_file, args.tls_cert, args.tls_key)
     if args.cluster is None and any(tls_files):
         return fail(PROG, 'the --tls-* options need --cluster tls://...')
+    try:
+        compare = compare_options(args)
+    except BagError as exc:
+        return fail(PROG, error_text(exc))
     options = FleetOptions(
         conversion=conversion_options(args),
         topics=tuple(args.topics) if args.topics else None,
         fields=tuple(args.field) if args.field else None,
         file_format=args.format,
+        compare=compare,
     )
     # Dask's own log lines (a worker lost, a task retried) would bury the summary.
     logging.getLogger('distributed').setLevel(logging.ERROR)
@@ -126,6 +135,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'{PROG}: failed: {bag.name} ({bag.path}): {bag.reason}', file=sys.stderr)
     else:
         print(summary.paragraph())
+        if compare is not None:
+            print(comparisons_line(Path(summary.out)))
     return EXIT_FAILED if summary.failed else EXIT_OK
 
 
