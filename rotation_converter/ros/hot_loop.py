@@ -29,8 +29,11 @@ is stored under a lock and a guard condition wakes the loop, which adopts it
 between two waits.  Each set has a generation number; ``adopted`` is the
 newest one the loop no longer uses anything older than, so the caller
 destroys what an older set used (``retired_before``) only once the loop has
-let go of it.  The loop ends on ``stop``, and when the context shuts down
-(rclpy's SIGINT handler does that, and triggers the loop's guard condition).
+let go of it; ``wait_adopted`` waits until the loop has taken a set (the
+node's parameter reply waits on it, so that every message taken after the
+reply is converted with the new values).  The loop ends on ``stop``, and
+when the context shuts down (rclpy's SIGINT handler does that, and triggers
+the loop's guard condition).
 """
 
 from __future__ import annotations
@@ -100,6 +103,7 @@ class HotLoop:
         self._on_error = on_error
         self._wake = GuardCondition(None, None, context=context)
         self._lock = threading.Lock()
+        self._adoption = threading.Condition(self._lock)
         self._pending: Optional[tuple[HotEntry, ...]] = ()
         self._generation = 0
         self._pending_generation = 0
@@ -123,6 +127,23 @@ class HotLoop:
         """Return the generation from which on sets may be in use (the newest when not running)."""
         with self._lock:
             return self._in_use_generation if self._running else self._generation
+
+    @property
+    def generation(self) -> int:
+        """Return the generation of the newest set handed over."""
+        with self._lock:
+            return self._generation
+
+    def wait_adopted(self, generation: int, timeout_s: float) -> bool:
+        """
+        Wait until the loop uses nothing older than set ``generation``; False after ``timeout_s``.
+
+        True at once when the loop is not running (it adopts the newest set when it starts).
+        """
+        with self._adoption:
+            return self._adoption.wait_for(
+                lambda: not self._running or self._in_use_generation >= generation, timeout_s
+            )
 
     def stop(self) -> None:
         """End ``run`` (from any thread)."""
@@ -154,13 +175,14 @@ class HotLoop:
             in_use.close()
             with self._lock:
                 self._running = False
+                self._adoption.notify_all()
             sigint.destroy()
 
     def _adopt(self, in_use: ExitStack) -> tuple[tuple[HotEntry, ...], tuple[Any, ...], Any]:
         """Take the pending entries: mark them in use and size a wait set for them."""
         with self._lock:
             pending, self._pending = self._pending, None
-            self._in_use_generation = self._pending_generation
+            generation = self._pending_generation
         entries, handlers = [], []
         for entry in pending:
             try:
@@ -174,6 +196,9 @@ class HotLoop:
         wait_set = _rclpy.WaitSet(
             len(entries), GUARD_CONDITIONS, 0, 0, 0, len(handlers), self._context.handle
         )
+        with self._lock:
+            self._in_use_generation = generation
+            self._adoption.notify_all()
         return tuple(entries), tuple(handlers), wait_set
 
     def _wait_and_take(

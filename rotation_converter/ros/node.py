@@ -33,7 +33,7 @@ All math is in rotation_converter.core.
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import Any, Optional
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import QuaternionStamped, Vector3Stamped
@@ -56,6 +56,8 @@ NODE_NAME = 'rotation_converter'
 DIAGNOSTICS_TICKS = 4  # diagnostics every 4 discovery periods: about once a second
 DIAGNOSTICS_DEPTH = 10
 ERROR_THROTTLE_S = 2.0
+# How long a parameter change waits for the hot loop to take the new settings before it fails.
+ADOPT_TIMEOUT_S = 5.0
 
 
 class RotationConverter(Node):
@@ -80,12 +82,12 @@ class RotationConverter(Node):
         }
         self._callback_errors = 0
         self.hot_loop = HotLoop(self.context, self._internal_error)
+        self.inputs: Optional[Inputs] = None
 
         self.add_pre_set_parameters_callback(settings.empty_arrays_as_strings)
-        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_on_set_parameters_callback(self._set_parameters)
         settings.declare(self)
         self.settings = settings.read(self)
-        self.add_post_set_parameters_callback(self._apply_parameters)
 
         self._diagnostics_publisher = self.create_publisher(
             DiagnosticArray,
@@ -114,6 +116,44 @@ class RotationConverter(Node):
 
     # ------------------------------------------------------------------ parameters
 
+    def _set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """
+        Check new values, then put them in force before the reply says successful.
+
+        The inputs follow the new Settings and the call returns only once the
+        hot loop has taken them (HotLoop.wait_adopted): every message taken
+        after a successful reply is converted with the new values.  A loop that
+        does not take them within ADOPT_TIMEOUT_S fails the call and the old
+        values stay.
+        """
+        result = self._validate_parameters(parameters)
+        if not result.successful or self.inputs is None:  # None: still declaring them
+            return result
+        names = {parameter.name for parameter in parameters}
+        previous = self.settings
+        try:
+            self.settings = settings.read(self, parameters)
+            generation = self.inputs.apply(self.settings, names)
+        except Exception as error:
+            self._internal_error('applying parameters', error)
+            self.settings = previous
+            return SetParametersResult(
+                successful=False, reason=f'could not apply the new values: {error!r}'
+            )
+        if not self.hot_loop.wait_adopted(generation, ADOPT_TIMEOUT_S):
+            self.settings = previous
+            self.inputs.apply(previous, names)
+            reason = (
+                f'the input loop did not take the new values within {ADOPT_TIMEOUT_S} s '
+                '(is it stuck?): the old values stay'
+            )
+            self.get_logger().error(f'parameters not changed: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
+        self.get_logger().info(
+            'parameters changed: ' + ', '.join(f'{p.name}={p.value!r}' for p in parameters)
+        )
+        return result
+
     def _validate_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         reasons = []
         try:
@@ -127,16 +167,6 @@ class RotationConverter(Node):
         except Exception as error:
             reasons = [f'could not check the new values: {error!r}']
         return SetParametersResult(successful=not reasons, reason='; '.join(reasons))
-
-    def _apply_parameters(self, parameters: list[Parameter]) -> None:
-        try:
-            self.settings = settings.read(self)
-            self.get_logger().info(
-                'parameters changed: ' + ', '.join(f'{p.name}={p.value!r}' for p in parameters)
-            )
-            self.inputs.apply(self.settings, {parameter.name for parameter in parameters})
-        except Exception as error:
-            self._internal_error('applying parameters', error)
 
     # ------------------------------------------------------------------ timer
 
@@ -170,7 +200,7 @@ class RotationConverter(Node):
             self._callback_errors,
         )
         array = diagnostics.diagnostic_array(
-            node, reports, self._last_counts, period, self.get_clock().now().to_msg()
+            node, reports, self._last_counts, period, self.get_clock().now().seconds_nanoseconds()
         )
         self._last_counts = diagnostics.counts(reports)
         self._diagnostics_publisher.publish(array)

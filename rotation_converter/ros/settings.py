@@ -306,9 +306,11 @@ def declare(node: Any) -> None:
             node.declare_parameter(spec.name, spec.default, _descriptor(spec))
 
 
-def read(node: Any) -> Settings:
-    """Return the node's current Settings."""
-    return from_values({spec.name: node.get_parameter_or(spec.name).value for spec in PARAMETERS})
+def read(node: Any, changes: Sequence[Parameter] = ()) -> Settings:
+    """Return the node's current Settings, or those it has once ``changes`` are set."""
+    values = {spec.name: node.get_parameter_or(spec.name).value for spec in PARAMETERS}
+    values.update((parameter.name, parameter.value) for parameter in changes)
+    return from_values(values)
 
 
 def empty_arrays_as_strings(parameters: list[Parameter]) -> list[Parameter]:
