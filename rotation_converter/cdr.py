@@ -52,6 +52,7 @@ __all__ = [
     'TRANSFORM_STAMPED_TYPE',
     'CdrError',
     'CdrLayout',
+    'CdrWriter',
     'RawReader',
     'align',
     'decode_one',
@@ -308,6 +309,48 @@ def encode_header(sec: int, nanosec: int, frame_id: str) -> bytes:
     """Serialize a std_msgs/Header (no encapsulation): stamp, frame_id's length, bytes, NUL."""
     text = frame_id.encode()
     return _STAMP['<'].pack(sec, nanosec) + _UINT32['<'].pack(len(text) + 1) + text + b'\x00'
+
+
+class CdrWriter:
+    """
+    Serializes a message field by field: plain CDR, little endian, with its encapsulation.
+
+    Each field is aligned to its size, counted from the end of the
+    encapsulation header, as CDR wants; ``data`` returns the message's bytes.
+    """
+
+    def __init__(self) -> None:
+        self._chunks = [ENCAPSULATION_LITTLE_ENDIAN]
+        self._size = 0
+
+    def _put(self, data: bytes, alignment: int) -> None:
+        padding = -self._size % alignment
+        if padding:
+            self._chunks.append(_PADDING[padding])
+        self._chunks.append(data)
+        self._size += padding + len(data)
+
+    def octet(self, value: int) -> None:
+        """Write a byte, uint8 or char (0..255)."""
+        self._put(bytes((value,)), 1)
+
+    def uint32(self, value: int) -> None:
+        """Write an unsigned 32-bit integer (also the length of a sequence)."""
+        self._put(_UINT32['<'].pack(value), UINT32_SIZE)
+
+    def stamp(self, sec: int, nanosec: int) -> None:
+        """Write a builtin_interfaces/Time."""
+        self._put(_STAMP['<'].pack(sec, nanosec), UINT32_SIZE)
+
+    def string(self, text: str) -> None:
+        """Write a string: its length with the NUL, its UTF-8 bytes, the NUL."""
+        data = text.encode()
+        self.uint32(len(data) + 1)
+        self._put(data + b'\x00', 1)
+
+    def data(self) -> bytes:
+        """Return the bytes written so far, with the encapsulation header."""
+        return b''.join(self._chunks)
 
 
 _VECTOR3 = struct.Struct('<3d')

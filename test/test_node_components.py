@@ -186,12 +186,20 @@ def report(**changes):
     return diagnostics.InputReport(**values)
 
 
-def statuses(inputs, previous=None, period=2.0):
-    from builtin_interfaces.msg import Time
+def published(node, inputs, previous, period, stamp):
+    """Return the report as a subscriber gets it: the bytes deserialized by rclpy."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
 
+    raw = diagnostics.diagnostic_array(node, inputs, previous, period, stamp)
+    return deserialize_message(raw, DiagnosticArray)
+
+
+def statuses(inputs, previous=None, period=2.0):
     node = diagnostics.NodeReport('rc', '/ns/rc', (('qos', 'auto'),), True, 'hint', 0)
-    array = diagnostics.diagnostic_array(node, inputs, previous or {}, period, Time(sec=3))
-    assert array.header.stamp.sec == 3
+    array = published(node, inputs, previous or {}, period, (3, 7))
+    assert (array.header.stamp.sec, array.header.stamp.nanosec) == (3, 7)
+    assert array.header.frame_id == ''
     return array.status
 
 
@@ -213,13 +221,43 @@ def test_diagnostics_levels_counts_and_rate():
     assert diagnostics.counts([report()]) == {'/pose': (100, 10)}
 
 
+def test_diagnostics_bytes_are_what_rclpy_serializes():
+    """
+    Odd string lengths, non-ASCII text, many values: what rclpy makes of the same message.
+
+    The same length and the same message back (rclpy leaves its padding bytes unset).
+    """
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    values = (('euler_axes', 'rzyx'), ('é', 'ü1'))
+    node = diagnostics.NodeReport('rc', '/ns/rc', values, True, '', 0)
+    problems = {'/a': '', '/bc': 'x', '/def/ghij': 'quaternion (x, y, z, w) = (nan, 0, 0, 1)'}
+    inputs = [report(topic=topic, last_problem=problem) for topic, problem in problems.items()]
+    raw = diagnostics.diagnostic_array(node, inputs, {'/a': (1, 2)}, 0.5, (2**31 - 1, 999999999))
+    expected = DiagnosticArray()
+    expected.header.stamp.sec, expected.header.stamp.nanosec = 2**31 - 1, 999999999
+    for status in diagnostics.statuses(node, inputs, {'/a': (1, 2)}, 0.5):
+        expected.status.append(
+            DiagnosticStatus(
+                level=bytes((status.level,)),
+                name=status.name,
+                message=status.message,
+                hardware_id=status.hardware_id,
+                values=[KeyValue(key=k, value=v) for k, v in status.values],
+            )
+        )
+    assert len(expected.status) == 4
+    assert deserialize_message(raw, DiagnosticArray) == expected
+    assert len(raw) == len(serialize_message(expected))
+
+
 def test_node_status_warns_without_interfaces_or_after_an_internal_error():
-    from builtin_interfaces.msg import Time
     from diagnostic_msgs.msg import DiagnosticStatus
 
     for has_interfaces, errors in ((False, 0), (True, 1)):
         node = diagnostics.NodeReport('rc', '/rc', (), has_interfaces, 'build it', errors)
-        (status,) = diagnostics.diagnostic_array(node, [], {}, 1.0, Time()).status
+        (status,) = published(node, [], {}, 1.0, (0, 0)).status
         assert status.level == DiagnosticStatus.WARN
         assert status.message == ('running' if has_interfaces else 'build it')
 

@@ -13,13 +13,18 @@
 # limitations under the License.
 
 """
-The node's /diagnostics: a pure function from what the node reports to a DiagnosticArray.
+The node's /diagnostics: a pure function from what the node reports to a DiagnosticArray's bytes.
 
 One status for the node (OK, or WARN without rotation_converter_interfaces or
 after an internal error) and one per input: ERROR when its type cannot be
 converted, WARN when a publisher's QoS or type cannot reach it or when
 messages were rejected since the last report, else OK; with its counts and
 the input rate measured since the last report.
+
+The array is serialized here (cdr.CdrWriter) and published as bytes, as the
+outputs are: rclpy's generated code would look each field up by a new name
+string on every publish, and CPython's type cache keeps up to 4096 of those
+strings alive (a slow rise of the node's memory to a plateau).
 """
 
 from __future__ import annotations
@@ -27,13 +32,35 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from .. import cdr
 
-__all__ = ['DIAGNOSTICS_TOPIC', 'InputReport', 'NodeReport', 'counts', 'diagnostic_array']
+__all__ = [
+    'DIAGNOSTICS_TOPIC',
+    'InputReport',
+    'NodeReport',
+    'Status',
+    'counts',
+    'diagnostic_array',
+    'encode_diagnostic_array',
+    'statuses',
+]
 
 DIAGNOSTICS_TOPIC = '/diagnostics'
 # The shortest period a rate is computed over (a guard against dividing by zero).
 MIN_PERIOD_S = 1e-9
+# diagnostic_msgs/DiagnosticStatus levels.
+OK, WARN, ERROR = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Status:
+    """One diagnostic_msgs/DiagnosticStatus: level (OK, WARN, ERROR), names, key/values."""
+
+    level: int
+    name: str
+    hardware_id: str
+    message: str
+    values: tuple[tuple[str, str], ...]
 
 
 @dataclass(frozen=True)
@@ -77,8 +104,8 @@ def counts(inputs: Sequence[InputReport]) -> dict[str, tuple[int, int]]:
     return {report.topic: (report.received, report.rejected) for report in inputs}
 
 
-def _values(pairs: Sequence[tuple[str, Any]]) -> list[KeyValue]:
-    return [KeyValue(key=key, value=str(value)) for key, value in pairs]
+def _values(pairs: Sequence[tuple[str, Any]]) -> tuple[tuple[str, str], ...]:
+    return tuple((key, str(value)) for key, value in pairs)
 
 
 def diagnostic_array(
@@ -86,21 +113,29 @@ def diagnostic_array(
     inputs: Sequence[InputReport],
     previous: Mapping[str, tuple[int, int]],
     period_s: float,
-    stamp: Any,
-) -> DiagnosticArray:
+    stamp: tuple[int, int],
+) -> bytes:
     """
-    Build the DiagnosticArray of one report.
+    Return the serialized DiagnosticArray of one report (CDR, as rclpy publishes it).
 
     ``previous``: counts() of the last report ({} for the first), ``period_s``:
-    seconds since it (for rate_hz), ``stamp``: the header stamp
-    (builtin_interfaces/Time).
+    seconds since it (for rate_hz), ``stamp``: the header stamp (sec, nanosec).
     """
-    array = DiagnosticArray()
-    array.header.stamp = stamp
+    return encode_diagnostic_array(stamp, statuses(node, inputs, previous, period_s))
+
+
+def statuses(
+    node: NodeReport,
+    inputs: Sequence[InputReport],
+    previous: Mapping[str, tuple[int, int]],
+    period_s: float,
+) -> list[Status]:
+    """Return the statuses of one report: the node's, then one per input (see diagnostic_array)."""
+    out = []
     healthy = node.has_interfaces and not node.callback_errors
-    array.status.append(
-        DiagnosticStatus(
-            level=DiagnosticStatus.OK if healthy else DiagnosticStatus.WARN,
+    out.append(
+        Status(
+            level=OK if healthy else WARN,
             name=f'{node.name}: node',
             hardware_id=node.fully_qualified_name,
             message='running' if node.has_interfaces else node.interfaces_hint,
@@ -113,17 +148,17 @@ def diagnostic_array(
     period_s = max(period_s, MIN_PERIOD_S)
     for report in inputs:
         received_before, rejected_before = previous.get(report.topic, (0, 0))
-        level = DiagnosticStatus.OK
+        level = OK
         message = report.status
         if report.error:
-            level = DiagnosticStatus.ERROR
+            level = ERROR
         elif report.problem:
-            level, message = DiagnosticStatus.WARN, f'{report.status}; {report.problem}'
+            level, message = WARN, f'{report.status}; {report.problem}'
         elif report.rejected > rejected_before:
-            level = DiagnosticStatus.WARN
+            level = WARN
         rate = (report.received - received_before) / period_s
-        array.status.append(
-            DiagnosticStatus(
+        out.append(
+            Status(
                 level=level,
                 name=f'{node.name}: {report.topic}',
                 hardware_id=node.fully_qualified_name,
@@ -144,4 +179,22 @@ def diagnostic_array(
                 ),
             )
         )
-    return array
+    return out
+
+
+def encode_diagnostic_array(stamp: tuple[int, int], array: Sequence[Status]) -> bytes:
+    """Serialize a diagnostic_msgs/DiagnosticArray: header (stamp, no frame), then the statuses."""
+    writer = cdr.CdrWriter()
+    writer.stamp(*stamp)
+    writer.string('')
+    writer.uint32(len(array))
+    for status in array:
+        writer.octet(status.level)
+        writer.string(status.name)
+        writer.string(status.message)
+        writer.string(status.hardware_id)
+        writer.uint32(len(status.values))
+        for key, value in status.values:
+            writer.string(key)
+            writer.string(value)
+    return writer.data()
