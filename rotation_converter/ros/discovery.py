@@ -108,23 +108,23 @@ def rotation_source_for(
 
 
 def input_policies(
-    node: Any,
     choice: str,
-    topic: str,
     type_name: str,
+    publishers: Sequence[Any],
     current: Optional[qos.QosPolicies],
 ) -> Optional[qos.QosPolicies]:
     """
     Return the QoS policies for an input now (``choice``: the qos parameter).
 
-    With ``auto``: those matching the topic's publishers of the type; while
-    there are none, ``current`` (keep the subscription; None: none yet).
+    With ``auto``: those matching the topic's ``publishers`` (rclpy
+    TopicEndpointInfo) of the type; while there are none, ``current`` (keep
+    the subscription; None: none yet).
     """
     if choice != qos.QOS_AUTO:
         return qos.policies_for(choice)
     profiles = [
         info.qos_profile
-        for info in node.get_publishers_info_by_topic(topic)
+        for info in publishers
         if messages.canonical_type_name(info.topic_type) == type_name
     ]
     if not profiles:

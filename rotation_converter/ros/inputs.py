@@ -17,8 +17,10 @@ The node's input topics: which there are, what each carries, its subscription an
 
 An input is subscribed when its type is known (fixed for the default inputs,
 from the graph for the others) and, with ``qos: auto``, when a publisher
-shows which QoS to match (the graph is polled every DISCOVERY_PERIOD_S, as
-topic_tools' relay does).  Its subscription lives in the hot loop
+shows which QoS to match.  The graph is polled every DISCOVERY_PERIOD_S, as
+topic_tools' relay does (rclpy offers no graph-change signal): each input's
+publishers are counted, and only an input whose publishers changed is looked
+at again.  Its subscription lives in the hot loop
 (hot_loop.py); its outputs are made by outputs.py and filled by
 converter.py.  Everything here runs on the node's executor thread; what the
 hot loop no longer uses is destroyed there too, once the loop has let go of
@@ -66,7 +68,9 @@ class InputSlot:
 
     ``name``: as given (relative names resolve in the namespace); ``topic``:
     resolved (remapped); ``fixed_type``: the default inputs' type;
-    ``requested_path``: the ``inputs`` entry's field path.
+    ``requested_path``: the ``inputs`` entry's field path; ``graph``: its
+    publishers (gid, type) when last looked at; ``sources``: the rotation
+    source of each type seen on it (found once).
     """
 
     name: str
@@ -90,6 +94,8 @@ class InputSlot:
     problem: str = ''
     reported: set[str] = field(default_factory=set)
     noted: set[str] = field(default_factory=set)
+    graph: Optional[frozenset] = None
+    sources: dict[str, RotationSource] = field(default_factory=dict)
 
     def output_sets(self) -> list[OutputSet]:
         """Return the slot's output sets: its main one, or one per element."""
@@ -123,8 +129,13 @@ class Inputs:
 
     # ------------------------------------------------------------------ settings and graph
 
-    def apply(self, settings: Settings, changed: set[str]) -> None:
-        """Follow new settings (``changed``: the parameter names that changed)."""
+    def apply(self, settings: Settings, changed: set[str]) -> int:
+        """
+        Follow new settings (``changed``: the parameter names that changed).
+
+        Return the generation of the subscriptions handed to the hot loop
+        (HotLoop.wait_adopted tells when it converts with the new settings).
+        """
         self._settings = settings
         if changed & RESUBSCRIBING:
             for slot in self.slots.values():
@@ -133,46 +144,64 @@ class Inputs:
         for slot in self.slots.values():
             if slot.subscription is not None:
                 self._build_outputs(slot)
-        self.discover()
+        return self.discover(force=True)
 
-    def discover(self) -> None:
-        """Subscribe inputs whose publishers appeared, follow their QoS (qos=auto); hand over."""
-        types: Optional[dict[str, list[str]]] = None
+    def discover(self, force: bool = False) -> int:
+        """
+        Subscribe inputs whose publishers appeared, follow their QoS (qos=auto); hand over.
+
+        An input whose publishers are the same as on the last call is left
+        alone, unless ``force`` (the settings changed); publishers are counted
+        before anything else is asked of the graph.  Return the generation of
+        the subscriptions handed to the hot loop.
+        """
         for slot in self.slots.values():
-            type_name = slot.fixed_type
-            if type_name is None:
-                if types is None:
-                    types = dict(self._node.get_topic_names_and_types())
-                found = types.get(slot.topic)
-                if not found:
-                    continue
-                if len(found) > 1:
-                    text = f'several types on this topic ({", ".join(found)}): skipped'
-                    self._report_once(slot, 'types:' + ','.join(found), text)
-                    continue
-                type_name = messages.canonical_type_name(found[0])
-            if type_name == slot.skipped_type:
-                continue
-            source = slot.source
-            if type_name != slot.type_name:
-                try:
-                    source = rotation_source_for(slot.topic, type_name, slot.requested_path)
-                except (FieldPathError, ImportError) as error:
-                    self._unsubscribe(slot)
-                    slot.skipped_type = type_name
-                    self._report_once(slot, 'type:' + type_name, f'{error}: skipped')
-                    continue
-            policies = input_policies(
-                self._node, self._settings.qos, slot.topic, type_name, slot.policies
-            )
-            if policies is None:
-                continue
-            wanted = (type_name, policies, self._settings.queue_depth, self._settings.output_qos)
-            if wanted != (slot.type_name, slot.policies, slot.depth, slot.output_qos):
-                self._subscribe(slot, type_name, source, policies)
+            publishers = self._publishers(slot.topic)
+            graph = frozenset((tuple(info.endpoint_gid), info.topic_type) for info in publishers)
+            if graph != slot.graph or force:
+                slot.graph = graph
+                self._follow(slot, publishers)
         if self._changed:
             self._hand_over()
         self.bury()
+        return self._hot_loop.generation
+
+    def _publishers(self, topic: str) -> list[Any]:
+        """Return the publishers of ``topic`` (rclpy TopicEndpointInfo); asks little when none."""
+        if not self._node.count_publishers(topic):
+            return []
+        return self._node.get_publishers_info_by_topic(topic)
+
+    def _follow(self, slot: InputSlot, publishers: list[Any]) -> None:
+        """Subscribe ``slot`` as its type, its ``publishers`` and the settings want (or not)."""
+        type_name = slot.fixed_type
+        if type_name is None:
+            found = sorted({messages.canonical_type_name(info.topic_type) for info in publishers})
+            if not found:
+                return
+            if len(found) > 1:
+                text = f'several types on this topic ({", ".join(found)}): skipped'
+                self._report_once(slot, 'types:' + ','.join(found), text)
+                return
+            type_name = found[0]
+        if type_name == slot.skipped_type:
+            return
+        source = slot.sources.get(type_name)
+        if source is None:
+            try:
+                source = rotation_source_for(slot.topic, type_name, slot.requested_path)
+            except (FieldPathError, ImportError) as error:
+                self._unsubscribe(slot)
+                slot.skipped_type = type_name
+                self._report_once(slot, 'type:' + type_name, f'{error}: skipped')
+                return
+            slot.sources[type_name] = source
+        policies = input_policies(self._settings.qos, type_name, publishers, slot.policies)
+        if policies is None:
+            return
+        wanted = (type_name, policies, self._settings.queue_depth, self._settings.output_qos)
+        if wanted != (slot.type_name, slot.policies, slot.depth, slot.output_qos):
+            self._subscribe(slot, type_name, source, policies)
 
     def _sync_slots(self) -> None:
         """
