@@ -29,17 +29,26 @@ with each is decided here, independently of the node: rclpy's own
 deserializer says whether the bytes are a message, the core whether its
 numbers are a rotation.
 
+With ``--rate 0`` the node idles instead: no publisher on any input, only
+a /diagnostics subscriber; what it costs then is its discovery timer and
+diagnostics.
+
 Checked at the end, and printed as markdown tables:
 
-* the node's RSS, sampled every ``--sample`` (10 s): after the warm-up
-  (``--warmup``, 60 s) it must not grow by more than 1 MiB;
+* the node's RSS and CPU time, sampled every ``--sample`` (10 s): after the
+  warm-up (``--warmup``, 300 s) the least-squares slope of RSS over time
+  must not exceed ``--max-slope`` (256 KiB per hour under load, 64 idle);
+  the CPU it used per minute is reported;
 * every good message converted (its euler output arrived) and the counts on
   /diagnostics exactly what was sent, per input;
 * the node never exited.
 
-Run: ``.venv/bin/python bench/soak_node.py [--duration 600]``.  DDS stays on
-shared memory in a private domain (ROTATION_CONVERTER_BENCH_DOMAIN_ID or a
-random one).  Exit status 0 when every check passes, 1 otherwise.
+Run: ``.venv/bin/python bench/soak_node.py [--duration 600] [--rate 0]
+[--csv samples.csv]``.  ``--source DIR`` runs the node of another source
+tree (``python -m rotation_converter node`` with DIR on PYTHONPATH), to
+compare two versions.  DDS stays on shared memory in a private domain
+(ROTATION_CONVERTER_BENCH_DOMAIN_ID or a random one).  Exit status 0 when
+every check passes, 1 otherwise.
 """
 
 from __future__ import annotations
@@ -64,7 +73,10 @@ DEPTH = 1000  # reliable and deep on both sides: no message of the run is droppe
 POOL = 100  # distinct messages per input, published in turn
 CONNECT_TIMEOUT_S = 60.0
 SETTLE_S = 5.0
-MAX_GROWTH_BYTES = 1 << 20  # 1 MiB
+# The RSS slope allowed after the warm-up, KiB per hour: at a rate, and idle.
+MAX_SLOPE_KIB_PER_HOUR = 256.0
+MAX_IDLE_SLOPE_KIB_PER_HOUR = 64.0
+SECONDS_PER_HOUR = 3600.0
 STAMP = struct.Struct('<iI')
 PAYLOAD_ALIGNMENT = 4
 INPUTS = {
@@ -112,6 +124,28 @@ def rss_bytes(pid):
             if line.startswith('VmRSS:'):
                 return int(line.split()[1]) * 1024
     raise RuntimeError(f'no VmRSS for {pid}')
+
+
+def cpu_seconds(pid):
+    """Return the CPU time (user + system) a process used so far, in seconds."""
+    with open(f'/proc/{pid}/stat') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    # Fields 14 and 15 of proc(5) (utime, stime); fields[0] is field 3 (state).
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def sample(pid, t):
+    """Return (t, RSS bytes, CPU seconds) of a process."""
+    return t, rss_bytes(pid), cpu_seconds(pid)
+
+
+def slope_per_hour(points):
+    """Return the least-squares slope of [(t s, value)], per hour (nan under two points)."""
+    if len(points) < 2:
+        return float('nan')
+    t = np.array([p[0] for p in points], dtype=float)
+    v = np.array([p[1] for p in points], dtype=float)
+    return float(np.polyfit(t, v, 1)[0]) * SECONDS_PER_HOUR
 
 
 def random_quat(rng):
@@ -329,9 +363,13 @@ def run(options):
     rng = np.random.default_rng(2026)
     pools = {topic: make_pool(topic, type_name, rng) for topic, type_name in INPUTS.items()}
     log = tempfile.NamedTemporaryFile(prefix='soak_node_', suffix='.log', delete=False)
+    command, env = [node_executable()], None
+    if options.source:
+        command = [sys.executable, '-m', 'rotation_converter', 'node']
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(options.source))
     node = subprocess.Popen(
         [
-            node_executable(),
+            *command,
             '--ros-args',
             '-p',
             f'inputs:=[{inputs}]',
@@ -346,6 +384,7 @@ def run(options):
         stdout=log,
         stderr=subprocess.STDOUT,
         start_new_session=True,
+        env=env,
     )
     try:
         return _drive(options, node, log, pools)
@@ -365,14 +404,16 @@ def _drive(options, node, log, pools):
 
     driver = rclpy.create_node('soak_driver')
     profile = qos.profile(qos.FIXED_POLICIES['reliable'], DEPTH)
+    idle = options.rate <= 0
+    driven = {} if idle else INPUTS
     tallies = {topic: Tally() for topic in INPUTS}
     publishers = {
         topic: driver.create_publisher(message_class(type_name), topic, profile)
-        for topic, type_name in INPUTS.items()
+        for topic, type_name in driven.items()
     }
     loop = HotLoop(driver.context, lambda what, error: print(what, error, file=sys.stderr))
     entries, watched = [], []
-    for topic in INPUTS:
+    for topic in driven:
         tally = tallies[topic]
 
         def count(raw, tally=tally):
@@ -392,23 +433,24 @@ def _drive(options, node, log, pools):
     thread = threading.Thread(target=loop.run, daemon=True)
     thread.start()
     arrays = []
-    driver.create_subscription(DiagnosticArray, '/diagnostics', arrays.append, 10)
+    diagnostics = driver.create_subscription(DiagnosticArray, '/diagnostics', arrays.append, 10)
     executor = SingleThreadedExecutor()
     executor.add_node(driver)
     ok = True
     samples = []
     try:
         deadline = time.monotonic() + CONNECT_TIMEOUT_S
-        direct = [t for t in INPUTS if t not in WATCHED]
+        direct = [t for t in driven if t not in WATCHED]
         while not (
             all(p.get_subscription_count() > 0 for p in publishers.values())
-            and all(s.get_publisher_count() > 0 for t, s in zip(INPUTS, watched) if t in direct)
+            and all(s.get_publisher_count() > 0 for t, s in zip(driven, watched) if t in direct)
+            and diagnostics.get_publisher_count() > 0
         ):
             if time.monotonic() > deadline or node.poll() is not None:
                 raise RuntimeError('the node did not connect')
             executor.spin_once(timeout_sec=0.1)
         # Element outputs appear with the first message that has the element: prime them.
-        for topic in WATCHED:
+        for topic in () if idle else WATCHED:
             item = next(item for item in pools[topic] if item.good)
             while not watched[list(INPUTS).index(topic)].get_publisher_count():
                 publishers[topic].publish(item.raw)
@@ -419,20 +461,20 @@ def _drive(options, node, log, pools):
                 if time.monotonic() > deadline:
                     raise RuntimeError(f'no element outputs for {topic}')
         executor.spin_once(timeout_sec=1.0)
-        for topic in WATCHED:
+        for topic in () if idle else WATCHED:
             tallies[topic].primed, tallies[topic].outputs = tallies[topic].shown, 0
         topics = list(INPUTS)
-        period = 1.0 / options.rate
+        period = 1.0 / options.rate if not idle else float('inf')
         start = time.monotonic()
         next_sample = start
-        next_publish = start
+        next_publish = start if not idle else float('inf')
         sent = 0
         while True:
             now = time.monotonic()
             if now - start >= options.duration:
                 break
             if now >= next_sample:
-                samples.append((now - start, rss_bytes(node.pid)))
+                samples.append(sample(node.pid, now - start))
                 next_sample += options.sample
             while next_publish <= now:
                 topic = topics[sent % len(topics)]
@@ -448,7 +490,7 @@ def _drive(options, node, log, pools):
             executor.spin_once(timeout_sec=max(0.0, min(next_publish, next_sample) - now))
             if node.poll() is not None:
                 raise RuntimeError(f'the node exited ({node.returncode})')
-        samples.append((time.monotonic() - start, rss_bytes(node.pid)))
+        samples.append(sample(node.pid, time.monotonic() - start))
         settle = time.monotonic() + SETTLE_S
         arrays.clear()
         while time.monotonic() < settle or len(arrays) < 2:
@@ -479,24 +521,40 @@ def _drive(options, node, log, pools):
 
 def report(options, samples, tallies, final, alive):
     mib = 1 << 20
-    warm = [rss for t, rss in samples if t >= options.warmup]
-    base = warm[0] if warm else float('nan')
-    growth = (max(warm) - base) if warm else float('nan')
-    print(
-        f'\n{options.duration:g} s at {options.rate:g} Hz over {len(tallies)} inputs, '
-        f'RSS every {options.sample:g} s, warm-up {options.warmup:g} s.\n'
+    warm = [(t, rss, cpu) for t, rss, cpu in samples if t >= options.warmup]
+    base = warm[0][1] if warm else float('nan')
+    slope = slope_per_hour([(t, rss / 1024) for t, rss, _ in warm])
+    whole = slope_per_hour([(t, rss / 1024) for t, rss, _ in samples])
+    cpu_per_minute = (
+        (warm[-1][2] - warm[0][2]) / (warm[-1][0] - warm[0][0]) * 60
+        if len(warm) > 1
+        else float('nan')
     )
-    print('| t (s) | RSS (MiB) | since warm-up (KiB) |')
-    print('| ---: | ---: | ---: |')
-    for t, rss in samples:
+    limit = options.max_slope
+    if limit is None:
+        limit = MAX_IDLE_SLOPE_KIB_PER_HOUR if options.rate <= 0 else MAX_SLOPE_KIB_PER_HOUR
+    load = 'idle (no input publisher)' if options.rate <= 0 else f'at {options.rate:g} Hz'
+    print(
+        f'\n{options.duration:g} s {load} over {len(tallies)} inputs, '
+        f'RSS and CPU every {options.sample:g} s, warm-up {options.warmup:g} s.\n'
+    )
+    print('| t (s) | RSS (MiB) | since warm-up (KiB) | CPU (s) |')
+    print('| ---: | ---: | ---: | ---: |')
+    for t, rss, cpu in samples:
         since = f'{(rss - base) / 1024:+.0f}' if t >= options.warmup else '(warm-up)'
-        print(f'| {t:.0f} | {rss / mib:.2f} | {since} |')
-    rss_ok = warm and growth <= MAX_GROWTH_BYTES
+        print(f'| {t:.0f} | {rss / mib:.2f} | {since} | {cpu:.2f} |')
+    if options.csv:
+        with open(options.csv, 'w') as f:
+            f.write('t_s,rss_bytes,cpu_s\n')
+            f.writelines(f'{t:.3f},{rss},{cpu:.3f}\n' for t, rss, cpu in samples)
+    rss_ok = bool(warm) and slope <= limit
+    growth = (warm[-1][1] - base) / 1024 if warm else float('nan')
     print(
-        f'\nRSS growth after warm-up: {growth / 1024:.0f} KiB '
-        f'(limit {MAX_GROWTH_BYTES // 1024} KiB): '
-        f'{"flat" if rss_ok else "GREW"}\n'
+        f'\nRSS after warm-up: slope {slope:+.1f} KiB/h (limit {limit:g} KiB/h), '
+        f'last - first {growth:+.0f} KiB; slope over the whole run {whole:+.1f} KiB/h: '
+        f'{"flat" if rss_ok else "GREW"}'
     )
+    print(f'CPU after warm-up: {cpu_per_minute:.3f} s per minute\n')
     print(
         '| input | type | sent | of them hostile bytes | must convert | euler outputs expected '
         '| received | /diagnostics converted | rejected | exact |'
@@ -522,9 +580,19 @@ def report(options, samples, tallies, final, alive):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--duration', type=float, default=600.0, help='seconds (default 600)')
-    parser.add_argument('--rate', type=float, default=1000.0, help='messages/s (default 1000)')
+    parser.add_argument(
+        '--rate', type=float, default=1000.0, help='messages/s (default 1000; 0: idle)'
+    )
     parser.add_argument('--sample', type=float, default=10.0, help='RSS period, s (default 10)')
-    parser.add_argument('--warmup', type=float, default=60.0, help='warm-up, s (default 60)')
+    parser.add_argument('--warmup', type=float, default=300.0, help='warm-up, s (default 300)')
+    parser.add_argument(
+        '--max-slope',
+        type=float,
+        default=None,
+        help='RSS slope limit after warm-up, KiB/h (default 256; idle 64)',
+    )
+    parser.add_argument('--csv', help='write the samples (t, RSS, CPU) to this CSV file')
+    parser.add_argument('--source', help='run the node of this source tree (see the module)')
     options = parser.parse_args(argv)
     os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
     os.environ['ROS_DOMAIN_ID'] = os.environ.get('ROTATION_CONVERTER_BENCH_DOMAIN_ID') or str(

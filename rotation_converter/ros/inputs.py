@@ -19,12 +19,12 @@ An input is subscribed when its type is known (fixed for the default inputs,
 from the graph for the others) and, with ``qos: auto``, when a publisher
 shows which QoS to match.  The graph is polled every DISCOVERY_PERIOD_S, as
 topic_tools' relay does (rclpy offers no graph-change signal): each input's
-publishers are counted, and only an input whose publishers changed is looked
-at again.  Its subscription lives in the hot loop
-(hot_loop.py); its outputs are made by outputs.py and filled by
-converter.py.  Everything here runs on the node's executor thread; what the
-hot loop no longer uses is destroyed there too, once the loop has let go of
-it.
+publishers are counted, and only an input whose count changed, or whose
+subscription reported a publisher it cannot hear, is looked at again.  Its
+subscription lives in the hot loop (hot_loop.py); its outputs are made by
+outputs.py and filled by converter.py.  Everything here runs on the node's
+executor thread; what the hot loop no longer uses is destroyed there too,
+once the loop has let go of it.
 """
 
 from __future__ import annotations
@@ -68,9 +68,10 @@ class InputSlot:
 
     ``name``: as given (relative names resolve in the namespace); ``topic``:
     resolved (remapped); ``fixed_type``: the default inputs' type;
-    ``requested_path``: the ``inputs`` entry's field path; ``graph``: its
-    publishers (gid, type) when last looked at; ``sources``: the rotation
-    source of each type seen on it (found once).
+    ``requested_path``: the ``inputs`` entry's field path;
+    ``publisher_count``: its publishers when last looked at (None: look
+    again); ``sources``: the rotation source of each type seen on it (found
+    once).
     """
 
     name: str
@@ -94,7 +95,7 @@ class InputSlot:
     problem: str = ''
     reported: set[str] = field(default_factory=set)
     noted: set[str] = field(default_factory=set)
-    graph: Optional[frozenset] = None
+    publisher_count: Optional[int] = None
     sources: dict[str, RotationSource] = field(default_factory=dict)
 
     def output_sets(self) -> list[OutputSet]:
@@ -150,27 +151,23 @@ class Inputs:
         """
         Subscribe inputs whose publishers appeared, follow their QoS (qos=auto); hand over.
 
-        An input whose publishers are the same as on the last call is left
-        alone, unless ``force`` (the settings changed); publishers are counted
-        before anything else is asked of the graph.  Return the generation of
-        the subscriptions handed to the hot loop.
+        An input's publishers are counted first (the cheapest question to
+        the graph); only an input whose count changed, or whose subscription
+        told of a publisher it cannot hear (a QoS or type event: one
+        publisher replaced by another between two calls), or every input
+        when ``force`` (the settings changed), is looked at further.  Return
+        the generation of the subscriptions handed to the hot loop.
         """
+        node = self._node
         for slot in self.slots.values():
-            publishers = self._publishers(slot.topic)
-            graph = frozenset((tuple(info.endpoint_gid), info.topic_type) for info in publishers)
-            if graph != slot.graph or force:
-                slot.graph = graph
-                self._follow(slot, publishers)
+            count = node.count_publishers(slot.topic)
+            if count != slot.publisher_count or force:
+                slot.publisher_count = count
+                self._follow(slot, node.get_publishers_info_by_topic(slot.topic) if count else [])
         if self._changed:
             self._hand_over()
         self.bury()
         return self._hot_loop.generation
-
-    def _publishers(self, topic: str) -> list[Any]:
-        """Return the publishers of ``topic`` (rclpy TopicEndpointInfo); asks little when none."""
-        if not self._node.count_publishers(topic):
-            return []
-        return self._node.get_publishers_info_by_topic(topic)
 
     def _follow(self, slot: InputSlot, publishers: list[Any]) -> None:
         """Subscribe ``slot`` as its type, its ``publishers`` and the settings want (or not)."""
@@ -369,7 +366,7 @@ class Inputs:
         if slot.policies is None:
             return
         text = qos.incompatibility(slot.policies, event.last_policy_kind)
-        slot.problem = text
+        slot.problem, slot.publisher_count = text, None
         self._warn_once(slot, 'incompatible qos', text)
 
     def _wrong_type(self, slot: InputSlot) -> None:
@@ -377,7 +374,7 @@ class Inputs:
             f'a publisher offers another type than {slot.type_name}: '
             'nothing it publishes is received'
         )
-        slot.problem = text
+        slot.problem, slot.publisher_count = text, None
         self._warn_once(slot, 'incompatible type', text)
 
     def _warn_once(self, slot: InputSlot, key: str, text: str) -> None:
