@@ -63,6 +63,8 @@ PYTEST_ARGS ?=
 EXECUTABLES := rotation_converter rotation_converter_node rotation_converter_bag
 SETUP_STAMPS := $(STAMPS)/venv $(STAMPS)/interfaces $(STAMPS)/editable
 INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/null)
+TEST_INTERFACE_PACKAGES := $(notdir $(wildcard test/interfaces/*))
+TEST_INTERFACE_FILES := $(shell find test/interfaces -type f 2>/dev/null)
 
 .PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 demo run shell bench soak clean
 
@@ -124,6 +126,22 @@ $(STAMPS)/editable: $(STAMPS)/venv Makefile pyproject.toml setup.py setup.cfg pa
 	for exe in $(EXECUTABLES); do ln -sfn ../../bin/$$exe $(VENV)/lib/rotation_converter/$$exe; done
 	@touch $@
 
+# 4. For the tests only: the interface packages of test/interfaces (tf2_msgs,
+#    which no wheel provides; a real ROS install has it), built and installed
+#    into .venv as rotation_converter_interfaces is.  Not part of the package.
+$(STAMPS)/test-interfaces: $(STAMPS)/venv $(TEST_INTERFACE_FILES) rotation_converter_interfaces/cmake/drop_missing_include_dirs.cmake | check-tools
+	@echo "== setup: test-only interfaces ($(TEST_INTERFACE_PACKAGES)) -> .venv"
+	@mkdir -p $(BUILD)/test-interfaces
+	@set -e; for package in $(TEST_INTERFACE_PACKAGES); do \
+	  log=$(BUILD)/test-interfaces/$$package.log; \
+	  { $(CMAKE) -S test/interfaces/$$package -B $(BUILD)/test-interfaces/$$package \
+	      -DCMAKE_INSTALL_PREFIX=$(VENV) -DPython3_EXECUTABLE=$(VENV)/bin/python \
+	      -DBUILD_TESTING=OFF && \
+	    $(CMAKE) --build $(BUILD)/test-interfaces/$$package -j 2 && \
+	    $(CMAKE) --install $(BUILD)/test-interfaces/$$package; } > $$log 2>&1 || { cat $$log; exit 1; }; \
+	done
+	@touch $@
+
 # The numpy 1.26 venv (no ROS): what users of Ubuntu 24.04's python3-numpy have.
 $(STAMPS)/np126: requirements/np126.txt | check-tools
 	@echo "== setup: .venv-np126 (numpy 1.26, no ROS)"
@@ -151,7 +169,7 @@ test: setup setup-np126 setup-ros-prefix
 	@$(MAKE) --no-print-directory test-venv
 	@$(MAKE) --no-print-directory test-np126
 
-test-venv: setup setup-ros-prefix
+test-venv: setup setup-ros-prefix $(STAMPS)/test-interfaces
 	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
 	@$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 

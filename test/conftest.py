@@ -19,8 +19,9 @@ At import time (before any test, so every subprocess inherits it):
 
 * ``FASTDDS_BUILTIN_TRANSPORTS=SHM``: Fast DDS uses shared memory only and
   opens no UDP socket, so nothing leaves this machine.
-* ``ROS_DOMAIN_ID``: random in 20..99 per pytest session, so test runs that
-  happen at the same time do not talk to each other; set
+* ``ROS_DOMAIN_ID``: one of 20..99 per pytest session, claimed with an
+  exclusive lock (a file under /tmp, held until the session ends), so test
+  runs that happen at the same time on one machine never share a domain; set
   ``ROTATION_CONVERTER_TEST_DOMAIN_ID`` to choose it.
 * ``ROS_LOG_DIR``: a temporary folder, removed at exit.
 * ``AMENT_PREFIX_PATH``: the interpreter's prefix when unset (as in .venv,
@@ -31,6 +32,7 @@ the core tests with it and has no ROS.
 """
 
 import atexit
+import fcntl
 import os
 import random
 import shutil
@@ -42,10 +44,37 @@ import time
 
 import pytest
 
+TEST_DOMAIN_IDS = range(20, 100)
+DOMAIN_LOCK_DIR = os.path.join(tempfile.gettempdir(), 'rotation_converter_test_domains')
+
+
+def claim_domain_id(lock_dir=DOMAIN_LOCK_DIR, candidates=TEST_DOMAIN_IDS):
+    """
+    Return a domain id no other test session on this machine holds, and its lock's file.
+
+    The lock (fcntl.flock on ``<lock_dir>/<id>.lock``) lasts as long as the
+    returned file stays open: the session's life.  Raises RuntimeError when
+    every candidate is taken.
+    """
+    os.makedirs(lock_dir, exist_ok=True)
+    order = list(candidates)
+    random.SystemRandom().shuffle(order)
+    for domain_id in order:
+        lock = open(os.path.join(lock_dir, f'{domain_id}.lock'), 'a')
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.close()
+            continue
+        return domain_id, lock
+    raise RuntimeError(f'every test domain id {candidates} is held by another test session')
+
+
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
-ROS_DOMAIN_ID = os.environ.get('ROTATION_CONVERTER_TEST_DOMAIN_ID') or str(
-    random.SystemRandom().randint(20, 99)
-)
+ROS_DOMAIN_ID = os.environ.get('ROTATION_CONVERTER_TEST_DOMAIN_ID')
+if not ROS_DOMAIN_ID:
+    _domain_id, _domain_lock = claim_domain_id()
+    ROS_DOMAIN_ID = str(_domain_id)
 os.environ['ROS_DOMAIN_ID'] = ROS_DOMAIN_ID
 _ros_log_dir = tempfile.mkdtemp(prefix='rotation_converter_test_ros_log_')
 os.environ['ROS_LOG_DIR'] = _ros_log_dir

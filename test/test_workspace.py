@@ -56,10 +56,15 @@ WORKSPACE_TIMEOUT_S = 1800
 INSTALLED_NODE = os.path.join(
     'install', 'rotation_converter', 'lib', 'rotation_converter', 'rotation_converter_node'
 )
-# Why a test may be skipped in the workspace: it checks the development checkout itself, or it
+# Why a test may be skipped in the workspace: it checks the development checkout itself, it
 # needs the real recordings in ../shared/realbags beside the checkout (not beside the
-# workspace's copy, as in a plain clone).
-ALLOWED_SKIPS = ('this run tests an installed build', 'no real bags at')
+# workspace's copy, as in a plain clone), or tf2_msgs, which the prefix has no wheel of (the
+# development environment builds a test-only one; a real ROS install has it).
+ALLOWED_SKIPS = (
+    'this run tests an installed build',
+    'no real bags at',
+    'tf2_msgs is not installed in this ROS prefix',
+)
 
 
 def _ros_prefix_env(tmp_root):
