@@ -22,7 +22,10 @@ Systems under test (SUT), each in its own process:
 * ``node``: rotation_converter_node with its defaults (``pose`` ->
   ``pose/euler`` + ``pose/axis_angle``: two outputs per input message);
 * ``raw_relay``: the identity relay on the node's own hot loop, raw bytes in
-  and out: the floor for a Python node here.
+  and out: the floor for a Python node here;
+* ``node_before`` (with ``--node-before DIR``): the node of another source
+  tree (``python -m rotation_converter node``, DIR on PYTHONPATH), e.g. the
+  version before a change, measured as ``node`` is.
 
 The driver (this process) measures, per SUT:
 
@@ -68,7 +71,8 @@ SHUTDOWN_TIMEOUT_S = 5.0
 PHASE_TIMEOUT_S = 20.0  # a system under test that stops answering fails its row
 STALL_S = 0.5  # a round trip lost (never expected: reliable, window < depth): re-prime
 DEFAULT_ROUNDS = 3
-SUTS = ('relay', 'node', 'raw_relay')
+SUTS = ('relay', 'node', 'node_before', 'raw_relay')
+NODES = ('node', 'node_before')
 DRIVERS = ('stock', 'hot')
 CLOCK_TICKS = os.sysconf('SC_CLK_TCK')
 DEPTH = 10
@@ -165,7 +169,7 @@ class Driver:
         self.template = bytearray(serialize_message(msg))
         topics = (
             [(PoseStamped, 'pose/relay', True)]
-            if sut != 'node'
+            if sut not in NODES
             else [
                 (Vector3Stamped, 'pose/euler', False),
                 (AxisAngleStamped, 'pose/axis_angle', True),
@@ -309,6 +313,8 @@ def stop(process):
 def sut_command(sut):
     if sut == 'node':
         return [node_executable()]
+    if sut == 'node_before':
+        return [sys.executable, '-m', 'rotation_converter', 'node']
     command = [sys.executable, os.path.abspath(__file__), '--relay']
     return command + (['--raw'] if sut == 'raw_relay' else [])
 
@@ -317,7 +323,7 @@ def measure(rclpy, sut, driver_kind, env):
     """Return one row of measurements of ``sut`` with the ``driver_kind`` driver."""
     process = subprocess.Popen(
         sut_command(sut),
-        env=env,
+        env=dict(env, PYTHONPATH=env['NODE_BEFORE_SOURCE']) if sut == 'node_before' else env,
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -444,6 +450,11 @@ def main(argv=None):
     parser.add_argument(
         '--driver', choices=DRIVERS, action='append', help='driver(s) (default: both)'
     )
+    parser.add_argument(
+        '--node-before',
+        metavar='DIR',
+        help='also measure the node of this source tree (SUT node_before), e.g. an older version',
+    )
     parser.add_argument('--relay', action='store_true', help='run a relay (used by the bench)')
     parser.add_argument('--raw', action='store_true', help='with --relay: on the hot loop')
     options = parser.parse_args(argv)
@@ -459,7 +470,11 @@ def main(argv=None):
     os.environ.update(env)
     import rclpy
 
-    suts = options.sut or list(SUTS)
+    suts = options.sut or [s for s in SUTS if s != 'node_before' or options.node_before]
+    if 'node_before' in suts and not options.node_before:
+        parser.error('--sut node_before needs --node-before DIR')
+    if options.node_before:
+        env['NODE_BEFORE_SOURCE'] = os.path.abspath(options.node_before)
     drivers = options.driver or list(DRIVERS)
     rclpy.init()
     rows = {}

@@ -320,37 +320,36 @@ class CdrWriter:
     """
 
     def __init__(self) -> None:
-        self._chunks = [ENCAPSULATION_LITTLE_ENDIAN]
-        self._size = 0
-
-    def _put(self, data: bytes, alignment: int) -> None:
-        padding = -self._size % alignment
-        if padding:
-            self._chunks.append(_PADDING[padding])
-        self._chunks.append(data)
-        self._size += padding + len(data)
+        self._out = bytearray(ENCAPSULATION_LITTLE_ENDIAN)
 
     def octet(self, value: int) -> None:
         """Write a byte, uint8 or char (0..255)."""
-        self._put(bytes((value,)), 1)
+        self._out.append(value)
 
     def uint32(self, value: int) -> None:
         """Write an unsigned 32-bit integer (also the length of a sequence)."""
-        self._put(_UINT32['<'].pack(value), UINT32_SIZE)
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]  # the encapsulation header is 4 bytes long
+        out += _UINT32['<'].pack(value)
 
     def stamp(self, sec: int, nanosec: int) -> None:
         """Write a builtin_interfaces/Time."""
-        self._put(_STAMP['<'].pack(sec, nanosec), UINT32_SIZE)
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]
+        out += _STAMP['<'].pack(sec, nanosec)
 
     def string(self, text: str) -> None:
         """Write a string: its length with the NUL, its UTF-8 bytes, the NUL."""
         data = text.encode()
-        self.uint32(len(data) + 1)
-        self._put(data + b'\x00', 1)
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]
+        out += _UINT32['<'].pack(len(data) + 1)
+        out += data
+        out.append(0)
 
     def data(self) -> bytes:
         """Return the bytes written so far, with the encapsulation header."""
-        return b''.join(self._chunks)
+        return bytes(self._out)
 
 
 _VECTOR3 = struct.Struct('<3d')

@@ -18,6 +18,7 @@ Helpers for the node tests: start the node as a subprocess, drive it from an rcl
 Everything is real rclpy over DDS (shared memory, private domain: see conftest).
 """
 
+from contextlib import contextmanager
 import os
 import time
 
@@ -49,6 +50,18 @@ def start_node(*ros_args, env=None, name='rotation_converter_node', executable=N
     if ros_args:
         command += ['--ros-args', *ros_args]
     return ManagedProcess(command, env=env, name=name)
+
+
+@contextmanager
+def probed_node(rclpy, name, *ros_args):
+    """Start the node (``ros_args``) and a Probe named test_<name> of it; close both at the end."""
+    node = start_node(*ros_args, name=name)
+    probe = Probe(rclpy, f'test_{name}', node)
+    try:
+        yield probe
+    finally:
+        probe.close()
+        node.close()
 
 
 def reliable(depth=1000):

@@ -31,7 +31,7 @@ also changes euler_axes, whose effect the output shows.
 
 import time
 
-from node_helpers import ARRIVAL_TIMEOUT_S, Probe, reliable, start_node
+from node_helpers import ARRIVAL_TIMEOUT_S, probed_node, reliable
 import pytest
 from rotation_converter import core
 
@@ -62,13 +62,8 @@ def vector(msg):
 
 @pytest.fixture(scope='module')
 def probe(rclpy):
-    node = start_node(name='node_in_force')
-    probe = Probe(rclpy, 'test_node_in_force', node)
-    try:
+    with probed_node(rclpy, 'node_in_force') as probe:
         yield probe
-    finally:
-        probe.close()
-        node.close()
 
 
 def set_ok(probe, *parameters):

@@ -21,7 +21,7 @@ One node in namespace /robot with remapped inputs (as `ros2 run rotation_convert
 rotation_converter_node --ros-args -r __ns:=/robot -r pose:=/elsewhere/pose ...`).
 """
 
-from node_helpers import Probe, start_node
+from node_helpers import probed_node
 import pytest
 from rotation_converter import core
 
@@ -44,13 +44,8 @@ QUAT = (0.2, 0.4, -0.1, 0.8888194417315589)
 
 @pytest.fixture(scope='module')
 def setup(rclpy):
-    node = start_node(*ROS_ARGS, name='node_remap')
-    probe = Probe(rclpy, 'test_node_remap', node)
-    try:
+    with probed_node(rclpy, 'node_remap', *ROS_ARGS) as probe:
         yield probe
-    finally:
-        probe.close()
-        node.close()
 
 
 def check_orientation_flow(probe, msg_type, input_topic, output_topics, fill):

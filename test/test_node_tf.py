@@ -24,7 +24,7 @@ environment fails without it.
 import math
 
 from conftest import in_development_environment
-from node_helpers import Probe, reliable, start_node
+from node_helpers import Probe, probed_node, reliable, start_node
 import pytest
 from rotation_converter import core
 
@@ -99,13 +99,8 @@ def tf_counts(arrays):
 
 @pytest.fixture(scope='module')
 def tf_node(rclpy, tf2_msgs):
-    node = start_node('-p', 'inputs:=[/tf]', name='node_tf')
-    probe = Probe(rclpy, 'test_node_tf', node)
-    try:
+    with probed_node(rclpy, 'node_tf', '-p', 'inputs:=[/tf]') as probe:
         yield probe, probe.publisher(tf2_msgs.TFMessage, '/tf', reliable(100))
-    finally:
-        probe.close()
-        node.close()
 
 
 def test_tf_gives_one_output_series_per_child_frame(tf_node, tf2_msgs):
