@@ -207,24 +207,55 @@ def test_alive_serving_and_warnings_throttled(flood, rclpy):
     assert 'Traceback' not in output and 'error while' not in output, output
 
 
+# rate_hz against the counts over the stamps of two reports: the node takes a report's period
+# and its stamp with two clock reads, a scheduling delay apart; this bounds that delay.
+RATE_TOLERANCE = 0.5
+RATE_MESSAGES = 120
+
+
+def quaternion_report(array):
+    """Return (stamp in s, received, rate_hz) of /quaternion in a /diagnostics array, or None."""
+    for status in array.status:
+        values = {kv.key: kv.value for kv in status.values}
+        if values.get('topic') == '/quaternion':
+            stamp = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
+            received = int(values['converted']) + int(values['rejected'])
+            return stamp, received, float(values['rate_hz'])
+    return None
+
+
 def test_measured_input_rate(flood):
-    """A 40 Hz publisher shows as about 40 Hz on /diagnostics."""
+    """
+    Check rate_hz: the messages received since the previous report, per second.
+
+    About 40 Hz are sent for 3 s; every period between two reports must show
+    its count over its length (exactly 0.0 when nothing arrived), whatever
+    the machine's load makes of the sending rate.
+    """
     from geometry_msgs.msg import QuaternionStamped
 
     probe, _, _, _, _, diagnostics = flood
     publisher = probe.publisher(QuaternionStamped, 'quaternion')
     probe.wait_connected([publisher], [])
     diagnostics.clear()
+    diagnostics.wait_count(probe, 1)
+    base = quaternion_report(diagnostics[-1])
     msg = QuaternionStamped()
     msg.quaternion.w = 1.0
-    for _ in range(120):
+    for _ in range(RATE_MESSAGES):
         publisher.publish(msg)
         probe.spin_for(0.025)
-    rates = []
-    for array in diagnostics[1:-1]:  # whole periods only
-        for status in array.status:
-            values = {kv.key: kv.value for kv in status.values}
-            if values.get('topic') == '/quaternion':
-                rates.append(float(values['rate_hz']))
-    assert rates, 'no diagnostics during the run'
-    assert 20.0 < float(np.median(rates)) < 60.0, rates
+    probe.spin_until(
+        lambda: quaternion_report(diagnostics[-1])[1] >= base[1] + RATE_MESSAGES,
+        what=f'{RATE_MESSAGES} more messages counted on /diagnostics',
+    )
+    reports = [quaternion_report(array) for array in diagnostics]
+    busy = 0
+    for (t0, received0, _), (t1, received1, rate) in zip(reports, reports[1:]):
+        count, period = received1 - received0, t1 - t0
+        if count == 0:
+            assert rate == 0.0, reports
+            continue
+        busy += 1
+        assert abs(rate * period - count) <= RATE_TOLERANCE * count + 0.05 * period, reports
+    assert busy >= 2, reports  # the messages were spread over several reports

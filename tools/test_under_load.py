@@ -17,11 +17,12 @@ Run the tests N times on a busy machine: busy-loop processes load the cores mean
 
 ``tools/test_under_load.py [--runs 5] [--busy 2] [-- PYTEST_ARGS...]`` starts
 ``--busy`` processes that spin (one per core of a 2-core machine by
-default), runs ``make test`` (or, with arguments after ``--``, ``make
-test-venv PYTEST_ARGS=...``, e.g. ``-- test/test_node_*.py``) ``--runs``
-times, and prints each run's exit status, counts and failed tests.  The
-busy processes are ended by their process ids when the runs are over,
-whatever happens.  Exit status: 0 when every run passed, 1 otherwise.
+default), runs ``make test`` (or, with arguments after ``--``, e.g. ``--
+test/test_node_*.py``, .venv's pytest with them, after ``make setup``)
+``--runs`` times, and prints each run's exit status, counts and failed
+tests.  The busy processes, and a run cut short by Ctrl-C, are ended by
+their process ids whatever happens.  Exit status: 0 when every run passed,
+1 otherwise.
 """
 
 from __future__ import annotations
@@ -64,19 +65,30 @@ def stop_busy(processes: Sequence[subprocess.Popen]) -> None:
 
 
 def command(pytest_args: Sequence[str]) -> list[str]:
-    """Return the make command of one run: make test, or make test-venv with PYTEST_ARGS."""
+    """Return the command of one run: make test, or .venv's pytest with ``pytest_args``."""
     if not pytest_args:
         return ['make', '--no-print-directory', 'test']
-    return ['make', '--no-print-directory', 'test-venv', f'PYTEST_ARGS={shlex.join(pytest_args)}']
+    return [os.path.join(REPO_ROOT, '.venv', 'bin', 'python'), '-m', 'pytest', *pytest_args]
 
 
 def one_run(index: int, argv: Sequence[str], log_dir: str) -> tuple[int, list[str], list[str]]:
     """Run the tests once; return the exit status, pytest's summary lines and failed tests."""
     log_path = os.path.join(log_dir, f'run_{index}.log')
     with open(log_path, 'w') as log:
-        status = subprocess.call(
-            argv, cwd=REPO_ROOT, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT
+        process = subprocess.Popen(
+            argv,
+            cwd=REPO_ROOT,
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
         )
+        try:
+            status = process.wait()
+        except BaseException:  # Ctrl-C: end the run and what it started (its process group)
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+            raise
     summaries, failed = [], []
     with open(log_path, errors='replace') as log:
         for line in log:
@@ -90,8 +102,16 @@ def one_run(index: int, argv: Sequence[str], log_dir: str) -> tuple[int, list[st
     return status, summaries, failed
 
 
+def _interrupted(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f'signal {signum}')
+
+
 def main(args: Optional[Sequence[str]] = None) -> int:
     """Run the tests under load (see the module)."""
+    # SIGTERM, and SIGINT even when started in the background (where it is ignored), end the
+    # runs cleanly: the busy loops and the run in progress are ended by their ids.
+    signal.signal(signal.SIGINT, _interrupted)
+    signal.signal(signal.SIGTERM, _interrupted)
     argv = list(sys.argv[1:] if args is None else args)
     pytest_args: list[str] = []
     if '--' in argv:
@@ -107,6 +127,9 @@ def main(args: Optional[Sequence[str]] = None) -> int:
     options = parser.parse_args(argv)
     os.makedirs(options.logs, exist_ok=True)
     run_argv = command(pytest_args)
+    if pytest_args and subprocess.call(['make', '--no-print-directory', 'setup'], cwd=REPO_ROOT):
+        print('make setup failed', file=sys.stderr)
+        return 1
     print(f'{options.runs} runs of: {shlex.join(run_argv)}, with {options.busy} busy loops')
     busy = start_busy(options.busy)
     failures = 0
