@@ -52,6 +52,7 @@ __all__ = [
     'TRANSFORM_STAMPED_TYPE',
     'CdrError',
     'CdrLayout',
+    'CdrWriter',
     'RawReader',
     'align',
     'decode_one',
@@ -308,6 +309,47 @@ def encode_header(sec: int, nanosec: int, frame_id: str) -> bytes:
     """Serialize a std_msgs/Header (no encapsulation): stamp, frame_id's length, bytes, NUL."""
     text = frame_id.encode()
     return _STAMP['<'].pack(sec, nanosec) + _UINT32['<'].pack(len(text) + 1) + text + b'\x00'
+
+
+class CdrWriter:
+    """
+    Serializes a message field by field: plain CDR, little endian, with its encapsulation.
+
+    Each field is aligned to its size, counted from the end of the
+    encapsulation header, as CDR wants; ``data`` returns the message's bytes.
+    """
+
+    def __init__(self) -> None:
+        self._out = bytearray(ENCAPSULATION_LITTLE_ENDIAN)
+
+    def octet(self, value: int) -> None:
+        """Write a byte, uint8 or char (0..255)."""
+        self._out.append(value)
+
+    def uint32(self, value: int) -> None:
+        """Write an unsigned 32-bit integer (also the length of a sequence)."""
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]  # the encapsulation header is 4 bytes long
+        out += _UINT32['<'].pack(value)
+
+    def stamp(self, sec: int, nanosec: int) -> None:
+        """Write a builtin_interfaces/Time."""
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]
+        out += _STAMP['<'].pack(sec, nanosec)
+
+    def string(self, text: str) -> None:
+        """Write a string: its length with the NUL, its UTF-8 bytes, the NUL."""
+        data = text.encode()
+        out = self._out
+        out += _PADDING[-len(out) % UINT32_SIZE]
+        out += _UINT32['<'].pack(len(data) + 1)
+        out += data
+        out.append(0)
+
+    def data(self) -> bytes:
+        """Return the bytes written so far, with the encapsulation header."""
+        return bytes(self._out)
 
 
 _VECTOR3 = struct.Struct('<3d')
