@@ -38,10 +38,11 @@ ALLOWED = {
     'core': {'core'},
     'messages': {'core', 'messages'},
     'files': {'files'},
+    'storage': {'storage'},
     'ros': {'core', 'messages', 'ros'},
-    'bag': {'core', 'messages', 'files', 'bag'},
-    'fleet': {'core', 'messages', 'files', 'bag', 'fleet'},
-    'cli': {'core', 'messages', 'files', 'bag', 'fleet', 'cli'},
+    'bag': {'core', 'messages', 'files', 'storage', 'bag'},
+    'fleet': {'core', 'messages', 'files', 'storage', 'bag', 'fleet'},
+    'cli': {'core', 'messages', 'files', 'storage', 'bag', 'fleet', 'cli'},
 }
 # Modules that need more than numpy: pyarrow (tables), rosbags (bag, fleet and their commands).
 NOT_ROS_FREE = ('rotation_converter.bag', 'rotation_converter.fleet', 'rotation_converter.ros',

@@ -1,0 +1,44 @@
+# Copyright 2026 rotation_converter maintainers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A reader of rosbag2 recordings (sqlite3 and mcap storage) into packed batches of messages.
+
+``open_bag(paths)`` opens a bag folder, or storage files given as one recording, and returns a
+``StorageBag``: its ``channels`` and ``batches(channel_ids)`` of raw serialized messages with
+their receive times (int64 ns). ROS-free and rosbags-free: numpy, the standard library,
+``zstandard``, ``lz4`` and ``ruamel.yaml`` only. Nothing here knows message types beyond their
+names. ``StorageError`` (one line naming the file) for what cannot be read, ``Unsupported`` for
+what this reader does not handle but rosbags might.
+"""
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from rotation_converter.storage.model import (
+    Batch, Channel, StorageBag, StorageError, Truncation, Unsupported
+)
+
+__all__ = ['Batch', 'Channel', 'StorageBag', 'StorageError', 'Truncation', 'Unsupported',
+           'open_bag']
+
+
+def open_bag(paths: Sequence[Path]) -> StorageBag:
+    """
+    Open ``paths`` read as ONE recording (like rosbags' AnyReader over them).
+
+    Raises StorageError / Unsupported; never writes to the inputs.
+    """
+    paths = [Path(p) for p in paths]
+    raise Unsupported(paths[0] if paths else '', 'the storage reader reads nothing yet')
