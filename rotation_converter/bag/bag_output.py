@@ -47,7 +47,6 @@ from pathlib import Path
 from typing import Optional, Sequence, Union
 
 import numpy as np
-from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Connection,
     ConnectionExtRosbag1,
@@ -65,6 +64,7 @@ from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
 from .conversion import Converted, Options
+from .inputs import Recording
 from .definitions import (
     AXIS_ANGLE_STAMPED_TYPE,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
@@ -247,7 +247,7 @@ class BagOutput:
     needs = Needs(euler=True, axis_angle=True, raw=True)
 
     def __init__(
-        self, path: Path, storage: Optional[str], reader: AnyReader, options: Options
+        self, path: Path, storage: Optional[str], reader: Recording, options: Options
     ) -> None:
         self.ros1 = not reader.is2
         self.path = path

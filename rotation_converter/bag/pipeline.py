@@ -24,6 +24,7 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from os import PathLike
 from pathlib import Path
 import time
@@ -64,9 +65,11 @@ from ..messages.vocabulary import angle_unit
 __all__ = [
     'Series',
     'Summary',
+    'Truncated',
     'UnreadMessagesWarning',
     'check_options',
     'convert_bag',
+    'iso_utc',
     'read_orientations',
 ]
 
@@ -147,6 +150,61 @@ class Series:
         return frame
 
 
+@dataclass(frozen=True)
+class Truncated:
+    """
+    What a damaged recording (a truncated mcap) gave: every complete, CRC-checked part.
+
+    ``messages``: messages of all topics recovered from the damaged files;
+    ``last_receive_ns``: the receive time of the last one (None if none);
+    ``files``/``problems``: the damaged files and what was wrong with each.
+    """
+
+    messages: int
+    last_receive_ns: Optional[int]
+    files: tuple[str, ...]
+    problems: tuple[str, ...]
+
+    @property
+    def up_to(self) -> str:
+        """Return the last receive time as ISO 8601 UTC, to the nanosecond ('' if none)."""
+        return '' if self.last_receive_ns is None else iso_utc(self.last_receive_ns)
+
+    def line(self) -> str:
+        """Return the one line the command prints on stderr."""
+        where = '; '.join(f'{f}: {p}' for f, p in zip(self.files, self.problems))
+        return f'truncated: {self.messages} messages recovered, up to {self.up_to or "none"} ({where})'
+
+    def record(self) -> dict[str, Any]:
+        """Return it as the fleet's manifest stores it (JSON)."""
+        return {
+            'messages_recovered': self.messages,
+            'up_to': self.up_to or None,
+            'last_receive_ns': self.last_receive_ns,
+            'files': list(self.files),
+            'problems': list(self.problems),
+        }
+
+
+def iso_utc(ns: int) -> str:
+    """Return nanoseconds since the epoch as ISO 8601 UTC: 2026-12-18T09:30:00.123456789Z."""
+    seconds, fraction = divmod(ns, NANOSECONDS_PER_SECOND)
+    moment = datetime.fromtimestamp(seconds, tz=timezone.utc)
+    return f'{moment:%Y-%m-%dT%H:%M:%S}.{fraction:09d}Z'
+
+
+def _truncated(truncations: Sequence[Any]) -> Optional[Truncated]:
+    if not truncations:
+        return None
+    times = [t.last_receive_ns for t in truncations if t.last_receive_ns is not None]
+    return Truncated(
+        sum(t.messages_recovered for t in truncations),
+        max(times) if times else None,
+        tuple(t.file for t in truncations),
+        tuple(t.problem for t in truncations),
+    )
+
+
 @dataclass
 class Summary:
     """
@@ -155,7 +213,11 @@ class Summary:
     ``not_converted``: topics left out of the default selection and topics
     whose messages could not (all) be read, each with its reason;
     ``notes``: what the command prints on stderr (a topic not read whole,
-    a choice to make, what the plot leaves out).
+    a choice to make, what the plot leaves out, what the storage reader
+    noticed); ``fast_messages``/``deserialized_messages``: messages decoded
+    from their bytes / deserialized by rosbags; ``rosbags_reason``: why
+    rosbags read the whole ROS 2 input ('' when the package's reader did, or
+    for ROS 1); ``truncated``: what a damaged recording gave (None when whole).
     """
 
     inputs: list[str]
@@ -170,6 +232,10 @@ class Summary:
     gimbal_locks: int = 0
     seconds: float = 0.0
     outputs: list[str] = field(default_factory=list)
+    fast_messages: int = 0
+    deserialized_messages: int = 0
+    rosbags_reason: str = ''
+    truncated: Optional[Truncated] = None
 
     def paragraph(self, options: Options) -> str:
         """Return the one-paragraph summary the command prints."""
@@ -207,6 +273,12 @@ class Summary:
             )
             + '.'
         )
+        text += (
+            f' Decoded {self.fast_messages} messages by the fast decoder, '
+            f'{self.deserialized_messages} by rosbags.'
+        )
+        if self.rosbags_reason:
+            text += f' Read by rosbags: {self.rosbags_reason}.'
         if self.not_converted:
             text += f' Not converted: {not_converted_text(self.not_converted)}.'
         if self.outputs:
@@ -334,9 +406,12 @@ def convert_bag(
         )
         summary.not_converted = [*selection.skipped, *unread]
         summary.notes = [
+            *reader.notes,
             *selection.notes,
             *(f'{item.topic}: {item.detail}' for item in unread),
         ]
+        summary.rosbags_reason = reader.rosbags_reason
+        summary.truncated = _truncated(reader.truncations)
         if not selection.sources and out_bag is not None:
             summary.notes.append(
                 'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
@@ -439,6 +514,7 @@ def _convert_chunks(
     want_axis_angle = any(output.needs.axis_angle for output in outputs)
     selected = {source.topic for source in sources}
     total = sum(c.msgcount for c in reader.connections if copy_all or c.topic in selected)
+    # (the storage reader has no count for a topic without one in the metadata: 0)
     converter = Converter(options)
     seen: dict[SeriesKey, str] = {}
     read: Counter[str] = Counter()
@@ -465,6 +541,8 @@ def _convert_chunks(
         if sinks.chunk is not None:
             sinks.chunk(converted)
         summary.messages_read += chunk.messages_read
+        summary.fast_messages += chunk.fast
+        summary.deserialized_messages += chunk.deserialized
         read.update(chunk.per_topic)
         if sinks.progress is not None:
             sinks.progress(summary.messages_read, total)

@@ -15,9 +15,9 @@
 """
 Reading bags in chunks: the selected topics' messages, decoded into series of raw rotations.
 
-A chunk's messages of a topic are decoded from their bytes (messages/batch.py)
-when its selection says so, else deserialized by rosbags and read through the
-field path.  A path with [*] gives one series per element: keyed by the
+A chunk is one Batch of the recording (bag/inputs.py); its messages of a
+topic are decoded from their bytes (messages/batch.py) when its selection
+says so, else deserialized by rosbags and read through the field path.  A path with [*] gives one series per element: keyed by the
 element's child_frame_id when it has one (TFMessage), else by its index; each
 row takes the element's own header when it has one, else the message's.
 Nothing here converts rotations.
@@ -32,12 +32,12 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
+from rosbags.serde import SerdeError
 
-from .inputs import describe_inputs
+from .inputs import describe_inputs, Recording
 from .selection import Skipped, TopicSource
-from .. import messages
+from .. import messages, storage
 from ..files.errors import BagError
 from ..messages import batch
 from ..messages.cdr import CdrError
@@ -93,16 +93,22 @@ class Rows:
 
 @dataclass
 class Chunk:
-    """What one read step gives: series rows, raw messages if copying, messages read per topic."""
+    """
+    What one read step gives: series rows, raw messages if copying, messages read per topic.
+
+    ``fast``/``deserialized``: messages decoded from the bytes / by rosbags.
+    """
 
     rows: list[Rows]
     raw: Optional[list[tuple[Connection, int, bytes]]]
     messages_read: int
     per_topic: dict[str, int] = field(default_factory=dict)
+    fast: int = 0
+    deserialized: int = 0
 
 
 def iter_chunks(
-    reader: AnyReader,
+    recording: Recording,
     paths: Sequence[Path],
     sources: Sequence[TopicSource],
     *,
@@ -110,70 +116,65 @@ def iter_chunks(
     chunk_messages: int = CHUNK_MESSAGES,
     covariance: bool = False,
 ) -> Iterator[Chunk]:
-    """Chunks of at most ``chunk_messages`` messages in receive-time order, decoded per series."""
+    """
+    Chunks of at most ``chunk_messages`` messages in receive-time order, decoded per series.
+
+    Each chunk is one Batch of the recording (storage reader or rosbags);
+    a topic whose source is ``fast`` is decoded from the bytes, any other
+    deserialized by rosbags per message.
+    """
     by_topic = {source.topic: source for source in sources}
-    connections = [conn for conn in reader.connections if copy_all or conn.topic in by_topic]
+    connections = [c for c in recording.connections if copy_all or c.topic in by_topic]
     where = describe_inputs(paths)
-    raw: Optional[list] = [] if copy_all else None
-    pending: dict[str, tuple[list[int], list[bytes], list[Connection]]] = {
-        topic: ([], [], []) for topic in by_topic
-    }
-    count = 0
-    # One reader: its own message stream (AnyReader's merge of several readers costs per message).
-    stream = reader.readers[0] if len(reader.readers) == 1 else reader
+    # Batch channel id -> position of its topic in ``sources`` (-1: copied only).
+    topic_number = {source.topic: n for n, source in enumerate(sources)}
+    ids = [recording.channel_id(c) for c in connections]
+    lookup = np.full(max(ids, default=0) + 1, -1, dtype=np.int64)
+    for connection, channel in zip(connections, ids):
+        lookup[channel] = topic_number.get(connection.topic, -1)
+    by_id = recording.by_id
     try:
-        for connection, timestamp, data in stream.messages(connections=connections):
-            bucket = pending.get(connection.topic)
-            if bucket is not None:
-                bucket[0].append(timestamp)
-                bucket[1].append(data)
-                bucket[2].append(connection)
-            if raw is not None:
-                raw.append((connection, timestamp, data))
-            count += 1
-            if count == chunk_messages:
-                yield Chunk(
-                    _decode_pending(reader, by_topic, pending, where, covariance),
-                    raw,
-                    count,
-                    _per_topic(pending, raw),
-                )
-                pending = {topic: ([], [], []) for topic in by_topic}
-                raw = [] if copy_all else None
-                count = 0
+        for packed in recording.batches(connections, chunk_messages):
+            numbers = lookup[packed.channel_ids]
+            chunk = Chunk([], None, len(packed))
+            for number, source in enumerate(sources):
+                at = np.flatnonzero(numbers == number)
+                if len(at):
+                    chunk.rows.extend(
+                        _decode_topic(recording, packed, at, source, where, covariance, chunk)
+                    )
+                    chunk.per_topic[source.topic] = len(at)
+            if copy_all:
+                chunk.raw = [
+                    (by_id[channel], receive, packed.message(i))
+                    for i, (channel, receive) in enumerate(
+                        zip(packed.channel_ids.tolist(), packed.receive_ns.tolist())
+                    )
+                ]
+                chunk.per_topic = dict(Counter(conn.topic for conn, _time, _data in chunk.raw))
+            yield chunk
     except BagError:
         raise
+    except storage.StorageError as exc:
+        raise BagError(exc.path, f'corrupt or truncated bag ({exc.problem})') from None
     except (
         Exception
-    ) as exc:  # a truncated or corrupt storage file fails in the middle of the stream
+    ) as exc:  # a truncated or corrupt storage file fails in the middle of the stream (rosbags)
         raise BagError(
             where, f'corrupt or truncated bag ({str(exc).strip() or type(exc).__name__})'
         ) from None
-    if count:
-        yield Chunk(
-            _decode_pending(reader, by_topic, pending, where, covariance),
-            raw,
-            count,
-            _per_topic(pending, raw),
-        )
-
-
-def _per_topic(pending: dict, raw: Optional[list]) -> dict[str, int]:
-    """Messages read per topic in a chunk: every topic when copying, else the converted ones."""
-    if raw is not None:
-        return dict(Counter(connection.topic for connection, _time, _data in raw))
-    return {topic: len(bucket[0]) for topic, bucket in pending.items() if bucket[0]}
 
 
 def unread_topics(
-    reader: AnyReader, paths: Sequence[Path], read: Mapping[str, int], topics: Iterable[str]
+    recording: Recording, paths: Sequence[Path], read: Mapping[str, int], topics: Iterable[str]
 ) -> list[Skipped]:
     """
     Find topics of which fewer messages came than the bag counts (a metadata.yaml that lies).
 
     rosbags yields no message of a topic whose type, serialization format or
     QoS in a bag folder's metadata.yaml differ from its storage file's; such
-    a topic would silently be missing.
+    a topic would silently be missing.  Topics the storage reader has no
+    count of are not checked (it says where counts and storage disagree).
     """
     advice = (
         ": the bag folder's metadata.yaml does not describe the topic as its storage file does "
@@ -183,7 +184,7 @@ def unread_topics(
     )
     expected: dict[str, int] = {}
     types: dict[str, str] = {}
-    for connection in reader.connections:
+    for connection in recording.connections:
         expected[connection.topic] = expected.get(connection.topic, 0) + connection.msgcount
         types.setdefault(connection.topic, connection.msgtype)
     unread = []
@@ -201,33 +202,32 @@ def unread_topics(
     return unread
 
 
-def _decode_pending(
-    reader: AnyReader,
-    by_topic: dict[str, TopicSource],
-    pending: dict,
+def _decode_topic(
+    recording: Recording,
+    packed: storage.Batch,
+    at: np.ndarray,
+    source: TopicSource,
     where: str,
     covariance: bool,
+    chunk: Chunk,
 ) -> list[Rows]:
-    rows: list[Rows] = []
-    for topic, (timestamps, datas, connections) in pending.items():
-        if not datas:
-            continue
-        source = by_topic[topic]
-        receive = np.array(timestamps, dtype=np.int64)
-        want_covariance = covariance and source.covariance is not None
-        try:
-            if source.fast:
-                decoded = batch.decode(datas, source.type_name, source.path_text, want_covariance)
-            else:
-                msgs = [
-                    reader.deserialize(data, connection.msgtype)
-                    for data, connection in zip(datas, connections)
-                ]
-                decoded = decode_messages(msgs, source, want_covariance)
-        except (CdrError, AnyReaderError, AttributeError, TypeError, ValueError) as exc:
-            raise BagError(where, f'topic {topic!r}: corrupt message ({exc})') from None
-        rows.extend(split_series(source, receive, decoded))
-    return rows
+    """Decode one topic's messages of a Batch (positions ``at``); count them per path."""
+    receive = packed.receive_ns[at]
+    want_covariance = covariance and source.covariance is not None
+    datas = [packed.message(i) for i in at.tolist()]
+    try:
+        if source.fast:
+            decoded = batch.decode(datas, source.type_name, source.path_text, want_covariance)
+            chunk.fast += len(at)
+        else:
+            by_id = recording.by_id
+            types = [by_id[c].msgtype for c in packed.channel_ids[at].tolist()]
+            msgs = [recording.deserialize(data, msgtype) for data, msgtype in zip(datas, types)]
+            decoded = decode_messages(msgs, source, want_covariance)
+            chunk.deserialized += len(at)
+    except (CdrError, SerdeError, AttributeError, TypeError, ValueError) as exc:
+        raise BagError(where, f'topic {source.topic!r}: corrupt message ({exc})') from None
+    return split_series(source, receive, decoded)
 
 
 def split_series(

@@ -32,10 +32,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional
 
-from rosbags.highlevel import AnyReader
-
 from .definitions import reference_typestore
-from .inputs import describe_inputs, topic_types
+from .inputs import describe_inputs, Recording, topic_types
 from .. import messages
 from ..files.errors import BagError, Named, ParameterError
 from ..messages import batch
@@ -74,6 +72,7 @@ __all__ = [
 # Why a topic of the bag is not converted (Skipped.reason), as the summary says it.
 NO_DEFINITION = 'no message definition (neither in the bag nor in ROS 2 Jazzy)'
 NO_ORIENTATION = 'no orientation'
+CDR = 'cdr'  # the serialization format that messages/batch.py reads
 VECTOR_ONLY = 'a vector: convert it with --vector-input rotation_vector|euler'
 SEVERAL_ORIENTATIONS = 'several orientations: choose one with --field'
 
@@ -162,7 +161,7 @@ class MissingDefinition(FieldPathError):
         self.type_name = type_name
 
 
-def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
+def _lister(reader: Recording) -> Callable[[str], list[tuple[str, str, bool]]]:
     """Return the typestore's field lister; a missing definition raises MissingDefinition."""
     inner = typestore_field_lister(reader.typestore)
 
@@ -175,14 +174,19 @@ def _lister(reader: AnyReader) -> Callable[[str], list[tuple[str, str, bool]]]:
     return list_fields
 
 
-def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
+def _fast_decodable(reader: Recording, topic: str, type_name: str, path: str) -> bool:
     """
-    Whether messages/batch.py reads (type, path) from the bytes.
+    Whether messages/batch.py reads (type, path) of a topic from the bytes.
 
-    It does when it has a decoder for the pair and the bag's definition of the
-    type is Jazzy's (CDR, same hash).
+    It does when it has a decoder for the pair, every connection of the topic
+    is serialized as CDR, and the bag's definition of the type is Jazzy's
+    (same hash).
     """
     if not reader.is2 or not batch.has_fast_decoder(type_name, path):
+        return False
+    if any(
+        c.ext.serialization_format != CDR for c in reader.connections if c.topic == topic
+    ):
         return False
     try:
         return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(
@@ -192,19 +196,19 @@ def _fast_decodable(reader: AnyReader, type_name: str, path: str) -> bool:
         return False
 
 
-def _source(reader: AnyReader, topic: str, rotation: RotationSource) -> TopicSource:
+def _source(reader: Recording, topic: str, rotation: RotationSource) -> TopicSource:
     return TopicSource(
         topic,
         rotation.type_name,
         rotation.kind,
         rotation.path,
-        _fast_decodable(reader, rotation.type_name, rotation.path_text),
+        _fast_decodable(reader, topic, rotation.type_name, rotation.path_text),
         rotation.covariance,
     )
 
 
 def select_topics(
-    reader: AnyReader,
+    reader: Recording,
     paths: Sequence[Path],
     topics: Optional[Sequence[str]],
     vector_input: Optional[str],
@@ -216,8 +220,9 @@ def select_topics(
 
     The default selection is every topic whose type has exactly one orientation.
 
-    Asked-for topics that do not exist, carry no orientation or carry several
-    (without --field) are a BagError; in the default selection, the others are
+    Asked-for topics that do not exist, carry no orientation, carry several
+    (without --field) or cannot be deserialized (Recording.unreadable: a
+    service event, a definition that does not parse) are a BagError; in the default selection, the others are
     left out and listed in ``skipped`` with the reason (several orientations
     also with a note naming the paths).  No topic to convert is a BagError
     unless ``allow_none`` (the output bag is then a copy).
@@ -230,6 +235,12 @@ def select_topics(
     selection = Selection([], [], [])
     for topic in candidates:
         asked = bool(topics) or topic in fields
+        unreadable = reader.unreadable.get(topic)
+        if unreadable is not None:
+            if asked:
+                raise BagError(where, f'topic {topic!r} ({types[topic]}) is not read: {unreadable}')
+            selection.skipped.append(Skipped(topic, types[topic], unreadable))
+            continue
         try:
             rotation = rotation_source(
                 messages.canonical_type_name(types[topic]), lister, fields.get(topic)

@@ -196,6 +196,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     progress.finish()
     for note in summary.notes:
         print(f'{PROG}: note: {note}', file=sys.stderr)
+    if summary.truncated is not None:
+        print(f'{PROG}: {summary.truncated.line()}', file=sys.stderr)
     if not args.quiet:
         print(summary.paragraph(options))
     return EXIT_OK

@@ -17,7 +17,8 @@ One bag of a fleet, converted where a Dask worker runs it: the task, its options
 
 ``convert_one`` converts one recording with the bag tool's pipeline
 (convert_bag: the same series, values and columns as the ``bag`` command)
-into one partition file per series, then records the bag in the manifest.
+into one partition file per series, then records the bag in the manifest
+(with ``truncated``: what a damaged recording gave, or null).
 Every failure of the bag (corrupt, unreadable, a missing topic) is its
 result, never an exception: the other bags go on.
 """
@@ -249,6 +250,8 @@ def convert_one(job: BagJob) -> BagResult:
             notes.append(f'not converted: {not_converted_text(summary.not_converted)}')
         if compare_note:
             notes.append(compare_note)
+        if summary.truncated is not None:
+            notes.append(summary.truncated.line())
         partitions = parts.manifest()
         record = bag_record(job, files)
         record.update(
@@ -258,6 +261,7 @@ def convert_one(job: BagJob) -> BagResult:
             rejected=summary.rejected,
             gimbal_locks=summary.gimbal_locks,
             notes=notes,
+            truncated=None if summary.truncated is None else summary.truncated.record(),
         )
         write_record(out, record)
     except BagError as exc:
