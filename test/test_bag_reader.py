@@ -23,7 +23,6 @@ CSV and Parquet, the same bytes as the rosbags reader
 """
 
 from datetime import datetime, timezone
-import json
 from pathlib import Path
 import shutil
 import sqlite3
@@ -46,6 +45,7 @@ import pyarrow.parquet as pq
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
+from rotation_converter.fleet.dataset import records
 
 JAZZY = REALBAGS.parent / 'realbags-jazzy'
 READER_VARIABLE = 'ROTATION_CONVERTER_READER'
@@ -239,15 +239,19 @@ def test_a_truncated_mcap_is_recorded_in_the_fleet_manifest(tmp_path):
     out = tmp_path / 'ds'
     result = run_cli('fleet', fleet, '--out', out, '--jobs', '1')
     assert result.returncode == 0, result.stderr
-    truncated = json.loads((out / '_manifest' / f'{bag.name}.json').read_text())
+    by_input = {Path(record['input']).name: record for record in records(out)}
+    truncated = by_input[bag.name]
     rows = truncated['partitions'][0]['rows']
     record = truncated['truncated']
     assert record['messages_recovered'] == rows == truncated['messages'] > 10_000
     assert record['up_to'] == iso(record['last_receive_ns'])
     assert record['last_receive_ns'] == BASE_NS + (rows - 1) * 1_000_000
     assert record['files'] == [str(next(bag.glob('*.mcap')))]
-    assert json.loads((out / '_manifest' / f'{whole.name}.json').read_text())['truncated'] is None
-    assert f'truncated: {rows} messages recovered' in result.stdout + result.stderr
+    assert by_input[whole.name]['truncated'] is None
+    assert any(
+        note.startswith(f'truncated: {rows} messages recovered, up to {record["up_to"]} (')
+        for note in truncated['notes']
+    )
 
 
 # ---- a split folder without metadata.yaml -----------------------------------------------------
@@ -362,3 +366,38 @@ def test_generated_bags_read_the_same_as_with_rosbags(tmp_path, monkeypatch, cas
     )
     fast, deserialized = paragraph_counts(mine.stdout)
     assert fast == int(mine.stdout.split('Read ')[1].split()[0]) and deserialized == 0
+
+
+@pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
+def test_a_definition_that_does_not_parse_costs_its_topic_only(tmp_path, storage):
+    bag = tmp_path / 'odd'
+    raws = imu_raws(40)
+    with Writer(bag, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        good = writer.add_connection('/imu', IMU, typestore=STORE)
+        broken = writer.add_connection(
+            '/broken', 'odd_msgs/msg/Broken', msgdef='float64[[ nonsense\n', rihs01='RIHS01_00'
+        )
+        text, _ = STORE.generate_msgdef(IMU, ros_version=2)
+        lying = writer.add_connection(  # a real definition with another type's hash
+            '/lying', 'odd_msgs/msg/Lying', msgdef=text.replace(IMU, 'odd_msgs/msg/Lying'),
+            rihs01=STORE.hash_rihs01('geometry_msgs/msg/Pose'),
+        )
+        for i, raw in enumerate(raws):
+            for conn in (good, broken, lying):
+                writer.write(conn, BASE_NS + i, raw)
+    out = tmp_path / 'copy'
+    result = run_bag(bag, '--csv', tmp_path / 'x.csv', '--out-bag', out)
+    assert result.returncode == 0, result.stderr
+    assert len(read_csv(tmp_path / 'x.csv')) == 40 and result.stderr == ''
+    assert (
+        'a message definition that does not parse (--out-bag copies it): /broken' in result.stdout
+    )
+    assert (
+        'a message definition that does not match its hash (--out-bag copies it): /lying'
+        in result.stdout
+    )
+    with Reader(out) as reader:
+        copied = {}
+        for conn, _t, data in reader.messages():
+            copied.setdefault(conn.topic, []).append(bytes(data))
+    assert copied['/broken'] == copied['/lying'] == raws

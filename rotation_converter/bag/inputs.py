@@ -212,12 +212,23 @@ class _TolerantReader(AnyReader):
         self.connections = [c for reader in self.readers for c in reader.connections]
 
 
-def _open_rosbags(paths: Sequence[Path], reason: str) -> Recording:
+def _rosbags_reader(paths: Sequence[Path]) -> AnyReader:
     reader = _TolerantReader(list(paths), default_typestore=reference_typestore())
+    reader.open()
+    return reader
+
+
+def _open_rosbags(paths: Sequence[Path], reason: str) -> Recording:
     try:
-        reader.open()
+        reader = _rosbags_reader(paths)
     except Exception as exc:  # rosbags raises many types (AnyReaderError, sqlite3, OSError, ...)
-        raise BagError(describe_inputs(paths), _bag_problem(exc)) from None
+        problem = _bag_problem(exc)
+        for path in paths if len(paths) > 1 else ():  # name the one that fails alone, if any
+            try:
+                _rosbags_reader([path]).close()
+            except Exception as alone:
+                raise BagError(str(path), _bag_problem(alone)) from None
+        raise BagError(describe_inputs(paths), problem) from None
     try:
         return Recording(paths, reader.connections, reader.is2, reader=reader, rosbags_reason=reason)
     except BaseException:

@@ -396,11 +396,16 @@ def convert_bag(
         for output in outputs:
             output.finish()
         publish_all([output.target for output in outputs])
+        summary.truncated = _truncated(reader.truncations)
+        # A truncated recording holds fewer messages than its metadata counts: the truncation
+        # line says how many came.
         unread = unread_topics(
             reader,
             paths,
             read,
-            [c.topic for c in reader.connections]
+            []
+            if summary.truncated is not None
+            else [c.topic for c in reader.connections]
             if copy_all
             else {source.topic for source in selection.sources},
         )
@@ -411,7 +416,6 @@ def convert_bag(
             *(f'{item.topic}: {item.detail}' for item in unread),
         ]
         summary.rosbags_reason = reader.rosbags_reason
-        summary.truncated = _truncated(reader.truncations)
         if not selection.sources and out_bag is not None:
             summary.notes.append(
                 'no topic carries an orientation (a geometry_msgs/Quaternion field, or '
