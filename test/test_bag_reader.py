@@ -35,12 +35,10 @@ from bag_helpers import (
     REALBAGS,
     run_bag,
     STORE,
-    T,
     tree_hashes,
     write_bag,
 )
 from fleet_helpers import quaternions, run_cli
-import numpy as np
 import pyarrow.parquet as pq
 import pytest
 from rosbags.highlevel import AnyReader
@@ -156,7 +154,7 @@ def test_asking_for_a_service_event_topic_is_one_line(tmp_path):
 
 
 def wal_bag(tmp_path, total=3500, in_wal=500):
-    """A bag folder copied while its recorder ran: the last ``in_wal`` messages only in -wal."""
+    """Return a bag folder copied while its recorder ran: the last ``in_wal`` messages in -wal."""
     raws = imu_raws(total)
     live = write_imu_bag(tmp_path / 'live', 'sqlite3', raws[: total - in_wal])
     db3 = next(live.glob('*.db3'))
@@ -196,7 +194,7 @@ def test_a_wal_is_read_through_a_copy_and_said(tmp_path):
 
 
 def cut_mcap(tmp_path, total=20_000, fraction=0.7):
-    """An mcap bag folder whose storage file ends at ``fraction`` (no summary, no footer)."""
+    """Return an mcap bag folder whose storage file ends at ``fraction`` (no summary, footer)."""
     bag = write_imu_bag(tmp_path / 'killed', 'mcap', imu_raws(total))
     data = next(bag.glob('*.mcap'))
     whole = data.read_bytes()
@@ -324,7 +322,7 @@ def generated_cases(tmp_path):
 
     cases = {}
     for storage in ('sqlite3', 'mcap'):
-        cases[f'{storage}'] = write_bag(tmp_path / f'plain_{storage}', storage, ros2_messages(300, 1))
+        cases[storage] = write_bag(tmp_path / f'plain_{storage}', storage, ros2_messages(300, 1))
         for mode in (CompressionMode.FILE, CompressionMode.MESSAGE):
             path = tmp_path / f'{mode.name.lower()}_{storage}'
             cases[f'{storage} {mode.name.lower()} compression'] = write_imu_bag(

@@ -64,13 +64,13 @@ from rosbags.typesys.store import Typestore
 from ruamel.yaml import YAML
 
 from .conversion import Converted, Options
-from .inputs import Recording
 from .definitions import (
     AXIS_ANGLE_STAMPED_TYPE,
     EULER_WITH_COVARIANCE_STAMPED_TYPE,
     output_typestore,
     VECTOR3_STAMPED_TYPE,
 )
+from .inputs import Recording
 from .outputs import Needs, RawMessages
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 from .. import core, messages

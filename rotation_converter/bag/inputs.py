@@ -182,7 +182,11 @@ def _packed(channel: list[int], times: list[int], datas: list[bytes]) -> storage
     np.cumsum(lengths[:-1], out=offsets[1:])
     buffer = np.frombuffer(b''.join(datas), dtype=np.uint8)
     return storage.Batch(
-        np.array(channel, dtype=np.int64), np.array(times, dtype=np.int64), buffer, offsets, lengths
+        np.array(channel, dtype=np.int64),
+        np.array(times, dtype=np.int64),
+        buffer,
+        offsets,
+        lengths,
     )
 
 
@@ -193,7 +197,9 @@ def _connection(channel: storage.Channel, bag: storage.StorageBag) -> Connection
         id=channel.id,
         topic=channel.topic,
         msgtype=channel.msgtype,
-        msgdef=MessageDefinition(fmt, channel.schema if fmt != MessageDefinitionFormat.NONE else ''),
+        msgdef=MessageDefinition(
+            fmt, channel.schema if fmt != MessageDefinitionFormat.NONE else ''
+        ),
         digest=channel.type_description_hash,
         msgcount=channel.message_count or 0,
         ext=ConnectionExtRosbag2(
@@ -204,7 +210,7 @@ def _connection(channel: storage.Channel, bag: storage.StorageBag) -> Connection
 
 
 class _TolerantReader(AnyReader):
-    """rosbags' AnyReader that leaves the types to bag_typestore (one bad definition, one topic)."""
+    """rosbags' AnyReader leaving the types to bag_typestore (one bad definition, one topic)."""
 
     def _open(self) -> None:
         for reader in self.readers:
@@ -230,7 +236,9 @@ def _open_rosbags(paths: Sequence[Path], reason: str) -> Recording:
                 raise BagError(str(path), _bag_problem(alone)) from None
         raise BagError(describe_inputs(paths), problem) from None
     try:
-        return Recording(paths, reader.connections, reader.is2, reader=reader, rosbags_reason=reason)
+        return Recording(
+            paths, reader.connections, reader.is2, reader=reader, rosbags_reason=reason
+        )
     except BaseException:
         reader.close()
         raise

@@ -173,7 +173,8 @@ class Truncated:
     def line(self) -> str:
         """Return the one line the command prints on stderr."""
         where = '; '.join(f'{f}: {p}' for f, p in zip(self.files, self.problems))
-        return f'truncated: {self.messages} messages recovered, up to {self.up_to or "none"} ({where})'
+        up_to = self.up_to or 'none'
+        return f'truncated: {self.messages} messages recovered, up to {up_to} ({where})'
 
     def record(self) -> dict[str, Any]:
         """Return it as the fleet's manifest stores it (JSON)."""

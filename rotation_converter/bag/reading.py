@@ -17,9 +17,10 @@ Reading bags in chunks: the selected topics' messages, decoded into series of ra
 
 A chunk is one Batch of the recording (bag/inputs.py); its messages of a
 topic are decoded from their bytes (messages/batch.py) when its selection
-says so, else deserialized by rosbags and read through the field path.  A path with [*] gives one series per element: keyed by the
-element's child_frame_id when it has one (TFMessage), else by its index; each
-row takes the element's own header when it has one, else the message's.
+says so, else deserialized by rosbags and read through the field path.  A
+path with [*] gives one series per element: keyed by the element's
+child_frame_id when it has one (TFMessage), else by its index; each row takes
+the element's own header when it has one, else the message's.
 Nothing here converts rotations.
 """
 

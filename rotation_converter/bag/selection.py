@@ -222,10 +222,11 @@ def select_topics(
 
     Asked-for topics that do not exist, carry no orientation, carry several
     (without --field) or cannot be deserialized (Recording.unreadable: a
-    service event, a definition that does not parse) are a BagError; in the default selection, the others are
-    left out and listed in ``skipped`` with the reason (several orientations
-    also with a note naming the paths).  No topic to convert is a BagError
-    unless ``allow_none`` (the output bag is then a copy).
+    service event, a definition that does not parse) are a BagError; in the
+    default selection, the others are left out and listed in ``skipped`` with
+    the reason (several orientations also with a note naming the paths).  No
+    topic to convert is a BagError unless ``allow_none`` (the output bag is
+    then a copy).
     """
     types = topic_types(reader)
     where = describe_inputs(paths)
@@ -238,7 +239,9 @@ def select_topics(
         unreadable = reader.unreadable.get(topic)
         if unreadable is not None:
             if asked:
-                raise BagError(where, f'topic {topic!r} ({types[topic]}) is not read: {unreadable}')
+                raise BagError(
+                    where, f'topic {topic!r} ({types[topic]}) is not read: {unreadable}'
+                )
             selection.skipped.append(Skipped(topic, types[topic], unreadable))
             continue
         try:
