@@ -23,22 +23,10 @@ names. ``StorageError`` (one line naming the file) for what cannot be read, ``Un
 what this reader does not handle but rosbags might.
 """
 
-from collections.abc import Sequence
-from pathlib import Path
-
 from rotation_converter.storage.model import (
     Batch, Channel, StorageBag, StorageError, Truncation, Unsupported
 )
+from rotation_converter.storage.rosbag2 import open_bag
 
 __all__ = ['Batch', 'Channel', 'StorageBag', 'StorageError', 'Truncation', 'Unsupported',
            'open_bag']
-
-
-def open_bag(paths: Sequence[Path]) -> StorageBag:
-    """
-    Open ``paths`` read as ONE recording (like rosbags' AnyReader over them).
-
-    Raises StorageError / Unsupported; never writes to the inputs.
-    """
-    paths = [Path(p) for p in paths]
-    raise Unsupported(paths[0] if paths else '', 'the storage reader reads nothing yet')
