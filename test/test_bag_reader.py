@@ -23,6 +23,7 @@ CSV and Parquet, the same bytes as the rosbags reader
 """
 
 from datetime import datetime, timezone
+import io
 from pathlib import Path
 import shutil
 import sqlite3
@@ -67,17 +68,19 @@ def imu_raws(count, seed=0):
 
 def write_imu_bag(path, storage, raws, *, first=0, compression=None, topic='/imu'):
     """Write a ROS 2 bag of the Imu messages ``raws`` (receive times from ``first``)."""
-    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
-        if compression is not None:
-            writer.set_compression(compression, CompressionFormat.ZSTD)
-        conn = writer.add_connection(topic, IMU, typestore=STORE)
-        for i, raw in enumerate(raws):
-            writer.write(conn, BASE_NS + (first + i) * 1_000_000, raw)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()])
+    if compression is not None:
+        writer.set_compression(compression, CompressionFormat.ZSTD)
+    writer.open()
+    conn = writer.add_connection(topic, IMU, typestore=STORE)
+    for i, raw in enumerate(raws):
+        writer.write(conn, BASE_NS + (first + i) * 1_000_000, raw)
+    writer.close()
     return path
 
 
 def converted(tmp_path, monkeypatch, inputs, name, *args, rosbags=False):
-    """Run the command with --csv and --parquet; return (result, CSV bytes, Parquet table)."""
+    """Run the command with --csv and --parquet; return (result, CSV bytes, Parquet bytes)."""
     csv, parquet = tmp_path / f'{name}.csv', tmp_path / f'{name}.parquet'
     if rosbags:
         monkeypatch.setenv(READER_VARIABLE, 'rosbags')
@@ -86,7 +89,7 @@ def converted(tmp_path, monkeypatch, inputs, name, *args, rosbags=False):
     result = run_bag(*inputs, '--csv', csv, '--parquet', parquet, *args)
     monkeypatch.delenv(READER_VARIABLE, raising=False)
     assert result.returncode == 0, result.stderr
-    return result, csv.read_bytes(), pq.read_table(parquet)
+    return result, csv.read_bytes(), parquet.read_bytes()
 
 
 def assert_same_as_rosbags(tmp_path, monkeypatch, bag, *args, rosbags_inputs=None):
@@ -103,8 +106,8 @@ def assert_same_as_rosbags(tmp_path, monkeypatch, bag, *args, rosbags_inputs=Non
     assert 'Read by rosbags' not in mine.stdout
     assert f'Read by rosbags: {READER_VARIABLE}=rosbags' in theirs.stdout
     assert csv == csv_r
-    assert table.equals(table_r)
-    assert table.num_rows > 0
+    assert table == table_r  # the Parquet files, byte for byte
+    assert pq.read_metadata(io.BytesIO(table)).num_rows > 0
     return mine, csv
 
 
