@@ -52,7 +52,7 @@ REALBAGS = require_realbags()
 
 # id -> path in REALBAGS.  gazebo_tutorials' metadata.yaml names a storage file that is not there:
 # its .db3 is given.  The talker folders' metadata.yaml QoS differ from their storage files', so
-# rosbags yields none of their messages (reported); given as storage files, they read whole.
+# rosbags yields none of their messages; the package's storage reader reads them whole.
 BAGS = {
     'husky': 'robot_localization/test1.bag',
     'jackal': 'robot_localization/test2.bag',
@@ -65,6 +65,7 @@ BAGS = {
     'talker_sqlite3_file': 'rosbag2/talker_sqlite3/talker.db3',
 }
 HUMBLE = ('walker_bot', 'roomba', 'gazebo_tutorials')
+TALKER_FOLDERS = ('talker_mcap', 'talker_sqlite3')
 # Where the orientation is, per type (independent of the package's introspection).
 ORIENTATION = {
     'sensor_msgs/msg/Imu': lambda m: [(None, m.header, m.orientation)],
@@ -193,6 +194,9 @@ def run(request, tmp_path_factory):
     path = REALBAGS / BAGS[request.param]
     out = tmp_path_factory.mktemp(request.param)
     ref = reference(path)
+    if request.param in TALKER_FOLDERS:  # the messages as the storage file holds them
+        whole = reference(next(p for p in path.iterdir() if p.suffix != '.yaml'))
+        ref = Reference(ref.connections, whole.raw, whole.series, ref.is2, whole.unreadable)
     before = tree_hashes(*_bag_files(path))
     out_bag = out / ('converted' + ('' if ref.is2 else '.bag'))
     result = run_bag(
@@ -350,11 +354,15 @@ def _count(path, topic):
         return sum(c.msgcount for c in reader.connections if c.topic == topic)
 
 
-def test_talker_folders_report_the_messages_rosbags_cannot_read():
-    """Check that rosbags yields no message of the talker folders (metadata QoS differ)."""
-    for name in ('talker_mcap', 'talker_sqlite3'):
+def test_talker_folders_are_read_whole_where_rosbags_yields_nothing(tmp_path):
+    """Check that rosbags yields no message of the talker folders (metadata QoS differ); we do."""
+    for name in TALKER_FOLDERS:
         path = REALBAGS / BAGS[name]
         assert _count(path, '/topic') == 10 and not reference(path).raw
+        result = run_bag(path, '--out-bag', tmp_path / name)
+        assert result.returncode == 0 and 'could not be read' not in result.stderr, result.stderr
+        assert 'Read 20 messages' in result.stdout
+        assert sum(map(len, reference(tmp_path / name).raw.values())) == 20
         result = run_bag(path, '--topics', '/topic', '--vector-input', 'euler')
         one_line_error(result, '/topic', 'carries no orientation')
 
@@ -386,7 +394,9 @@ def test_writing_over_or_into_a_real_bag_is_refused(tmp_path):
 @pytest.mark.parametrize(
     'wrong_type', ['geometry_msgs/msg/PoseStamped', 'made_up_msgs/msg/Nothing']
 )
-def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wrong_type):
+def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(
+    tmp_path, monkeypatch, wrong_type
+):
     bag = tmp_path / 'walker'
     shutil.copytree(REALBAGS / BAGS['walker_bot'], bag)
     for path in bag.iterdir():
@@ -396,7 +406,20 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wr
     imu = '        name: /imu\n        type: sensor_msgs/msg/Imu\n'
     assert text.count(imu) == 1
     metadata.write_text(text.replace(imu, f'        name: /imu\n        type: {wrong_type}\n'))
+    # The storage reader reads /imu as its storage file has it, and says that metadata.yaml differs.
     result = run_bag(bag, '--csv', tmp_path / 'x.csv', '--out-bag', tmp_path / 'copy')
+    assert result.returncode == 0, result.stderr
+    notes = result.stderr.splitlines()
+    assert notes == [
+        'rotation_converter bag: note: metadata.yaml counts 4016 messages of /imu, '
+        'the storage holds 0'
+    ]
+    rows = read_csv(tmp_path / 'x.csv')
+    assert sum(r['topic'] == '/imu' for r in rows) == 4016 and '/odom' in {r['topic'] for r in rows}
+    assert len(read_orientations(bag)['/imu'].values) == 4016
+    # rosbags yields no /imu message: reported, never a silently partial CSV.
+    monkeypatch.setenv('ROTATION_CONVERTER_READER', 'rosbags')
+    result = run_bag(bag, '--csv', tmp_path / 'y.csv', '--out-bag', tmp_path / 'copy2')
     assert result.returncode == 0, result.stderr
     notes = [
         line
@@ -406,7 +429,7 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(tmp_path, wr
     assert len(notes) == 1 and '4016 of 4016' in notes[0] and 'could not be read' in notes[0]
     assert 'give the storage file' in notes[0]
     assert 'messages that could not be read: /imu (4016 of 4016' in result.stdout
-    topics = {r['topic'] for r in read_csv(tmp_path / 'x.csv')}
+    topics = {r['topic'] for r in read_csv(tmp_path / 'y.csv')}
     assert '/imu' not in topics and '/odom' in topics
     if wrong_type in _store().fielddefs:  # a known type: selected, read, and none of it came
         with pytest.warns(UnreadMessagesWarning, match='/imu: 4016 of 4016'):

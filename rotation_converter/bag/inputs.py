@@ -58,6 +58,7 @@ __all__ = [
 # tests compare the storage reader with).
 READER_VARIABLE = 'ROTATION_CONVERTER_READER'
 ROSBAGS = 'rosbags'
+RIHS01_PREFIX = 'RIHS01_'
 ROS1_SUFFIX = '.bag'
 SCHEMA_FORMATS = {'ros2msg': MessageDefinitionFormat.MSG, 'ros2idl': MessageDefinitionFormat.IDL}
 STORAGE_READER = 'storage'
@@ -193,6 +194,7 @@ def _packed(channel: list[int], times: list[int], datas: list[bytes]) -> storage
 def _connection(channel: storage.Channel, bag: storage.StorageBag) -> Connection:
     """Return a storage channel as rosbags describes a connection (what --out-bag copies)."""
     fmt = SCHEMA_FORMATS.get(channel.schema_encoding, MessageDefinitionFormat.NONE)
+    digest = channel.type_description_hash
     return Connection(
         id=channel.id,
         topic=channel.topic,
@@ -200,7 +202,8 @@ def _connection(channel: storage.Channel, bag: storage.StorageBag) -> Connection
         msgdef=MessageDefinition(
             fmt, channel.schema if fmt != MessageDefinitionFormat.NONE else ''
         ),
-        digest=channel.type_description_hash,
+        # only a RIHS01 hash is one (rosbag2's test bags store placeholders such as 'hash1')
+        digest=digest if digest.startswith(RIHS01_PREFIX) else '',
         msgcount=channel.message_count or 0,
         ext=ConnectionExtRosbag2(
             channel.serialization_format, parse_qos(channel.offered_qos_profiles or [])

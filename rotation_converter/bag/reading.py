@@ -132,7 +132,12 @@ def iter_chunks(
     ids = [recording.channel_id(c) for c in connections]
     lookup = np.full(max(ids, default=0) + 1, -1, dtype=np.int64)
     for connection, channel in zip(connections, ids):
-        lookup[channel] = topic_number.get(connection.topic, -1)
+        number = topic_number.get(connection.topic, -1)
+        # A connection of the topic with another type (a metadata.yaml that lies) is not decoded
+        # as the selected type: copied only, and unread_topics reports its messages.
+        type_name = messages.canonical_type_name(connection.msgtype)
+        if number >= 0 and type_name == sources[number].type_name:
+            lookup[channel] = number
     by_id = recording.by_id
     try:
         for packed in recording.batches(connections, chunk_messages):
