@@ -47,7 +47,7 @@ import time
 from typing import Optional
 
 import numpy as np
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 OUT = Path(__file__).resolve().parent / 'out'
@@ -69,8 +69,12 @@ with Reader(sys.argv[1]) as reader:
 """
 
 
-def generate(path: Path, messages: int, storage: str) -> None:
-    """Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message."""
+def generate(path: Path, messages: int, storage: str, zstd_chunks: bool = False) -> None:
+    """
+    Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message.
+
+    ``zstd_chunks``: an mcap whose chunks are zstd-compressed (rosbag2's storage compression).
+    """
     store = get_typestore(Stores.ROS2_JAZZY)
     t = store.types
     rng = np.random.default_rng(0)
@@ -100,7 +104,10 @@ def generate(path: Path, messages: int, storage: str) -> None:
     ]
     period_ns = 1_000_000_000 // RATE_HZ
     stamp = struct.Struct('<iI')
-    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()])
+    if zstd_chunks:
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    with writer:
         conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=store)
         for i in range(messages):
             ns = BASE_SEC * 1_000_000_000 + i * period_ns

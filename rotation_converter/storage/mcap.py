@@ -119,7 +119,7 @@ class _Reader:
 def decompress(compression: str, data, size: int) -> bytes:
     """One chunk's records, decompressed (ValueError when they do not decompress to ``size``)."""
     if compression == '':
-        raw = bytes(data)
+        raw = data
     elif compression == 'zstd':
         import zstandard  # noqa: I001 (imported when a zstd chunk comes)
 
@@ -259,10 +259,10 @@ class McapFile:
         summary = self._footer_summary()
         if summary is not None:
             self._read_summary(*summary)
+            self._add_channels()
         if not self.chunks or not self.channels:
             self._walk()
-        for key, schema_id, topic, encoding, metadata in self._pending_channels:
-            self._add_channel(key, schema_id, topic, encoding, metadata)
+            self._add_channels()
         if not self.channels:
             raise self._error(self.problem or 'mcap file with no channel')
 
@@ -333,11 +333,13 @@ class McapFile:
         except ValueError as exc:
             raise self._error(f'mcap {exc}') from None
 
-    def _add_channel(self, key, schema_id, topic, encoding, metadata) -> None:
-        name, schema_encoding, text = self._schemas.get(schema_id, ('', '', ''))
-        if key not in self.channels:
-            self.channels[key] = McapChannel(key, topic, encoding, name, schema_encoding, text,
-                                             metadata)
+    def _add_channels(self) -> None:
+        for key, schema_id, topic, encoding, metadata in self._pending_channels:
+            name, schema_encoding, text = self._schemas.get(schema_id, ('', '', ''))
+            if key not in self.channels:
+                self.channels[key] = McapChannel(key, topic, encoding, name, schema_encoding,
+                                                 text, metadata)
+        self._pending_channels = []
 
     def _walk(self) -> None:
         """
