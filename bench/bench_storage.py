@@ -18,7 +18,8 @@ Benchmark the storage reader against rosbags' raw reader: the floor of reading a
 This is not a test. On generated Imu bags (sqlite3, mcap, mcap with zstd chunks), in alternating
 rounds (the order swaps every round), times (a) rosbags' ``Reader.messages()`` over every
 message (raw bytes, nothing deserialized) and (b) ``open_bag`` plus every batch of the storage
-reader; prints every round, the medians and their ratio.
+reader; prints every round, the medians of wall and CPU time (CPU time is steadier on a
+shared machine) and their ratios.
 
     python bench/bench_storage.py --messages 500000 --rounds 5
 """
@@ -67,9 +68,9 @@ def main() -> int:
     parser.add_argument('--rounds', type=int, default=5)
     parser.add_argument('--kinds', nargs='+', default=list(KINDS), choices=list(KINDS))
     args = parser.parse_args()
-    print('| bag | rosbags Reader.messages() s (median) | open_bag + batches s (median) | '
-          'ratio |')
-    print('| --- | --- | --- | --- |')
+    print('| bag | rosbags Reader.messages() s | open_bag + batches s | ratio | '
+          'CPU s rosbags | CPU s storage | CPU ratio |')
+    print('| --- | --- | --- | --- | --- | --- | --- |')
     rows = []
     for kind in args.kinds:
         storage, zstd = KINDS[kind]
@@ -77,18 +78,23 @@ def main() -> int:
         if not (bag / 'metadata.yaml').exists():
             generate(bag, args.messages, storage, zstd_chunks=zstd)
         times: dict[str, list[float]] = {'rosbags': [], 'storage': []}
+        cpu: dict[str, list[float]] = {'rosbags': [], 'storage': []}
         jobs = [('rosbags', rosbags_alone), ('storage', storage_reader)]
         for number in range(args.rounds):
             order = jobs if number % 2 == 0 else jobs[::-1]
             for name, job in order:
-                started = time.perf_counter()
+                started, cpu_started = time.perf_counter(), time.process_time()
                 count = job(bag)
                 times[name].append(time.perf_counter() - started)
+                cpu[name].append(time.process_time() - cpu_started)
                 assert count == args.messages, (name, count)
-            print(f'  {kind} round {number + 1}: rosbags {times["rosbags"][-1]:.3f} s, '
-                  f'storage {times["storage"][-1]:.3f} s', file=sys.stderr)
+            print(f'  {kind} round {number + 1}: rosbags {times["rosbags"][-1]:.3f} s '
+                  f'(CPU {cpu["rosbags"][-1]:.3f} s), storage {times["storage"][-1]:.3f} s '
+                  f'(CPU {cpu["storage"][-1]:.3f} s)', file=sys.stderr)
         a, b = statistics.median(times['rosbags']), statistics.median(times['storage'])
-        rows.append(f'| {kind} {args.messages} | {a:.3f} | {b:.3f} | {a / b:.1f}x |')
+        c, d = statistics.median(cpu['rosbags']), statistics.median(cpu['storage'])
+        rows.append(f'| {kind} {args.messages} | {a:.3f} | {b:.3f} | {a / b:.1f}x | {c:.3f} | '
+                    f'{d:.3f} | {c / d:.1f}x |')
         print(rows[-1])
     return 0
 

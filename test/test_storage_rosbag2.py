@@ -24,17 +24,23 @@ import heapq
 import os
 from pathlib import Path
 import shutil
+import subprocess
+import sys
 import tempfile
+import textwrap
 
 from bag_helpers import (
     header, imu, listing, require_realbags, STORE, tree_hashes, write_bag
 )
+from conftest import REPO_ROOT
 import pytest
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rotation_converter.storage import open_bag, StorageError, Unsupported
 from rotation_converter.storage.rosbag2 import storage_files
 from ruamel.yaml import YAML
-from storage_helpers import read_all, REALBAGS_JAZZY, rosbags_connections, rosbags_messages
+from storage_helpers import (
+    McapTopic, read_all, REALBAGS_JAZZY, rosbags_connections, rosbags_messages, write_mcap
+)
 
 IMU = 'sensor_msgs/msg/Imu'
 FOLDERS = ['walker_bot/bag_list', 'roomba/rosbag_recording', 'rosbag2/talker_mcap',
@@ -310,3 +316,53 @@ def test_batches_can_be_read_twice_and_the_bag_closes_its_copies(tmp_path):
         assert copies
     assert len(first) == 100 and second == first[::2]
     assert all(not p.exists() for p in copies)
+
+
+# ---- ROS-free at run time --------------------------------------------------------------------
+
+# What test_layers.py blocks for the ROS-free layers.
+BLOCKED = ('rclpy', 'rosbags', 'pyarrow', 'geometry_msgs', 'sensor_msgs', 'std_msgs')
+
+STORAGE_READ = textwrap.dedent("""
+    import sys
+
+    blocked = set(sys.argv[1].split(','))
+
+    class Block:
+        def find_spec(self, name, path=None, target=None):
+            if name.split('.')[0] in blocked:
+                raise ModuleNotFoundError(f'{name} is blocked by this test', name=name)
+
+    sys.meta_path.insert(0, Block())
+    from pathlib import Path
+    from rotation_converter.storage import open_bag
+    counts = []
+    for path in sys.argv[2:]:
+        with open_bag([Path(path)]) as bag:
+            counts.append(sum(len(b) for b in bag.batches([c.id for c in bag.channels])))
+    loaded = sorted(m for m in sys.modules if m.split('.')[0] in blocked)
+    assert not loaded, loaded
+    print(*counts)
+""")
+
+
+def test_the_storage_reader_reads_bags_without_ros_rosbags_or_pyarrow(tmp_path):
+    """Not only its imports: reading mcap (zstd, lz4) and sqlite3 bags loads none of them."""
+    topics = [McapTopic('/imu', 'sensor_msgs/msg/Imu')]
+    chunks = [[(0, t, b'\x00\x01\x00\x00' + bytes(8)) for t in range(s, s + 50)]
+              for s in range(0, 200, 50)]
+    paths = []
+    for compression in ('zstd', 'lz4'):
+        paths.append(tmp_path / f'{compression}.mcap')
+        write_mcap(paths[-1], topics, chunks, compression)
+    paths.append(write_bag(tmp_path / 'db3', 'sqlite3', [
+        ('/imu', 'sensor_msgs/msg/Imu', t, imu(header(0, t, 'f'), (0.0, 0.0, 0.0, 1.0)))
+        for t in range(30)]))
+    env = dict(os.environ)
+    env['PYTHONPATH'] = os.pathsep.join(filter(None, [REPO_ROOT, env.get('PYTHONPATH')]))
+    result = subprocess.run(
+        [sys.executable, '-c', STORAGE_READ, ','.join(BLOCKED), *map(str, paths)],
+        env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.split() == ['200', '200', '30']
