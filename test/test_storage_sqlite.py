@@ -17,6 +17,7 @@ The storage reader on sqlite3 storage files (.db3): rosbags' order, a write-ahea
 
 SQLite is the reference: what rosbags' raw Reader gives, and where a write-ahead log holds
 messages that rosbags (which opens the file immutable) does not see, what SQLite itself sees.
+Every test runs through both ways to SQLite: apsw and the standard library's sqlite3.
 """
 
 from pathlib import Path
@@ -24,12 +25,28 @@ import shutil
 import sqlite3
 import tempfile
 
-from bag_helpers import header, imu, listing, STORE, tree_hashes, write_bag
+from bag_helpers import header, imu, listing, require_realbags, STORE, tree_hashes, write_bag
 import pytest
+from rotation_converter.storage import sqlite as storage_sqlite
 from rotation_converter.storage import StorageError
-from storage_helpers import read_all, rosbags_messages
+from storage_helpers import read_all, REALBAGS_JAZZY, rosbags_messages
 
 IMU = 'sensor_msgs/msg/Imu'
+
+
+@pytest.fixture(autouse=True, params=['apsw', 'sqlite3'])
+def backend(request, monkeypatch):
+    """Run the test through apsw, then through the standard library's sqlite3."""
+    monkeypatch.setattr(storage_sqlite, 'BACKEND', request.param)
+    return request.param
+
+
+def test_every_real_db3_reads_as_rosbags_reads_it(backend):
+    files = sorted(require_realbags().rglob('*.db3')) + sorted(REALBAGS_JAZZY.rglob('*.db3'))
+    assert len(files) >= 5
+    for db in files:
+        _, got, _ = read_all([db], max_messages=500)
+        assert got == rosbags_messages(db) and got, db
 
 
 def _imu_messages(count, topics=('/imu',), start=1_000_000_000):

@@ -555,8 +555,12 @@ class McapSource:
             for c in self.mcap.channels.values()
         ]
 
-    def read(self, wanted: set, truncations: list) -> Iterator[Batch]:
-        """Yield the messages of the ``wanted`` channels; a damaged file adds a truncation."""
+    def read(self, wanted: set, truncations: list, size: int = 65536) -> Iterator[Batch]:
+        """
+        Yield the messages of the ``wanted`` channels; a damaged file adds a truncation.
+
+        Batches are a chunk's messages (``size`` is not used: a chunk is read whole anyway).
+        """
         found: list = []
         yield from read_messages(self.mcap, set(wanted), found)
         for recovered, latest, problem in found:

@@ -296,7 +296,7 @@ class Recording(StorageBag):
         wanted = {int(c) for c in channel_ids}
         self.truncations.clear()
         read = dict.fromkeys(wanted, 0)
-        streams = [self._read(i, wanted, read) for i in range(len(self._sources))]
+        streams = [self._read(i, wanted, read, max_messages) for i in range(len(self._sources))]
         joined = merge(streams) if self._merged else chain.from_iterable(streams)
         yield from rebatch(joined, max_messages)
         notes = list(self.notes)
@@ -309,7 +309,7 @@ class Recording(StorageBag):
                     notes.append(note)
         self.notes = tuple(notes)
 
-    def _read(self, index: int, wanted: set, read: dict) -> Iterator[Batch]:
+    def _read(self, index: int, wanted: set, read: dict, size: int) -> Iterator[Batch]:
         mapping = self._maps[index]
         local = {lid for lid, gid in mapping.items() if gid in wanted}
         if not local:
@@ -317,7 +317,7 @@ class Recording(StorageBag):
         table = np.full(max(mapping) + 1, -1, dtype=np.int64)
         for lid, gid in mapping.items():
             table[lid] = gid
-        for batch in self._sources[index].read(local, self.truncations):
+        for batch in self._sources[index].read(local, self.truncations, size):
             ids = table[batch.channel_ids]
             found, counts = np.unique(ids, return_counts=True)
             for cid, count in zip(found.tolist(), counts.tolist()):

@@ -20,9 +20,14 @@ immutable database ignores one); with a ``-wal`` beside it, the database and its
 into a temporary folder and the copy opened, so that SQLite reads what the log holds.
 Messages come as rosbags' reader gives them: ``ORDER BY timestamp``, messages of equal time in
 their row order.
+
+SQLite is reached through ``apsw`` where it is installed (rosbags depends on it; it hands rows to
+Python faster than the standard library's ``sqlite3``), else through ``sqlite3``: both run the
+same queries. ``BACKEND`` names the one in use.
 """
 
 from collections.abc import Iterator
+from itertools import islice
 from pathlib import Path
 import shutil
 import sqlite3
@@ -35,8 +40,22 @@ import numpy as np
 from rotation_converter.storage.batching import make_batch
 from rotation_converter.storage.model import Batch, Channel, StorageError
 
-# Rows fetched from SQLite at a time (a batch is put together from these).
-FETCH = 8192
+try:
+    import apsw
+except ImportError:  # pragma: no cover (rosbags brings it; the standard library does the same)
+    apsw = None
+
+BACKEND = 'apsw' if apsw is not None else 'sqlite3'
+ERRORS = (sqlite3.Error,) + ((apsw.Error,) if apsw is not None else ())
+
+
+def _connect(target: str, uri: bool):
+    """Connect to ``target`` (a read-only ``file:`` URI when ``uri``) through BACKEND."""
+    if BACKEND == 'apsw':
+        flags = (apsw.SQLITE_OPEN_READONLY | apsw.SQLITE_OPEN_URI) if uri else (
+            apsw.SQLITE_OPEN_READWRITE)
+        return apsw.Connection(target, flags=flags)
+    return sqlite3.connect(target, uri=uri, check_same_thread=False)
 
 
 def _uri(path: Path, query: str) -> str:
@@ -61,17 +80,16 @@ class SqliteFile:
             if wal.exists():
                 self.connection = self._open_copy(wal)
             else:
-                self.connection = sqlite3.connect(_uri(self.path, 'mode=ro&immutable=1'),
-                                                  uri=True, check_same_thread=False)
+                self.connection = _connect(_uri(self.path, 'mode=ro&immutable=1'), uri=True)
             self.channels = self._read_channels()
-        except sqlite3.Error as exc:
+        except ERRORS as exc:
             self.close()
             raise StorageError(self.path, f'not a readable sqlite3 bag ({exc})') from None
         except BaseException:
             self.close()
             raise
 
-    def _open_copy(self, wal: Path) -> sqlite3.Connection:
+    def _open_copy(self, wal: Path):
         self._copy = tempfile.TemporaryDirectory(prefix='rotation_converter_db3_')
         copy = Path(self._copy.name) / self.path.name
         try:
@@ -84,7 +102,7 @@ class SqliteFile:
                                f'({exc.strerror or exc})') from None
         self.note = (f'read {self.path} with its write-ahead log ({wal.name}) through a '
                      'temporary copy')
-        return sqlite3.connect(str(copy), check_same_thread=False)
+        return _connect(str(copy), uri=False)
 
     def close(self) -> None:
         connection = getattr(self, 'connection', None)
@@ -120,23 +138,23 @@ class SqliteFile:
                                     profiles or '', hashed or defined_hash, None))
         return channels
 
-    def read(self, wanted: set, truncations: list) -> Iterator[Batch]:
+    def read(self, wanted: set, truncations: list, size: int = 65536) -> Iterator[Batch]:
         """Yield the messages of the ``wanted`` topic ids, ``ORDER BY timestamp, id``."""
-        del truncations  # SQLite reads what is committed; damage is an sqlite3.Error
+        del truncations  # SQLite reads what is committed; damage is an SQLite error
         ids = sorted(int(i) for i in wanted)
         if not ids:
             return
         cur = self.connection.cursor()
         try:
-            cur.execute(
+            rows = cur.execute(
                 'SELECT topic_id, timestamp, data FROM messages '
                 f'WHERE topic_id IN ({",".join("?" * len(ids))}) ORDER BY timestamp, id', ids)
             while True:
-                rows = cur.fetchmany(FETCH)
-                if not rows:
+                page = list(islice(rows, size))
+                if not page:
                     return
-                yield _pack(rows)
-        except sqlite3.Error as exc:
+                yield _pack(page)
+        except ERRORS as exc:
             raise StorageError(self.path, f'sqlite3 bag cannot be read ({exc})') from None
         finally:
             cur.close()
