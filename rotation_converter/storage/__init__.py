@@ -18,9 +18,10 @@ A reader of rosbag2 recordings (sqlite3 and mcap storage) into packed batches of
 ``open_bag(paths)`` opens a bag folder, or storage files given as one recording, and returns a
 ``StorageBag``: its ``channels`` and ``batches(channel_ids)`` of raw serialized messages with
 their receive times (int64 ns). ROS-free and rosbags-free: numpy, the standard library,
-``zstandard``, ``lz4`` and ``ruamel.yaml`` only. Nothing here knows message types beyond their
-names. ``StorageError`` (one line naming the file) for what cannot be read, ``Unsupported`` for
-what this reader does not handle but rosbags might.
+``zstandard``, ``lz4``, ``ruamel.yaml``, and ``apsw`` where installed (else ``sqlite3``) only.
+Nothing here knows message types beyond their names. ``StorageError`` (one line naming the
+file) for what cannot be read, ``Unsupported`` for what this reader does not handle but rosbags
+might.
 """
 
 from rotation_converter.storage.model import (

@@ -45,6 +45,7 @@ MAGIC = b'\x89MCAP0\r\n'
 OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 1, 2, 3, 4, 5, 6
 OP_MESSAGE_INDEX, OP_CHUNK_INDEX, OP_STATISTICS, OP_DATA_END = 7, 8, 11, 15
 FOOTER_SIZE = 1 + 8 + 20 + len(MAGIC)
+COMPRESSIONS = ('', 'zstd', 'lz4')
 MESSAGE_HEADER = 2 + 4 + 8 + 8  # channel id, sequence, log time, publish time
 # A chunk whose selected messages fill less than this share of it is copied compactly, so a
 # batch does not keep the other topics' bytes.
@@ -322,6 +323,10 @@ class McapFile:
                 index = read.take(read.u32())
                 offsets = dict(struct.iter_unpack('<HQ', index)) if len(index) % 10 == 0 else {}
                 index_length = read.u64()
+                compression = read.string()
+                if compression not in COMPRESSIONS:
+                    raise Unsupported(self.path, f'mcap chunk compression {compression!r} is '
+                                      'not read here')
                 self.chunks.append(ChunkRef(start_time, end_time, offset, length,
                                             frozenset(offsets),
                                             _indexed_count(offsets, offset + length,
