@@ -21,10 +21,8 @@ pyarrow made unimportable; and no module imports from a layer above its own.
 
 import ast
 import os
-import subprocess
-import sys
-import textwrap
 
+from blocked_imports import run_blocked
 from conftest import REPO_ROOT
 import pytest
 
@@ -115,24 +113,14 @@ def _ros_free(name):
     return not name.startswith(NOT_ROS_FREE) and name != 'rotation_converter.__main__'
 
 
-BLOCKER = textwrap.dedent("""
+# The child's own lines: import every module named.
+IMPORT_ALL = """
     import importlib
-    import sys
 
-    blocked = set(sys.argv[1].split(','))
-
-    class Block:
-        def find_spec(self, name, path=None, target=None):
-            if name.split('.')[0] in blocked:
-                raise ModuleNotFoundError(f'{name} is blocked by this test', name=name)
-
-    sys.meta_path.insert(0, Block())
     for name in sys.argv[2:]:
         importlib.import_module(name)
-    loaded = sorted(m for m in sys.modules if m.split('.')[0] in blocked)
-    assert not loaded, loaded
     print('OK', len(sys.argv) - 2)
-""")
+"""
 
 
 @pytest.mark.parametrize('blocked, names', [
@@ -141,11 +129,6 @@ BLOCKER = textwrap.dedent("""
 ], ids=['ros-free', 'ros-free-with-pyarrow'])
 def test_ros_free_modules_import_without_ros_rosbags_or_pyarrow(blocked, names):
     assert len(names) > 10 or names == list(NEEDS_PYARROW)
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join(filter(None, [REPO_ROOT, env.get('PYTHONPATH')]))
-    result = subprocess.run(
-        [sys.executable, '-c', BLOCKER, ','.join(blocked), *names],
-        env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=120,
-    )
+    result = run_blocked(IMPORT_ALL, blocked, *names)
     assert result.returncode == 0, result.stdout + result.stderr
     assert result.stdout.split() == ['OK', str(len(names))]

@@ -24,15 +24,12 @@ import heapq
 import os
 from pathlib import Path
 import shutil
-import subprocess
-import sys
 import tempfile
-import textwrap
 
 from bag_helpers import (
     header, imu, listing, require_realbags, STORE, tree_hashes, write_bag
 )
-from conftest import REPO_ROOT
+from blocked_imports import run_blocked
 import pytest
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rotation_converter.storage import open_bag, StorageError, Unsupported
@@ -72,7 +69,10 @@ def test_the_lists_name_every_real_bag():
                 found.add(prefix + relative)
             found.update(prefix + os.path.join(relative, n) for n in names
                          if n.endswith(('.db3', '.mcap', '.bag')))
-    assert found == set(FOLDERS + FILES + ROS1)
+    listed = set(FOLDERS + FILES + ROS1)
+    if not (REALBAGS_JAZZY / 'README.md').is_file():
+        listed = {name for name in listed if not name.startswith('jazzy/')}
+    assert found == listed
 
 
 def _channels(bag):
@@ -323,27 +323,16 @@ def test_batches_can_be_read_twice_and_the_bag_closes_its_copies(tmp_path):
 # What test_layers.py blocks for the ROS-free layers.
 BLOCKED = ('rclpy', 'rosbags', 'pyarrow', 'geometry_msgs', 'sensor_msgs', 'std_msgs')
 
-STORAGE_READ = textwrap.dedent("""
-    import sys
-
-    blocked = set(sys.argv[1].split(','))
-
-    class Block:
-        def find_spec(self, name, path=None, target=None):
-            if name.split('.')[0] in blocked:
-                raise ModuleNotFoundError(f'{name} is blocked by this test', name=name)
-
-    sys.meta_path.insert(0, Block())
+STORAGE_READ = """
     from pathlib import Path
     from rotation_converter.storage import open_bag
+
     counts = []
     for path in sys.argv[2:]:
         with open_bag([Path(path)]) as bag:
             counts.append(sum(len(b) for b in bag.batches([c.id for c in bag.channels])))
-    loaded = sorted(m for m in sys.modules if m.split('.')[0] in blocked)
-    assert not loaded, loaded
     print(*counts)
-""")
+"""
 
 
 def test_the_storage_reader_reads_bags_without_ros_rosbags_or_pyarrow(tmp_path):
@@ -358,11 +347,6 @@ def test_the_storage_reader_reads_bags_without_ros_rosbags_or_pyarrow(tmp_path):
     paths.append(write_bag(tmp_path / 'db3', 'sqlite3', [
         ('/imu', 'sensor_msgs/msg/Imu', t, imu(header(0, t, 'f'), (0.0, 0.0, 0.0, 1.0)))
         for t in range(30)]))
-    env = dict(os.environ)
-    env['PYTHONPATH'] = os.pathsep.join(filter(None, [REPO_ROOT, env.get('PYTHONPATH')]))
-    result = subprocess.run(
-        [sys.executable, '-c', STORAGE_READ, ','.join(BLOCKED), *map(str, paths)],
-        env=env, cwd=REPO_ROOT, capture_output=True, text=True, timeout=120,
-    )
+    result = run_blocked(STORAGE_READ, BLOCKED, *map(str, paths))
     assert result.returncode == 0, result.stdout + result.stderr
     assert result.stdout.split() == ['200', '200', '30']

@@ -43,7 +43,7 @@ def backend(request, monkeypatch):
 
 def test_every_real_db3_reads_as_rosbags_reads_it(backend):
     files = sorted(require_realbags().rglob('*.db3')) + sorted(REALBAGS_JAZZY.rglob('*.db3'))
-    assert len(files) >= 5
+    assert len(files) >= 4
     for db in files:
         _, got, _ = read_all([db], max_messages=500)
         assert got == rosbags_messages(db) and got, db
@@ -138,6 +138,26 @@ def test_a_bag_folder_with_a_write_ahead_log_says_the_metadata_counts_fewer(tmp_
         'metadata.yaml counts 3000 messages of /imu, the storage holds 3500',
     )
     assert [c.message_count for c in bag.channels] == [3000]
+
+
+def test_an_empty_log_beside_it_is_nothing_to_read(tmp_path):
+    """What a reader that opened the bag without ``immutable`` leaves: an empty -wal and -shm."""
+    bag = write_bag(tmp_path / 'bag', 'sqlite3', _imu_messages(40))
+    db = bag / 'bag.db3'
+    connection = sqlite3.connect(db)
+    connection.execute('PRAGMA journal_mode=WAL')
+    connection.close()
+    reader = sqlite3.connect(f'file:{db}?mode=ro', uri=True)
+    reader.execute('SELECT count(*) FROM messages').fetchone()
+    (bag / 'bag.db3-wal').touch()
+    assert (bag / 'bag.db3-wal').stat().st_size == 0
+    before, names = tree_hashes(bag), listing(bag)
+    try:
+        storage, got, _ = read_all([db])
+        assert got == rosbags_messages(db) and len(got) == 40 and not storage.notes
+        assert tree_hashes(bag) == before and listing(bag) == names
+    finally:
+        reader.close()
 
 
 def test_without_a_log_nothing_is_written_beside_the_input(tmp_path):

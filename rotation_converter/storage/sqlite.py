@@ -15,8 +15,8 @@
 """
 One rosbag2 sqlite3 storage file (.db3) read into packed batches, through SQLite itself.
 
-Opened read-only and never written: ``immutable=1`` when no write-ahead log is beside it (an
-immutable database ignores one); with a ``-wal`` beside it, the database and its log are copied
+Opened read-only and never written: ``immutable=1`` when no write-ahead log (or an empty one) is
+beside it (an immutable database ignores one); with a ``-wal`` beside it, the database and its log are copied
 into a temporary folder and the copy opened, so that SQLite reads what the log holds.
 Messages come as rosbags' reader gives them: ``ORDER BY timestamp``, messages of equal time in
 their row order.
@@ -77,7 +77,7 @@ class SqliteFile:
         self._copy: Optional[tempfile.TemporaryDirectory] = None
         wal = Path(f'{self.path}-wal')
         try:
-            if wal.exists():
+            if wal.exists() and wal.stat().st_size > 0:  # an empty log holds nothing
                 self.connection = self._open_copy(wal)
             else:
                 self.connection = _connect(_uri(self.path, 'mode=ro&immutable=1'), uri=True)
