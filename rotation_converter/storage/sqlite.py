@@ -15,9 +15,10 @@
 """
 One rosbag2 sqlite3 storage file (.db3) read into packed batches, through SQLite itself.
 
-Opened read-only and never written: ``immutable=1`` when no write-ahead log (or an empty one) is
-beside it (an immutable database ignores one); with a ``-wal`` beside it, the database and its log are copied
-into a temporary folder and the copy opened, so that SQLite reads what the log holds.
+Opened read-only and never written: ``immutable=1`` when no write-ahead log (or an empty one)
+is beside it (an immutable database ignores one); with a ``-wal`` beside it, the database and
+its log are copied into a temporary folder and the copy opened, so that SQLite reads what the
+log holds.
 Messages come as rosbags' reader gives them: ``ORDER BY timestamp``, messages of equal time in
 their row order.
 
