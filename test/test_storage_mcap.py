@@ -20,9 +20,13 @@ with what the test wrote where rosbags refuses it (a truncated or corrupt file).
 """
 
 from pathlib import Path
+import random
+import struct
 
+import numpy as np
 import pytest
 from rotation_converter.storage import StorageError, Unsupported
+from rotation_converter.storage.mcap import scan_messages
 from storage_helpers import McapTopic, read_all, rosbags_messages, write_mcap
 
 TOPICS = [McapTopic('/imu', 'sensor_msgs/msg/Imu'),
@@ -187,3 +191,42 @@ def test_an_unknown_chunk_compression_is_unsupported(tmp_path):
     path.write_bytes(data)
     with pytest.raises(Unsupported, match='brot'):
         read_all([Path(path)])
+
+
+@pytest.mark.parametrize('kind', ['same', 'alternating', 'random', 'runs', 'adversarial'])
+def test_the_record_scan_finds_what_a_record_by_record_walk_finds(kind):
+    """The vectorized scan against the plain walk, on record streams of every shape."""
+    rng = random.Random(kind)
+    for _ in range(40):
+        length, parts, messages, others, at = rng.randint(22, 60), [], [], [], 0
+        for i in range(rng.randint(0, 600)):
+            if rng.random() < 0.03:
+                op, body = rng.choice([0x03, 0x04, 0x07]), bytes(rng.randint(0, 30))
+                others.append((op, at, len(body)))
+            else:
+                op = 0x05
+                size = {'same': length, 'alternating': length + 3 * (i % 2),
+                        'random': rng.randint(22, 80),
+                        'runs': length if (i // 50) % 2 else rng.randint(22, 80),
+                        'adversarial': length}[kind]
+                body = bytes(rng.randrange(256) for _ in range(size))
+                if kind == 'adversarial':
+                    # A body that holds what a record of this length starts with, where the
+                    # next record would start if this one were shorter.
+                    fake = b'\x05' + struct.pack('<Q', length)
+                    body = (body[:5] + fake + body[14:])[:size]
+                messages.append(at)
+            record = bytes([op]) + struct.pack('<Q', len(body)) + body
+            parts.append(record)
+            at += len(record)
+        buf = b''.join(parts)
+        positions, found, problem = scan_messages(buf, np.frombuffer(buf, dtype=np.uint8))
+        assert positions.tolist() == messages and found == others and problem is None
+
+
+def test_the_record_scan_says_where_records_stop_fitting():
+    record = b'\x05' + struct.pack('<Q', 30) + bytes(30)
+    buf = record * 3 + b'\x05' + struct.pack('<Q', 100) + bytes(10)
+    positions, _, problem = scan_messages(buf, np.frombuffer(buf, dtype=np.uint8))
+    assert positions.tolist() == [0, 39, 78]
+    assert problem == 'a record (opcode 0x05) of 100 bytes runs past the end of the records'

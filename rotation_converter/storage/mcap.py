@@ -150,33 +150,45 @@ def scan_messages(buf: bytes, arr: np.ndarray) -> tuple[np.ndarray, list, Option
     ``(opcode, position, body length)`` and a problem (None when the records fill ``buf``
     exactly). A run of records of equal length is checked in one vectorized step: record k of a
     run starting at p sits at p + k * (9 + length) exactly when records 0..k-1 have that length.
+    Where runs are short (lengths that keep changing), records are stepped through one by one
+    for a while.
     """
     end = len(buf)
     runs: list = []
+    singles: list = []
     others: list = []
     pos = 0
     window = 64
+    one_by_one = 0
     unpack = _U64.unpack_from
+    problem = None
     while pos < end:
         if end - pos < 9:
-            return _joined(runs), others, f'{end - pos} stray bytes at the end of the records'
+            problem = f'{end - pos} stray bytes at the end of the records'
+            break
         op = buf[pos]
         length = unpack(buf, pos + 1)[0]
         step = 9 + length
         if pos + step > end:
-            return _joined(runs), others, (
-                f'a record (opcode 0x{op:02x}) of {length} bytes runs past the end of the records')
+            problem = (f'a record (opcode 0x{op:02x}) of {length} bytes runs past the end of '
+                       'the records')
+            break
         if op != OP_MESSAGE:
             others.append((op, pos, length))
             pos += step
             continue
         if length < MESSAGE_HEADER:
-            return _joined(runs), others, f'a message record of {length} bytes is too short'
+            problem = f'a message record of {length} bytes is too short'
+            break
         count = min((end - pos) // step, window)
-        if count < 4:
-            runs.append(np.array([pos], dtype=np.int64))
+        if one_by_one or count < 4:
+            singles.append(pos)
             pos += step
+            one_by_one = max(0, one_by_one - 1)
             continue
+        if singles:
+            runs.append(np.array(singles, dtype=np.int64))
+            singles = []
         starts = pos + step * np.arange(count, dtype=np.int64)
         same = arr[starts] == OP_MESSAGE
         fields = arr[starts[:, None] + np.arange(1, 9)]
@@ -185,7 +197,11 @@ def scan_messages(buf: bytes, arr: np.ndarray) -> tuple[np.ndarray, list, Option
         runs.append(starts[:good])
         pos += step * good
         window = window * 2 if good == count else 64
-    return _joined(runs), others, None
+        if good < 16:
+            one_by_one = 256
+    if singles:
+        runs.append(np.array(singles, dtype=np.int64))
+    return _joined(runs), others, problem
 
 
 def _joined(runs: list) -> np.ndarray:
