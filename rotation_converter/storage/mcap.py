@@ -105,9 +105,6 @@ class _Reader:
     def string(self) -> str:
         return bytes(self.take(self.u32())).decode('utf-8', errors='replace')
 
-    def blob(self) -> bytes:
-        return bytes(self.take(self.u32()))
-
     def string_map(self) -> dict:
         sub = _Reader(self.take(self.u32()), self.where)
         out = {}
@@ -371,8 +368,7 @@ class McapFile:
         """
         self.chunks = []
         f = self.file
-        pos = end = self.data_start
-        end = self.size
+        pos, end = self.data_start, self.size
         f.seek(pos)
         while True:
             head = f.read(9)
