@@ -45,6 +45,7 @@ MAGIC = b'\x89MCAP0\r\n'
 OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 1, 2, 3, 4, 5, 6
 OP_MESSAGE_INDEX, OP_CHUNK_INDEX, OP_STATISTICS, OP_DATA_END = 7, 8, 11, 15
 FOOTER_SIZE = 1 + 8 + 20 + len(MAGIC)
+COMPRESSIONS = ('', 'zstd', 'lz4')
 MESSAGE_HEADER = 2 + 4 + 8 + 8  # channel id, sequence, log time, publish time
 # A chunk whose selected messages fill less than this share of it is copied compactly, so a
 # batch does not keep the other topics' bytes.
@@ -104,9 +105,6 @@ class _Reader:
     def string(self) -> str:
         return bytes(self.take(self.u32())).decode('utf-8', errors='replace')
 
-    def blob(self) -> bytes:
-        return bytes(self.take(self.u32()))
-
     def string_map(self) -> dict:
         sub = _Reader(self.take(self.u32()), self.where)
         out = {}
@@ -119,7 +117,7 @@ class _Reader:
 def decompress(compression: str, data, size: int) -> bytes:
     """One chunk's records, decompressed (ValueError when they do not decompress to ``size``)."""
     if compression == '':
-        raw = bytes(data)
+        raw = data
     elif compression == 'zstd':
         import zstandard  # noqa: I001 (imported when a zstd chunk comes)
 
@@ -149,33 +147,45 @@ def scan_messages(buf: bytes, arr: np.ndarray) -> tuple[np.ndarray, list, Option
     ``(opcode, position, body length)`` and a problem (None when the records fill ``buf``
     exactly). A run of records of equal length is checked in one vectorized step: record k of a
     run starting at p sits at p + k * (9 + length) exactly when records 0..k-1 have that length.
+    Where runs are short (lengths that keep changing), records are stepped through one by one
+    for a while.
     """
     end = len(buf)
     runs: list = []
+    singles: list = []
     others: list = []
     pos = 0
     window = 64
+    one_by_one = 0
     unpack = _U64.unpack_from
+    problem = None
     while pos < end:
         if end - pos < 9:
-            return _joined(runs), others, f'{end - pos} stray bytes at the end of the records'
+            problem = f'{end - pos} stray bytes at the end of the records'
+            break
         op = buf[pos]
         length = unpack(buf, pos + 1)[0]
         step = 9 + length
         if pos + step > end:
-            return _joined(runs), others, (
-                f'a record (opcode 0x{op:02x}) of {length} bytes runs past the end of the records')
+            problem = (f'a record (opcode 0x{op:02x}) of {length} bytes runs past the end of '
+                       'the records')
+            break
         if op != OP_MESSAGE:
             others.append((op, pos, length))
             pos += step
             continue
         if length < MESSAGE_HEADER:
-            return _joined(runs), others, f'a message record of {length} bytes is too short'
+            problem = f'a message record of {length} bytes is too short'
+            break
         count = min((end - pos) // step, window)
-        if count < 4:
-            runs.append(np.array([pos], dtype=np.int64))
+        if one_by_one or count < 4:
+            singles.append(pos)
             pos += step
+            one_by_one = max(0, one_by_one - 1)
             continue
+        if singles:
+            runs.append(np.array(singles, dtype=np.int64))
+            singles = []
         starts = pos + step * np.arange(count, dtype=np.int64)
         same = arr[starts] == OP_MESSAGE
         fields = arr[starts[:, None] + np.arange(1, 9)]
@@ -184,7 +194,11 @@ def scan_messages(buf: bytes, arr: np.ndarray) -> tuple[np.ndarray, list, Option
         runs.append(starts[:good])
         pos += step * good
         window = window * 2 if good == count else 64
-    return _joined(runs), others, None
+        if good < 16:
+            one_by_one = 256
+    if singles:
+        runs.append(np.array(singles, dtype=np.int64))
+    return _joined(runs), others, problem
 
 
 def _joined(runs: list) -> np.ndarray:
@@ -259,10 +273,10 @@ class McapFile:
         summary = self._footer_summary()
         if summary is not None:
             self._read_summary(*summary)
+            self._add_channels()
         if not self.chunks or not self.channels:
             self._walk()
-        for key, schema_id, topic, encoding, metadata in self._pending_channels:
-            self._add_channel(key, schema_id, topic, encoding, metadata)
+            self._add_channels()
         if not self.channels:
             raise self._error(self.problem or 'mcap file with no channel')
 
@@ -322,6 +336,10 @@ class McapFile:
                 index = read.take(read.u32())
                 offsets = dict(struct.iter_unpack('<HQ', index)) if len(index) % 10 == 0 else {}
                 index_length = read.u64()
+                compression = read.string()
+                if compression not in COMPRESSIONS:
+                    raise Unsupported(self.path, f'mcap chunk compression {compression!r} is '
+                                      'not read here')
                 self.chunks.append(ChunkRef(start_time, end_time, offset, length,
                                             frozenset(offsets),
                                             _indexed_count(offsets, offset + length,
@@ -333,11 +351,13 @@ class McapFile:
         except ValueError as exc:
             raise self._error(f'mcap {exc}') from None
 
-    def _add_channel(self, key, schema_id, topic, encoding, metadata) -> None:
-        name, schema_encoding, text = self._schemas.get(schema_id, ('', '', ''))
-        if key not in self.channels:
-            self.channels[key] = McapChannel(key, topic, encoding, name, schema_encoding, text,
-                                             metadata)
+    def _add_channels(self) -> None:
+        for key, schema_id, topic, encoding, metadata in self._pending_channels:
+            name, schema_encoding, text = self._schemas.get(schema_id, ('', '', ''))
+            if key not in self.channels:
+                self.channels[key] = McapChannel(key, topic, encoding, name, schema_encoding,
+                                                 text, metadata)
+        self._pending_channels = []
 
     def _walk(self) -> None:
         """
@@ -348,8 +368,7 @@ class McapFile:
         """
         self.chunks = []
         f = self.file
-        pos = end = self.data_start
-        end = self.size
+        pos, end = self.data_start, self.size
         f.seek(pos)
         while True:
             head = f.read(9)
@@ -553,8 +572,12 @@ class McapSource:
             for c in self.mcap.channels.values()
         ]
 
-    def read(self, wanted: set, truncations: list) -> Iterator[Batch]:
-        """Yield the messages of the ``wanted`` channels; a damaged file adds a truncation."""
+    def read(self, wanted: set, truncations: list, size: int = 65536) -> Iterator[Batch]:
+        """
+        Yield the messages of the ``wanted`` channels; a damaged file adds a truncation.
+
+        Batches are a chunk's messages (``size`` is not used: a chunk is read whole anyway).
+        """
         found: list = []
         yield from read_messages(self.mcap, set(wanted), found)
         for recovered, latest, problem in found:
