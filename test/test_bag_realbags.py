@@ -406,7 +406,8 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(
     imu = '        name: /imu\n        type: sensor_msgs/msg/Imu\n'
     assert text.count(imu) == 1
     metadata.write_text(text.replace(imu, f'        name: /imu\n        type: {wrong_type}\n'))
-    # The storage reader reads /imu as its storage file has it, and says that metadata.yaml differs.
+    # The storage reader reads /imu as its storage file has it, and says where metadata.yaml
+    # differs.
     result = run_bag(bag, '--csv', tmp_path / 'x.csv', '--out-bag', tmp_path / 'copy')
     assert result.returncode == 0, result.stderr
     notes = result.stderr.splitlines()
@@ -415,7 +416,8 @@ def test_a_lying_metadata_yaml_is_reported_not_a_silent_partial_csv(
         'the storage holds 0'
     ]
     rows = read_csv(tmp_path / 'x.csv')
-    assert sum(r['topic'] == '/imu' for r in rows) == 4016 and '/odom' in {r['topic'] for r in rows}
+    assert sum(r['topic'] == '/imu' for r in rows) == 4016
+    assert '/odom' in {r['topic'] for r in rows}
     assert len(read_orientations(bag)['/imu'].values) == 4016
     # rosbags yields no /imu message: reported, never a silently partial CSV.
     monkeypatch.setenv('ROTATION_CONVERTER_READER', 'rosbags')
