@@ -29,6 +29,7 @@ same queries. ``BACKEND`` names the one in use.
 
 from collections.abc import Iterator
 from itertools import islice
+from operator import itemgetter
 from pathlib import Path
 import shutil
 import sqlite3
@@ -162,11 +163,12 @@ class SqliteFile:
 
 
 def _pack(rows: list) -> Batch:
-    topic_ids, times, datas = zip(*rows)
+    """Rows of (topic id, timestamp, data) as one batch (measured: itemgetter beats zip here)."""
     count = len(rows)
+    datas = list(map(itemgetter(2), rows))
     lengths = np.fromiter(map(len, datas), dtype=np.int64, count=count)
     offsets = np.zeros(count, dtype=np.int64)
     np.cumsum(lengths[:-1], out=offsets[1:])
-    buffer = np.frombuffer(b''.join(datas), dtype=np.uint8)
-    return make_batch(np.fromiter(topic_ids, dtype=np.int64, count=count),
-                      np.fromiter(times, dtype=np.int64, count=count), buffer, offsets, lengths)
+    return make_batch(np.fromiter(map(itemgetter(0), rows), dtype=np.int64, count=count),
+                      np.fromiter(map(itemgetter(1), rows), dtype=np.int64, count=count),
+                      np.frombuffer(b''.join(datas), dtype=np.uint8), offsets, lengths)
