@@ -243,6 +243,21 @@ def test_file_compression_is_undone_in_a_temporary_folder(tmp_path, storage):
     assert tree_hashes(folder) == before and listing(folder) == names
 
 
+def test_a_damaged_compressed_file_is_named_as_the_user_gave_it(tmp_path):
+    import zstandard
+
+    path = tmp_path / 'bag.mcap.zstd'
+    path.write_bytes(zstandard.ZstdCompressor().compress(b'not an mcap at all'))
+    with pytest.raises(StorageError) as caught:
+        open_bag([path])
+    assert str(caught.value) == f'{path}: not an mcap file (no mcap magic at its start)'
+    broken = tmp_path / 'broken.db3.zstd'
+    broken.write_bytes(b'no zstd frame')
+    with pytest.raises(StorageError, match='does not decompress') as caught:
+        open_bag([broken])
+    assert str(caught.value).startswith(f'{broken}: ')
+
+
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
 def test_message_compression_gives_the_decompressed_messages(tmp_path, storage):
     folder = _compressed_bag(tmp_path / 'bag', storage, CompressionMode.MESSAGE)

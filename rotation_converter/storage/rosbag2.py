@@ -99,14 +99,16 @@ def _open_source(path: Path, real: Path, temporary: list):
             raise Unsupported(path, 'a zstd-compressed file of unknown storage')
         real = _decompressed(real, inner, temporary)
         name = inner
-    if name.endswith('.db3'):
-        source = SqliteFile(real)
-    elif name.endswith('.mcap'):
-        source = McapSource(real)
-    elif name.endswith('.bag'):
+    if name.endswith('.bag'):
         raise Unsupported(path, 'a ROS 1 bag')
-    else:
+    if not name.endswith(('.db3', '.mcap')):
         raise Unsupported(path, f'not a rosbag2 storage file (suffix {path.suffix!r})')
+    try:
+        source = SqliteFile(real) if name.endswith('.db3') else McapSource(real)
+    except StorageError as exc:
+        if real == path:
+            raise
+        raise type(exc)(path, exc.problem) from None  # the user's file, not the temporary one
     source.path = path
     return source
 
