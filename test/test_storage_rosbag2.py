@@ -198,9 +198,10 @@ def test_a_folder_without_metadata_reads_its_files_as_given(tmp_path, storage):
                     f'(`ros2 bag reindex {folder}` writes one)')
 
 
-def test_storage_files_given_together_are_merged_by_receive_time(tmp_path):
+@pytest.mark.parametrize('offset', [50, 0])  # 0: every time in both files (the first file first)
+def test_storage_files_given_together_are_merged_by_receive_time(tmp_path, offset):
     first = write_bag(tmp_path / 'one', 'sqlite3', _imu_messages(100, 0, ('/imu',)))
-    second = write_bag(tmp_path / 'two', 'mcap', _imu_messages(100, 50, ('/imu', '/other')))
+    second = write_bag(tmp_path / 'two', 'mcap', _imu_messages(100, offset, ('/imu', '/other')))
     paths = [first / 'one.db3', second / 'two.mcap']
     bag, got, _ = read_all(paths, max_messages=64)
     streams = [rosbags_messages(p) for p in paths]
