@@ -198,9 +198,10 @@ def test_a_folder_without_metadata_reads_its_files_as_given(tmp_path, storage):
                     f'(`ros2 bag reindex {folder}` writes one)')
 
 
-def test_storage_files_given_together_are_merged_by_receive_time(tmp_path):
+@pytest.mark.parametrize('offset', [50, 0])  # 0: every time in both files (the first file first)
+def test_storage_files_given_together_are_merged_by_receive_time(tmp_path, offset):
     first = write_bag(tmp_path / 'one', 'sqlite3', _imu_messages(100, 0, ('/imu',)))
-    second = write_bag(tmp_path / 'two', 'mcap', _imu_messages(100, 50, ('/imu', '/other')))
+    second = write_bag(tmp_path / 'two', 'mcap', _imu_messages(100, offset, ('/imu', '/other')))
     paths = [first / 'one.db3', second / 'two.mcap']
     bag, got, _ = read_all(paths, max_messages=64)
     streams = [rosbags_messages(p) for p in paths]
@@ -241,6 +242,21 @@ def test_file_compression_is_undone_in_a_temporary_folder(tmp_path, storage):
     assert direct == got
     assert set(Path(tempfile.gettempdir()).glob('rotation_converter_zstd_*')) == temporary
     assert tree_hashes(folder) == before and listing(folder) == names
+
+
+def test_a_damaged_compressed_file_is_named_as_the_user_gave_it(tmp_path):
+    import zstandard
+
+    path = tmp_path / 'bag.mcap.zstd'
+    path.write_bytes(zstandard.ZstdCompressor().compress(b'not an mcap at all'))
+    with pytest.raises(StorageError) as caught:
+        open_bag([path])
+    assert str(caught.value) == f'{path}: not an mcap file (no mcap magic at its start)'
+    broken = tmp_path / 'broken.db3.zstd'
+    broken.write_bytes(b'no zstd frame')
+    with pytest.raises(StorageError, match='does not decompress') as caught:
+        open_bag([broken])
+    assert str(caught.value).startswith(f'{broken}: ')
 
 
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
