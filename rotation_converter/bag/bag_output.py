@@ -47,7 +47,6 @@ from pathlib import Path
 from typing import Optional, Sequence, Union
 
 import numpy as np
-from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Connection,
     ConnectionExtRosbag1,
@@ -71,6 +70,7 @@ from .definitions import (
     output_typestore,
     VECTOR3_STAMPED_TYPE,
 )
+from .inputs import Recording
 from .outputs import Needs, RawMessages
 from .reading import NANOSECONDS_PER_SECOND, Rows, SeriesKey
 from .. import core, messages
@@ -247,7 +247,7 @@ class BagOutput:
     needs = Needs(euler=True, axis_angle=True, raw=True)
 
     def __init__(
-        self, path: Path, storage: Optional[str], reader: AnyReader, options: Options
+        self, path: Path, storage: Optional[str], reader: Recording, options: Options
     ) -> None:
         self.ros1 = not reader.is2
         self.path = path
