@@ -18,8 +18,12 @@ Orientation fields straight from many serialized ROS 2 messages (CDR), without d
 Only the header stamp, frame ids and the quaternion or vector are read; the
 rest of each message is skipped.  The byte layouts are layouts.STANDARD_TYPES'
 and the walk through one message is cdr.py's (shared with the node); this
-module reads whole chunks with numpy (the bag tool).  The tests check every
-layout against rosbags' own deserializer.
+module reads a whole packed batch (one buffer, offsets, lengths: what the
+storage reader hands out) with numpy, for the bag tool: per-message byte
+order, frame ids of any length, every message checked, and any message that
+is not exactly one plain-CDR message of its type read by cdr.decode_one.  The
+tests check every layout against rosbags' own deserializer and the
+per-message path, bit for bit.
 """
 
 from __future__ import annotations
@@ -37,9 +41,7 @@ from .cdr import (
     ENCAPSULATION_HEADER_SIZE,
     endianness,
     FLOAT64_SIZE,
-    HEADER_STRING_LENGTH_OFFSET,
-    STAMP_SIZE,
-    string_at,
+    HEADER_STRING_OFFSET,
     UINT32_SIZE,
 )
 from .layouts import (
@@ -56,6 +58,7 @@ __all__ = [
     'TF_ROTATION_PATH',
     'DecodedRows',
     'decode',
+    'decode_packed',
     'has_fast_decoder',
     'rows_of',
 ]
@@ -131,128 +134,238 @@ def rows_of(
     )
 
 
-def _strings(rows: np.ndarray) -> np.ndarray:
-    """Object array of the str in each row of bytes (all rows the same length)."""
-    if len(rows) and rows.shape[1] and not (rows != rows[0]).any():
-        return np.full(len(rows), rows[0].tobytes().decode(), dtype=object)
-    return np.array(
-        [row.tobytes().decode() for row in rows] if rows.shape[1] else [''] * len(rows),
-        dtype=object,
+# Messages decoded at once: bounds the index arrays (a few times 8 bytes per byte read) whatever
+# the batch's length.
+_CHUNK_MESSAGES = 65536
+_BIG_ENDIAN_BYTE = 0  # byte 1 of the encapsulation header: 0 big endian, 1 little endian
+_LITTLE_ENDIAN_BYTE = 1
+
+
+def _gather(buffer: np.ndarray, starts: np.ndarray, words: np.ndarray, size: int) -> np.ndarray:
+    """
+    Return the (len(starts), len(words)) unsigned ints of ``size`` bytes at starts + size * words.
+
+    Read as little endian.  Each residue of ``starts`` modulo ``size`` reads
+    from its own view of the buffer, so any start (aligned or not) is one
+    fancy index of whole words.
+    """
+    dtype = np.dtype(f'<u{size}')
+    out = np.empty((len(starts), len(words)), dtype=dtype)
+    residues = starts % size
+    for residue in np.unique(residues).tolist():
+        rows = np.flatnonzero(residues == residue)
+        usable = (len(buffer) - residue) // size * size
+        view = buffer[residue:residue + usable].view(dtype)
+        out[rows] = view[((starts[rows] - residue) // size)[:, None] + words]
+    return out
+
+
+def _read(
+    buffer: np.ndarray,
+    starts: np.ndarray,
+    ok: np.ndarray,
+    words: np.ndarray,
+    size: int,
+    big: np.ndarray,
+) -> np.ndarray:
+    """
+    Return _gather's words for the rows in ``ok`` in each row's byte order (the others 0).
+
+    Unsigned, in the machine's little-endian order: a row of ``big`` has its
+    words byte-swapped (an integer copy, so float bits stay as they were).
+    """
+    rows = np.flatnonzero(ok)
+    out = np.zeros((len(starts), len(words)), dtype=np.dtype(f'<u{size}'))
+    got = _gather(buffer, starts[rows], words, size)
+    swap = big[rows]
+    if swap.any():
+        got[swap] = got[swap].byteswap()
+    out[rows] = got
+    return out
+
+
+def _texts(
+    buffer: np.ndarray, starts: np.ndarray, sizes: np.ndarray, ok: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Return (str of each ``ok`` row's bytes buffer[start:start + size], rows that are not UTF-8).
+
+    Each distinct byte string is decoded once.
+    """
+    texts = np.full(len(starts), '', dtype=object)
+    bad = np.zeros(len(starts), dtype=bool)
+    rows = np.flatnonzero(ok & (sizes > 0))
+    for size in np.unique(sizes[rows]).tolist():
+        group = rows[sizes[rows] == size]
+        table = buffer[starts[group][:, None] + np.arange(size)]
+        if not (table != table[0]).any():
+            uniques, inverse = table[:1], np.zeros(len(group), dtype=np.intp)
+        else:
+            uniques, inverse = np.unique(table, axis=0, return_inverse=True)
+            inverse = inverse.reshape(-1)
+        decoded = []
+        for row in uniques:
+            try:
+                decoded.append(row.tobytes().decode())
+            except UnicodeDecodeError:
+                decoded.append(None)
+        column = np.array(decoded + [None], dtype=object)[:-1][inverse]
+        failed = np.equal(column, None)
+        texts[group] = column
+        bad[group[failed]] = True
+    return texts, bad
+
+
+@dataclass(frozen=True)
+class _Fast:
+    """What _decode_fast read: the fields of the rows in ``ok`` (the others are 0 or '')."""
+
+    ok: np.ndarray
+    sec: np.ndarray
+    nanosec: np.ndarray
+    frame_ids: np.ndarray
+    child_frames: Optional[np.ndarray]
+    values: np.ndarray
+    covariance: Optional[np.ndarray]
+
+
+def _decode_fast(
+    buffer: np.ndarray,
+    offsets: np.ndarray,
+    lengths: np.ndarray,
+    layout: Layout,
+    with_covariance: bool,
+) -> _Fast:
+    """
+    Decode the messages that are exactly one ``layout`` message in plain CDR, with numpy.
+
+    A row is ``ok`` when its encapsulation is plain CDR (either byte order),
+    its strings lie within it and are UTF-8, and it ends where its strings,
+    the alignment and the layout's fixed fields put the end: the others are
+    for cdr.decode_one.  Positions are payload-relative, as in cdr.py.
+    """
+    count = len(offsets)
+    payload = offsets + ENCAPSULATION_HEADER_SIZE
+    ok = lengths >= ENCAPSULATION_HEADER_SIZE
+    rows = np.flatnonzero(ok)
+    head = buffer[offsets[rows, None] + np.arange(2)]
+    ok[rows] = (head[:, 0] == 0) & (
+        (head[:, 1] == _BIG_ENDIAN_BYTE) | (head[:, 1] == _LITTLE_ENDIAN_BYTE)
     )
-
-
-def _uniform_table(
-    raws: Sequence[bytes], layout: Layout
-) -> Optional[tuple[np.ndarray, str, list[int]]]:
-    """
-    Return (N, size) bytes, byte order, string length positions; None unless all messages match.
-
-    They match when they share one size, one encapsulation and one set of string lengths.
-    """
-    first = raws[0]
-    size = len(first)
-    if any(len(raw) != size for raw in raws):
-        return None
-    table = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
-    if (table[:, :ENCAPSULATION_HEADER_SIZE] != table[0, :ENCAPSULATION_HEADER_SIZE]).any():
-        return None
-    order = endianness(first)
-    # String length fields must match too: equal sizes alone do not fix where frame_id ends and
-    # child_frame_id starts.
-    position = 0
-    string_spans = []
+    big = np.zeros(count, dtype=bool)
+    big[rows] = head[:, 1] == _BIG_ENDIAN_BYTE
+    position = np.zeros(count, dtype=np.int64)
+    sec = nanosec = np.zeros(count, dtype=np.int64)
+    frame_ids = np.full(count, '', dtype=object)
+    child_frames = None
     if layout.stamped:
-        position = HEADER_STRING_LENGTH_OFFSET
-        string_spans.append(position)
-        _text, position = string_at(first, position, order)
+        ok &= lengths >= ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
+        header = _read(buffer, payload, ok, np.arange(3), UINT32_SIZE, big)
+        sec = header[:, 0].view('<i4').astype(np.int64)
+        nanosec = header[:, 1].astype(np.int64)
+        length = header[:, 2].astype(np.int64)
+        position = HEADER_STRING_OFFSET + length
+        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
+        frame_ids, bad = _texts(
+            buffer, payload + HEADER_STRING_OFFSET, np.maximum(length - 1, 0), ok
+        )
+        ok &= ~bad
     if layout.child_frame is not None:
         position = align(position, UINT32_SIZE)
-        string_spans.append(position)
-        _text, position = string_at(first, position, order)
-    for length_at in string_spans:
-        column = ENCAPSULATION_HEADER_SIZE + length_at
-        if (table[:, column:column + UINT32_SIZE] != table[0, column:column + UINT32_SIZE]).any():
-            return None
-    return table, order, string_spans
-
-
-def _uniform_values(
-    table: np.ndarray, first: bytes, layout: Layout, order: str, with_covariance: bool
-) -> tuple[np.ndarray, Optional[np.ndarray]]:
-    """Return the rotations (N, width) and rotational covariance blocks (N, 9) or None."""
-    *_fields, end = decode_one(first, layout, order, covariance=with_covariance)
-    value_start = (
-        ENCAPSULATION_HEADER_SIZE
-        + end
-        - FLOAT64_SIZE * (layout.width + layout.covariance_size * with_covariance)
-    )
-    f64 = np.dtype(order + 'f8')
-    values = np.ascontiguousarray(
-        table[:, value_start:value_start + FLOAT64_SIZE * layout.width]
-    ).view(f64)
-    block = None
+        ok &= ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE <= lengths
+        length = _read(buffer, payload + position, ok, np.arange(1), UINT32_SIZE, big)[:, 0]
+        length = length.astype(np.int64)
+        text_start = payload + position + UINT32_SIZE
+        position = position + UINT32_SIZE + length
+        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
+        child_frames, bad = _texts(buffer, text_start, np.maximum(length - 1, 0), ok)
+        ok &= ~bad
+    position = align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
+    end = position + FLOAT64_SIZE * (layout.width + layout.covariance_size + layout.tail)
+    ok &= ENCAPSULATION_HEADER_SIZE + end == lengths
+    words = np.arange(layout.width)
     if with_covariance:
-        covariance_start = value_start + FLOAT64_SIZE * layout.width
-        stored = np.ascontiguousarray(
-            table[:, covariance_start:covariance_start + FLOAT64_SIZE * layout.covariance_size]
-        ).view(f64)
-        block = stored[:, list(rotation_block_indices(layout.covariance_size))].astype(
-            np.float64
+        block = np.array(rotation_block_indices(layout.covariance_size)) + layout.width
+        words = np.concatenate([words, block])
+    numbers = _read(buffer, payload + position, ok, words, FLOAT64_SIZE, big).view('<f8')
+    numbers = numbers.astype(np.float64, copy=False)
+    covariance = numbers[:, layout.width:] if with_covariance else None
+    return _Fast(
+        ok, sec, nanosec, frame_ids, child_frames, numbers[:, :layout.width], covariance
+    )
+
+
+def _packed(
+    buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Check and return the batch as (uint8 buffer, int64 offsets, int64 lengths)."""
+    buffer = np.asarray(buffer)
+    offsets = np.asarray(offsets, dtype=np.int64).reshape(-1)
+    lengths = np.asarray(lengths, dtype=np.int64).reshape(-1)
+    if buffer.dtype != np.uint8 or buffer.ndim != 1:
+        raise ValueError(f'buffer must be 1-D uint8, not {buffer.dtype} of shape {buffer.shape}')
+    if len(offsets) != len(lengths):
+        raise ValueError(f'{len(offsets)} offsets but {len(lengths)} lengths')
+    outside = np.flatnonzero((offsets < 0) | (lengths < 0) | (offsets + lengths > len(buffer)))
+    if len(outside):
+        first = int(outside[0])
+        raise ValueError(
+            f'message {first} (offset {int(offsets[first])}, length {int(lengths[first])}) '
+            f'lies outside the buffer of {len(buffer)} bytes'
         )
-    return values.astype(np.float64), block
+    return np.ascontiguousarray(buffer), offsets, lengths
 
 
-def _uniform_string(table: np.ndarray, first: bytes, order: str, length_at: int) -> np.ndarray:
-    """Return the strings whose length field is at payload position ``length_at``."""
-    start = ENCAPSULATION_HEADER_SIZE + length_at
-    length = int(struct.unpack_from(order + 'I', first, start)[0])
-    text_start = start + UINT32_SIZE
-    return _strings(table[:, text_start:text_start + max(length - 1, 0)])
+def _refused(type_name: str, index: int, exc: Exception) -> CdrError:
+    return CdrError(f'not a valid {type_name}: message {index} of the batch: {exc}')
 
 
-def _uniform_stamps(table: np.ndarray, order: str) -> tuple[np.ndarray, np.ndarray]:
-    """Return the header stamps' (sec, nanosec) as int64."""
-    stamp = np.ascontiguousarray(
-        table[:, ENCAPSULATION_HEADER_SIZE:ENCAPSULATION_HEADER_SIZE + STAMP_SIZE]
-    )
-    sec = stamp[:, :4].copy().view(order + 'i4')[:, 0].astype(np.int64)
-    nanosec = stamp[:, 4:].copy().view(order + 'u4')[:, 0].astype(np.int64)
-    return sec, nanosec
+def _decode_layout(
+    buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray, layout: Layout, covariance: bool
+) -> DecodedRows:
+    """Decode a batch of one standard type: numpy where exact, else cdr.decode_one per message."""
+    count = len(offsets)
+    with_covariance = covariance and layout.covariance_size > 0
+    parts = [
+        _decode_fast(
+            buffer,
+            offsets[start:start + _CHUNK_MESSAGES],
+            lengths[start:start + _CHUNK_MESSAGES],
+            layout,
+            with_covariance,
+        )
+        for start in range(0, count, _CHUNK_MESSAGES)
+    ]
+    if not parts:
+        parts = [_decode_fast(buffer, offsets, lengths, layout, with_covariance)]
 
+    def joined(name: str) -> Any:
+        columns = [getattr(part, name) for part in parts]
+        return None if columns[0] is None else np.concatenate(columns)
 
-def _decode_uniform(
-    raws: Sequence[bytes], layout: Layout, covariance: bool
-) -> Optional[DecodedRows]:
-    """
-    Decode all messages at once as one (N, size) byte array; None unless they all match.
-
-    They match when they share one size and one set of string lengths.
-    """
-    uniform = _uniform_table(raws, layout)
-    if uniform is None:
-        return None
-    table, order, string_spans = uniform
-    first = raws[0]
-    rows = len(raws)
-    values, block = _uniform_values(
-        table, first, layout, order, covariance and layout.covariance_size > 0
-    )
-    sec = nanosec = np.zeros(rows, dtype=np.int64)
-    frame_ids = np.full(rows, '', dtype=object)
-    if layout.stamped:
-        sec, nanosec = _uniform_stamps(table, order)
-        frame_ids = _uniform_string(table, first, order, HEADER_STRING_LENGTH_OFFSET)
-    child_frames = None
-    if layout.child_frame is not None:
-        child_frames = _uniform_string(table, first, order, string_spans[-1])
+    ok = joined('ok')
+    sec, nanosec, frame_ids = joined('sec'), joined('nanosec'), joined('frame_ids')
+    child_frames, values, block = joined('child_frames'), joined('values'), joined('covariance')
+    for index in np.flatnonzero(~ok).tolist():
+        start = int(offsets[index])
+        raw = buffer[start:start + int(lengths[index])].tobytes()
+        try:
+            fields = decode_one(raw, layout, endianness(raw), covariance=with_covariance)
+        except (struct.error, UnicodeDecodeError, CdrError) as exc:
+            raise _refused(layout.type_name, index, exc) from None
+        sec[index], nanosec[index], frame_ids[index], child, values[index], cov = fields[:6]
+        if child_frames is not None:
+            child_frames[index] = child
+        if block is not None:
+            block[index] = cov
     return DecodedRows(
-        np.arange(rows),
+        np.arange(count),
         sec,
         nanosec,
         frame_ids,
         child_frames,
         values,
-        np.zeros((rows, 0), dtype=np.int64),
+        np.zeros((count, 0), dtype=np.int64),
         layout.stamped,
         block,
     )
@@ -263,37 +376,66 @@ def has_fast_decoder(type_name: str, path: str) -> bool:
     return (type_name, path) in FAST_PATHS
 
 
-def decode(
-    raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False
-) -> DecodedRows:
-    """
-    Decode serialized messages of one type: header stamps, frame ids, rotations.
-
-    With ``covariance``, their rotation covariances too. ``path`` is the
-    rotation's field path (default: the type's standard one); (type, path)
-    must be in FAST_PATHS.
-    """
+def _checked_type(type_name: str, path: Optional[str]) -> None:
+    """Raise KeyError unless (type, path) -- path None: the type's standard one -- is fast."""
     if path is None:
         path = (
             TF_ROTATION_PATH if type_name == TF_MESSAGE_TYPE else STANDARD_TYPES[type_name].value
         )
     if FAST_PATHS.get((type_name, path)) is None:
         raise KeyError(f'no fast decoder for {type_name} at {path!r}')
+
+
+def decode_packed(
+    buffer: np.ndarray,
+    offsets: np.ndarray,
+    lengths: np.ndarray,
+    type_name: str,
+    path: Optional[str] = None,
+    covariance: bool = False,
+) -> DecodedRows:
+    """
+    Decode a packed batch of serialized messages of one type: header stamps, frame ids, rotations.
+
+    Message i is buffer[offsets[i]:offsets[i] + lengths[i]] (``buffer`` uint8,
+    1-D; offsets and lengths int64), CDR with its 4-byte encapsulation header,
+    little or big endian, message by message.  With ``covariance``, the
+    rotation covariances too.  ``path`` is the rotation's field path (default:
+    the type's standard one); (type, path) must be in FAST_PATHS (KeyError).
+
+    The result is the per-message path's (cdr.decode_one) bit for bit: the
+    whole batch is read with numpy, and a message that is not exactly one
+    plain-CDR message of the type (its strings past its end, not UTF-8, bytes
+    missing or left over) is handed to cdr.decode_one, which reads it or
+    raises CdrError naming the message's index in the batch.  ValueError when
+    a message lies outside the buffer.
+    """
+    _checked_type(type_name, path)
+    buffer, offsets, lengths = _packed(buffer, offsets, lengths)
     if type_name == TF_MESSAGE_TYPE:
-        return _decode_sequence(raws, STANDARD_TYPES[TRANSFORM_STAMPED_TYPE], covariance)
-    layout = STANDARD_TYPES[type_name]
-    with_covariance = covariance and layout.covariance_size > 0
-    try:
-        uniform = _decode_uniform(raws, layout, covariance) if raws else None
-        if uniform is not None:
-            return uniform
-        fields = [
-            decode_one(raw, layout, endianness(raw), covariance=with_covariance)[:6]
-            for raw in raws
+        raws = [
+            buffer[start:start + length].tobytes()
+            for start, length in zip(offsets.tolist(), lengths.tolist())
         ]
-    except (struct.error, UnicodeDecodeError, CdrError) as exc:
-        raise CdrError(f'not a valid {type_name}: {exc}') from None
-    return _rows(layout, range(len(raws)), [()] * len(raws), fields, 0, with_covariance)
+        return _decode_sequence(raws, STANDARD_TYPES[TRANSFORM_STAMPED_TYPE], covariance)
+    return _decode_layout(buffer, offsets, lengths, STANDARD_TYPES[type_name], covariance)
+
+
+def decode(
+    raws: Sequence[bytes], type_name: str, path: Optional[str] = None, covariance: bool = False
+) -> DecodedRows:
+    """
+    Decode a list of serialized messages of one type (decode_packed of the list packed).
+
+    Same conventions, results and errors as decode_packed; message indices
+    are positions in ``raws``.
+    """
+    _checked_type(type_name, path)
+    lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
+    offsets = np.zeros(len(raws), dtype=np.int64)
+    np.cumsum(lengths[:-1], out=offsets[1:])
+    buffer = np.frombuffer(b''.join(raws), dtype=np.uint8)
+    return decode_packed(buffer, offsets, lengths, type_name, path, covariance)
 
 
 def _rows(
@@ -324,8 +466,8 @@ def _decode_sequence(raws: Sequence[bytes], layout: Layout, covariance: bool) ->
     """
     index, elements, fields = [], [], []
     with_covariance = covariance and layout.covariance_size > 0
-    try:
-        for message, raw in enumerate(raws):
+    for message, raw in enumerate(raws):
+        try:
             order = endianness(raw)
             (count,) = struct.unpack_from(order + 'I', raw, ENCAPSULATION_HEADER_SIZE)
             position = UINT32_SIZE
@@ -334,6 +476,6 @@ def _decode_sequence(raws: Sequence[bytes], layout: Layout, covariance: bool) ->
                 fields.append(row)
                 index.append(message)
                 elements.append((element,))
-    except (struct.error, UnicodeDecodeError, CdrError) as exc:
-        raise CdrError(f'not a valid {TF_MESSAGE_TYPE}: {exc}') from None
+        except (struct.error, UnicodeDecodeError, CdrError) as exc:
+            raise _refused(TF_MESSAGE_TYPE, message, exc) from None
     return _rows(layout, index, elements, fields, 1, with_covariance)
