@@ -33,6 +33,7 @@ import struct
 from typing import Any, Optional, Sequence
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from .cdr import (
     align,
@@ -141,45 +142,42 @@ _BIG_ENDIAN_BYTE = 0  # byte 1 of the encapsulation header: 0 big endian, 1 litt
 _LITTLE_ENDIAN_BYTE = 1
 
 
-def _gather(buffer: np.ndarray, starts: np.ndarray, words: np.ndarray, size: int) -> np.ndarray:
+def _gather(buffer: np.ndarray, starts: np.ndarray, width: int) -> np.ndarray:
     """
-    Return the (len(starts), len(words)) unsigned ints of ``size`` bytes at starts + size * words.
+    Return the (len(starts), width) uint8 rows buffer[start:start + width], each start any byte.
 
-    Read as little endian.  Each residue of ``starts`` modulo ``size`` reads
-    from its own view of the buffer, so any start (aligned or not) is one
-    fancy index of whole words.
+    One fancy index over a sliding window of the buffer: a copy of ``width``
+    bytes per row, with no index array of the bytes.
     """
-    dtype = np.dtype(f'<u{size}')
-    out = np.empty((len(starts), len(words)), dtype=dtype)
-    residues = starts % size
-    for residue in np.unique(residues).tolist():
-        rows = np.flatnonzero(residues == residue)
-        usable = (len(buffer) - residue) // size * size
-        view = buffer[residue:residue + usable].view(dtype)
-        out[rows] = view[((starts[rows] - residue) // size)[:, None] + words]
-    return out
+    if not len(starts):
+        return np.zeros((0, width), dtype=np.uint8)
+    return sliding_window_view(buffer, width)[starts]
 
 
 def _read(
     buffer: np.ndarray,
     starts: np.ndarray,
     ok: np.ndarray,
-    words: np.ndarray,
+    count: int,
     size: int,
     big: np.ndarray,
 ) -> np.ndarray:
     """
-    Return _gather's words for the rows in ``ok`` in each row's byte order (the others 0).
+    Return the ``count`` unsigned ints of ``size`` bytes from each ``ok`` row's start (others 0).
 
-    Unsigned, in the machine's little-endian order: a row of ``big`` has its
-    words byte-swapped (an integer copy, so float bits stay as they were).
+    In the machine's little-endian order: a row of ``big`` has its words
+    byte-swapped (an integer copy, so float bits stay as they were).
     """
-    rows = np.flatnonzero(ok)
-    out = np.zeros((len(starts), len(words)), dtype=np.dtype(f'<u{size}'))
-    got = _gather(buffer, starts[rows], words, size)
+    dtype = np.dtype(f'<u{size}')
+    every = bool(ok.all())
+    rows = slice(None) if every else np.flatnonzero(ok)
+    got = _gather(buffer, starts[rows], count * size).view(dtype)
     swap = big[rows]
     if swap.any():
         got[swap] = got[swap].byteswap()
+    if every:
+        return got
+    out = np.zeros((len(starts), count), dtype=dtype)
     out[rows] = got
     return out
 
@@ -197,7 +195,7 @@ def _texts(
     rows = np.flatnonzero(ok & (sizes > 0))
     for size in np.unique(sizes[rows]).tolist():
         group = rows[sizes[rows] == size]
-        table = buffer[starts[group][:, None] + np.arange(size)]
+        table = _gather(buffer, starts[group], size)
         if not (table != table[0]).any():
             uniques, inverse = table[:1], np.zeros(len(group), dtype=np.intp)
         else:
@@ -248,7 +246,7 @@ def _decode_fast(
     payload = offsets + ENCAPSULATION_HEADER_SIZE
     ok = lengths >= ENCAPSULATION_HEADER_SIZE
     rows = np.flatnonzero(ok)
-    head = buffer[offsets[rows, None] + np.arange(2)]
+    head = _gather(buffer, offsets[rows], 2)
     ok[rows] = (head[:, 0] == 0) & (
         (head[:, 1] == _BIG_ENDIAN_BYTE) | (head[:, 1] == _LITTLE_ENDIAN_BYTE)
     )
@@ -260,7 +258,7 @@ def _decode_fast(
     child_frames = None
     if layout.stamped:
         ok &= lengths >= ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
-        header = _read(buffer, payload, ok, np.arange(3), UINT32_SIZE, big)
+        header = _read(buffer, payload, ok, 3, UINT32_SIZE, big)
         sec = header[:, 0].view('<i4').astype(np.int64)
         nanosec = header[:, 1].astype(np.int64)
         length = header[:, 2].astype(np.int64)
@@ -273,7 +271,7 @@ def _decode_fast(
     if layout.child_frame is not None:
         position = align(position, UINT32_SIZE)
         ok &= ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE <= lengths
-        length = _read(buffer, payload + position, ok, np.arange(1), UINT32_SIZE, big)[:, 0]
+        length = _read(buffer, payload + position, ok, 1, UINT32_SIZE, big)[:, 0]
         length = length.astype(np.int64)
         text_start = payload + position + UINT32_SIZE
         position = position + UINT32_SIZE + length
@@ -283,16 +281,14 @@ def _decode_fast(
     position = align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
     end = position + FLOAT64_SIZE * (layout.width + layout.covariance_size + layout.tail)
     ok &= ENCAPSULATION_HEADER_SIZE + end == lengths
-    words = np.arange(layout.width)
-    if with_covariance:
-        block = np.array(rotation_block_indices(layout.covariance_size)) + layout.width
-        words = np.concatenate([words, block])
-    numbers = _read(buffer, payload + position, ok, words, FLOAT64_SIZE, big).view('<f8')
+    read = layout.width + layout.covariance_size * with_covariance
+    numbers = _read(buffer, payload + position, ok, read, FLOAT64_SIZE, big).view('<f8')
     numbers = numbers.astype(np.float64, copy=False)
-    covariance = numbers[:, layout.width:] if with_covariance else None
-    return _Fast(
-        ok, sec, nanosec, frame_ids, child_frames, numbers[:, :layout.width], covariance
-    )
+    covariance = None
+    if with_covariance:
+        block = layout.width + np.array(rotation_block_indices(layout.covariance_size))
+        covariance = numbers[:, block]
+    return _Fast(ok, sec, nanosec, frame_ids, child_frames, numbers[:, :layout.width], covariance)
 
 
 def _packed(
