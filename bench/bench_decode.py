@@ -73,7 +73,7 @@ def baseline_batch(revision: str) -> Any:
 
 
 def messages(count: int, varying: bool) -> list[bytes]:
-    """Serialized Imu messages: 4096 distinct orientations; frame ids uniform or varying."""
+    """Return serialized Imu messages: 4096 distinct orientations; frame ids uniform or varying."""
     from rosbags.typesys import get_typestore, Stores
 
     store = get_typestore(Stores.ROS2_JAZZY)
