@@ -47,7 +47,7 @@ import time
 from typing import Optional
 
 import numpy as np
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 OUT = Path(__file__).resolve().parent / 'out'
@@ -55,22 +55,31 @@ OUT = Path(__file__).resolve().parent / 'out'
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ.setdefault('ROS_DOMAIN_ID', '100')
 DISTINCT_MESSAGES = 4096
+STORAGES = ('sqlite3', 'mcap', 'mcap-zstd')  # mcap-zstd: mcap with zstd-compressed chunks
 RATE_HZ = 200
 BASE_SEC = 1_700_000_000
-# (a): what a throw-away script with rosbags does, minus the math.
+# (a): what a throw-away script with rosbags does, minus the math: open the bag, deserialize
+# every message, keep its orientation.
 ROSBAGS_ALONE = """
 import sys
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 store = get_typestore(Stores.ROS2_JAZZY)
+orientations = []
 with Reader(sys.argv[1]) as reader:
     for connection, timestamp, data in reader.messages():
-        store.deserialize_cdr(data, connection.msgtype)
+        q = store.deserialize_cdr(data, connection.msgtype).orientation
+        orientations.append((q.x, q.y, q.z, q.w))
 """
 
 
 def generate(path: Path, messages: int, storage: str) -> None:
-    """Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message."""
+    """
+    Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message.
+
+    ``storage``: 'sqlite3', 'mcap', or 'mcap-zstd' (mcap with zstd-compressed
+    chunks, rosbag2's storage compression mode).
+    """
     store = get_typestore(Stores.ROS2_JAZZY)
     t = store.types
     rng = np.random.default_rng(0)
@@ -100,7 +109,11 @@ def generate(path: Path, messages: int, storage: str) -> None:
     ]
     period_ns = 1_000_000_000 // RATE_HZ
     stamp = struct.Struct('<iI')
-    with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+    plugin, _, chunks = storage.partition('-')
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin[plugin.upper()])
+    if chunks:
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat[chunks.upper()])
+    with writer:
         conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=store)
         for i in range(messages):
             ns = BASE_SEC * 1_000_000_000 + i * period_ns
@@ -189,7 +202,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--sizes', nargs='+', type=int, default=[1_000_000, 5_000_000])
     parser.add_argument(
-        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
+        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=STORAGES
     )
     parser.add_argument('--keep', action='store_true', help='keep the generated bags in bench/out')
     parser.add_argument(

@@ -13,27 +13,38 @@
 # limitations under the License.
 
 """
-Benchmark of Parquet/CSV output and of the fleet command (not a test; `make bench` runs it).
+Benchmark of the bag and fleet commands: every ratio the checks ask, in one run (not a test).
 
 Ratios within one run, in alternating rounds (the order rotates every round),
 medians and every round printed; each measurement is a whole process (wall
-time, peak RSS), as a user runs it:
+time; peak RSS from os.wait4, ru_maxrss of the child), as a user runs it.
+Parts (--parts, default all but cluster):
 
-(a) one Imu bag of --messages to Parquet (`bag BAG --parquet`) against
-    rosbags alone reading and deserializing it (bench_bag.py's script);
-(b) the same bag to CSV (`bag BAG --csv`) against the same baseline;
-(c) --bags bags of --fleet-messages each: `fleet --jobs 2` against
-    `fleet --jobs 1` (the command's own worker processes), and `fleet
-    --cluster` on a running 2-worker cluster (a `dask scheduler` and two
-    `dask worker` processes on 127.0.0.1, started here and stopped at the end)
-    against `--jobs 2`.  Peak memory per worker is what the fleet summary reports;
-(d) with ``--baseline SRC`` (a source tree of another version, made with
-    ``git archive COMMIT rotation_converter | tar -x -C SRC``): --small-bags
-    bags of --small-messages each, `fleet` with its defaults, this version
-    against that one (run from SRC through PYTHONPATH, from a scratch folder).
+single  one Imu bag of --messages (default 500,000) per storage (--storages:
+        sqlite3, mcap, mcap-zstd = mcap with zstd-compressed chunks):
+        `bag BAG --parquet` and `bag BAG --csv` against rosbags alone (open
+        the bag, deserialize every message, keep its orientation);
+rss     peak RSS of `bag BAG --parquet` at each of --rss-messages (default
+        100,000 and --messages) per storage: at most 256 MiB and flat in the
+        bag's length (the largest at most 10 % above the smallest);
+fleet   --bags bags of --fleet-messages (default 8 x 150,000, mcap):
+        `fleet --jobs 2` against `fleet --jobs 1`;
+cluster `fleet --cluster` on a running 2-worker Dask cluster (a scheduler and
+        two workers on 127.0.0.1, started here and stopped at the end)
+        against --jobs 2;
+small   --small-bags bags of --small-messages (default 4 x 7,500), `fleet`
+        with its defaults, this version against an older one: --baseline SRC
+        (a source tree), else the package of git revision --baseline-rev
+        (default 8fa7277) exported into a temporary folder.
+
+Interpreters read their modules' bytecode from bench/out/pycache
+(PYTHONPYCACHEPREFIX, filled once by compileall), as an installed package
+has its .pyc files, unless --no-bytecode-cache (then every import compiles
+its source again, as under PYTHONDONTWRITEBYTECODE without .pyc files).
+The last table lists every check, its target and whether it is met.
 
     python bench/bench_fleet.py --rounds 3
-    python bench/bench_fleet.py --parts small --baseline /tmp/base --rounds 7
+    python bench/bench_fleet.py --parts fleet small --rounds 5
 """
 
 from __future__ import annotations
@@ -45,14 +56,16 @@ from pathlib import Path
 import re
 import shutil
 import statistics
+import struct
 import subprocess
 import sys
+import sysconfig
 import tempfile
 import time
 from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_bag import generate, measure, OUT, ROSBAGS_ALONE  # noqa: E402
+from bench_bag import generate, measure, OUT, ROSBAGS_ALONE, STORAGES  # noqa: E402
 
 # DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
 os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
@@ -61,6 +74,18 @@ PYTHON = sys.executable
 DASK = str(Path(sys.executable).parent / 'dask')
 START_SECONDS = 60
 PEAK_PATTERN = re.compile(r'peak memory of a worker (\d+) MiB')
+REPO = Path(__file__).resolve().parent.parent
+PYCACHE = OUT / 'pycache'
+SITE_PACKAGES = Path(sysconfig.get_paths()['purelib'])
+MCAP_MAGIC = b'\x89MCAP0\r\n'
+MCAP_CHUNK = 0x06  # opcode of a Chunk record
+# The targets of the checks.
+PARQUET_TARGETS = {'sqlite3': 4.0, 'mcap': 6.0, 'mcap-zstd': 6.0}  # x rosbags alone
+CSV_TARGET = 4.0  # x rosbags alone, every storage
+RSS_LIMIT_MIB = 256
+RSS_FLAT = 0.10  # the largest peak at most 10 % above the smallest
+FLEET_TARGET = 1.7  # --jobs 2 against --jobs 1
+SMALL_TARGET = 2.0  # the defaults against the baseline on the small bags
 
 
 def _command(args: list[str]):
@@ -174,79 +199,260 @@ def _all(samples: list[tuple[float, float]]) -> str:
     return ', '.join(f'{seconds:.2f}' for seconds, _mib in samples)
 
 
+def bytecode_cache(sources: list[Path]) -> None:
+    """Have every child read bytecode from bench/out/pycache; compile ``sources`` into it once."""
+    os.environ.pop('PYTHONDONTWRITEBYTECODE', None)
+    os.environ['PYTHONPYCACHEPREFIX'] = str(PYCACHE)
+    stamp = PYCACHE / '.compiled'
+    wanted = '\n'.join(sorted(str(source) for source in sources))
+    if stamp.is_file() and stamp.read_text() == wanted:
+        return
+    print(f'compiling bytecode into {PYCACHE} (once)', file=sys.stderr, flush=True)
+    subprocess.run(
+        [PYTHON, '-m', 'compileall', '-q', '-j', '0', *map(str, sources)],
+        stdout=subprocess.DEVNULL,
+        check=False,  # a few files of some packages do not compile (templates): no matter
+    )
+    stamp.write_text(wanted)
+
+
+def export_revision(revision: str, folder: Path) -> None:
+    """Export the package of git ``revision`` into ``folder`` (the source tree)."""
+    archive = subprocess.run(
+        ['git', '-C', str(REPO), 'archive', revision, 'rotation_converter'],
+        check=True,
+        capture_output=True,
+    ).stdout
+    subprocess.run(['tar', '-x', '-C', str(folder)], input=archive, check=True)
+
+
+def chunk_compression(bag: Path) -> str:
+    """Return the compression of the first chunk of the bag's mcap file ('' for none)."""
+    data = next(bag.glob('*.mcap')).read_bytes()
+    position = len(MCAP_MAGIC)
+    while position < len(data):
+        opcode = data[position]
+        (length,) = struct.unpack_from('<Q', data, position + 1)
+        body = position + 9
+        if opcode == MCAP_CHUNK:
+            (size,) = struct.unpack_from('<I', data, body + 28)
+            return data[body + 32:body + 32 + size].decode()
+        position = body + length
+    raise SystemExit(f'{bag} has no chunk')
+
+
 def main() -> int:
-    """Generate the bags (kept in bench/out), measure, print the tables."""
+    """Generate the bags (kept in bench/out), measure, print the tables and the checks."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
-    parser.add_argument('--messages', type=int, default=1_000_000)
+    parser.add_argument('--messages', type=int, default=500_000)
+    parser.add_argument('--rss-messages', nargs='+', type=int, default=[100_000])
     parser.add_argument('--bags', type=int, default=8)
     parser.add_argument('--fleet-messages', type=int, default=150_000)
     parser.add_argument('--small-bags', type=int, default=4)
     parser.add_argument('--small-messages', type=int, default=7_500)
-    parser.add_argument(
-        '--baseline', type=Path, help='source tree of the version to compare (d) against'
-    )
-    parser.add_argument(
-        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
-    )
+    parser.add_argument('--baseline', type=Path, help='source tree of the version for small')
+    parser.add_argument('--baseline-rev', default='8fa7277', help='else this git revision')
+    parser.add_argument('--storages', nargs='+', default=list(STORAGES), choices=STORAGES)
+    parser.add_argument('--fleet-storage', default='mcap', choices=STORAGES)
     parser.add_argument('--rounds', type=int, default=3)
+    parser.add_argument('--no-bytecode-cache', action='store_true')
     parser.add_argument(
         '--parts',
         nargs='+',
-        default=['single', 'fleet'],
-        choices=['single', 'fleet', 'small'],
-        help='single: (a) and (b); fleet: (c) and the cluster; small: (d), needs --baseline',
+        default=['single', 'rss', 'fleet', 'small'],
+        choices=['single', 'rss', 'fleet', 'cluster', 'small'],
     )
     args = parser.parse_args()
-    if 'small' in args.parts and args.baseline is None:
-        parser.error('--parts small needs --baseline SRC')
     OUT.mkdir(exist_ok=True)
-    bigs = {storage: OUT / f'fleet_imu_{storage}_{args.messages}' for storage in args.storages}
-    fleet_storage = args.storages[-1]
-    fleet = OUT / f'fleet_{args.bags}x{args.fleet_messages}_{fleet_storage}'
-    if 'single' in args.parts:
-        for storage, big in bigs.items():
-            if not big.exists():
-                generate(big, args.messages, storage)
-    small = OUT / f'fleet_{args.small_bags}x{args.small_messages}_{fleet_storage}'
-    for folder, bags, messages, part in (
-        (fleet, args.bags, args.fleet_messages, 'fleet'),
-        (small, args.small_bags, args.small_messages, 'small'),
-    ):
-        if part in args.parts and not folder.exists():
-            for index in range(bags):
-                generate(folder / f'robot{index % 2}' / f'drive_{index}', messages, fleet_storage)
     scratch = Path(tempfile.mkdtemp(prefix='bench_fleet_', dir=OUT))
-    started_load = load()
-    print(f'load before: {started_load}', file=sys.stderr)
     try:
-        single_results = _single(bigs, scratch, args.rounds) if 'single' in args.parts else {}
-        fleet_results = _fleet(fleet, scratch, args.rounds) if 'fleet' in args.parts else {}
-        small_results = (
-            _small(small, scratch, args.rounds, args.baseline.resolve())
-            if 'small' in args.parts
-            else {}
-        )
+        baseline = None
+        if 'small' in args.parts and args.baseline is not None:
+            baseline = args.baseline.resolve()
+        elif 'small' in args.parts:
+            baseline = OUT / f'baseline-{args.baseline_rev}'
+            if not baseline.exists():
+                baseline.mkdir()
+                export_revision(args.baseline_rev, baseline)
+        if not args.no_bytecode_cache:
+            bytecode_cache([SITE_PACKAGES, REPO / 'rotation_converter'] + (
+                [baseline / 'rotation_converter'] if baseline is not None else []
+            ))
+        return _measure_all(args, scratch, baseline)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _bag(messages: int, storage: str) -> Path:
+    bag = OUT / f'fleet_imu_{storage}_{messages}'
+    if not bag.exists():
+        started = time.perf_counter()
+        generate(bag, messages, storage)
+        print(
+            f'generated {bag.name} in {time.perf_counter() - started:.0f} s',
+            file=sys.stderr,
+            flush=True,
+        )
+    if storage.startswith('mcap'):
+        found = chunk_compression(bag)
+        wanted = storage.partition('-')[2]
+        if found != wanted:
+            raise SystemExit(f'{bag} has chunks compressed {found!r}, not {wanted!r}')
+    return bag
+
+
+def _fleet_folder(bags: int, messages: int, storage: str) -> Path:
+    folder = OUT / f'fleet_{bags}x{messages}_{storage}'
+    for index in range(bags):
+        bag = folder / f'robot{index % 2}' / f'drive_{index}'
+        if not bag.exists():
+            generate(bag, messages, storage)
+    return folder
+
+
+def _measure_all(args: argparse.Namespace, scratch: Path, baseline: Optional[Path]) -> int:
+    parts = set(args.parts)
+    bigs = {s: _bag(args.messages, s) for s in args.storages} if 'single' in parts else {}
+    rss_sizes = sorted(set(args.rss_messages) | {args.messages})
+    rss_bags = (
+        {(s, n): _bag(n, s) for s in args.storages for n in rss_sizes} if 'rss' in parts else {}
+    )
+    fleet = (
+        _fleet_folder(args.bags, args.fleet_messages, args.fleet_storage)
+        if parts & {'fleet', 'cluster'}
+        else None
+    )
+    small = (
+        _fleet_folder(args.small_bags, args.small_messages, args.fleet_storage)
+        if 'small' in parts
+        else None
+    )
+    started_load = load()
+    print(f'load before: {started_load}', file=sys.stderr)
+    single_results = _single(bigs, scratch, args.rounds) if bigs else {}
+    rss_results = (
+        _rss(rss_bags, single_results, args.messages, scratch, args.rounds) if rss_bags else {}
+    )
+    fleet_results = (
+        _fleet(fleet, scratch, args.rounds, 'cluster' in parts) if fleet is not None else {}
+    )
+    small_results = (
+        _small(small, scratch, args.rounds, baseline) if small is not None else {}
+    )
     print(
         f'\nPython {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average (1, 5, 15 min) '
         f'{started_load} before and {load()} after; {args.rounds} rounds, order rotated each '
-        'round\n'
+        'round; bytecode '
+        + ('compiled at every import' if args.no_bytecode_cache else f'cached in {PYCACHE}')
+        + '\n'
     )
+    checks: list[tuple[str, str, str, bool]] = []
     if single_results:
         _print_single(single_results, args.messages)
+        for storage in bigs:
+            alone = _median(single_results[f'rosbags alone ({storage})'])
+            for job, target in (('parquet', PARQUET_TARGETS[storage]), ('csv', CSV_TARGET)):
+                ratio = alone / _median(single_results[f'bag --{job} ({storage})'])
+                checks.append(
+                    (
+                        f'bag --{job} vs rosbags alone, {storage}, {args.messages:,} messages',
+                        f'{ratio:.2f}x',
+                        f'>= {target}x',
+                        ratio >= target,
+                    )
+                )
+    if rss_results:
+        checks += _print_rss(rss_results)
     if fleet_results:
         total = args.bags * args.fleet_messages
-        print(f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages ({fleet_storage}):\n')
+        print(
+            f'\n{args.bags} bags of {args.fleet_messages:,} Imu messages '
+            f'({args.fleet_storage}):\n'
+        )
         _print_fleet(fleet_results, total)
+        ratio = _median(fleet_results['--jobs 1']) / _median(fleet_results['--jobs 2'])
+        checks.append(
+            (
+                f'fleet --jobs 2 vs --jobs 1, {args.bags} x {args.fleet_messages:,}',
+                f'{ratio:.2f}x',
+                f'>= {FLEET_TARGET}x',
+                ratio >= FLEET_TARGET,
+            )
+        )
     if small_results:
         total = args.small_bags * args.small_messages
         print(
-            f'\n{args.small_bags} bags of {args.small_messages:,} Imu messages ({fleet_storage}), '
-            f'`fleet` with its defaults, baseline {args.baseline}:\n'
+            f'\n{args.small_bags} bags of {args.small_messages:,} Imu messages '
+            f'({args.fleet_storage}), `fleet` with its defaults, baseline {baseline}:\n'
         )
         _print_small(small_results, total)
+        ratio = _median(small_results['baseline']) / _median(small_results['this'])
+        checks.append(
+            (
+                f'fleet defaults vs the baseline, {args.small_bags} x {args.small_messages:,}',
+                f'{ratio:.2f}x',
+                f'>= {SMALL_TARGET}x',
+                ratio >= SMALL_TARGET,
+            )
+        )
+    print('\nChecks (medians):\n')
+    print('| check | measured | target | met |')
+    print('| --- | ---: | ---: | --- |')
+    for name, measured, target, met in checks:
+        print(f'| {name} | {measured} | {target} | {"yes" if met else "NO"} |')
     return 0
+
+
+def _rss(bags: dict, single: dict, messages: int, scratch: Path, rounds: int) -> dict:
+    """Peak RSS of `bag --parquet` per (storage, size); reuses the single part's big runs."""
+    cases = {}
+    for (storage, size), bag in bags.items():
+        name = f'bag --parquet ({storage})'
+        if size == messages and name in single:
+            continue
+        cases[f'{name} {size}'] = _command(
+            _tool('bag', str(bag), '--parquet', str(scratch / 'r.parquet'), '--quiet')
+        )
+    results = _rounds(cases, rounds) if cases else {}
+    for (storage, size) in bags:
+        name = f'bag --parquet ({storage})'
+        if size == messages and name in single:
+            results[f'{name} {size}'] = single[name]
+    return {key: results[key] for key in sorted(results, key=_rss_order)}
+
+
+def _rss_order(key: str) -> tuple[str, int]:
+    name, size = key.rsplit(' ', 1)
+    return name, int(size)
+
+
+def _print_rss(results: dict) -> list[tuple[str, str, str, bool]]:
+    print('\nPeak RSS of `bag BAG --parquet` (ru_maxrss of the child):\n')
+    print('| run | messages | peak RSS, every round (MiB) | median |')
+    print('| --- | ---: | --- | ---: |')
+    by_storage: dict[str, list[tuple[int, float]]] = {}
+    for key, samples in results.items():
+        name, size = key.rsplit(' ', 1)
+        peaks = [mib for _s, mib in samples]
+        median = statistics.median(peaks)
+        by_storage.setdefault(name, []).append((int(size), median))
+        every = ', '.join(f'{mib:.0f}' for mib in peaks)
+        print(f'| {name} | {int(size):,} | {every} | {median:.0f} MiB |')
+    checks = []
+    for name, points in by_storage.items():
+        largest = max(mib for _n, mib in points)
+        smallest = min(mib for _n, mib in points)
+        sizes = '/'.join(f'{n // 1000}k' for n, _m in points)
+        checks.append(
+            (f'peak RSS {name}, {sizes}', f'{largest:.0f} MiB', f'<= {RSS_LIMIT_MIB} MiB',
+             largest <= RSS_LIMIT_MIB)
+        )
+        growth = largest / smallest - 1
+        checks.append(
+            (f'peak RSS {name} flat in the length ({sizes})', f'+{100 * growth:.0f} %',
+             f'<= +{100 * RSS_FLAT:.0f} %', growth <= RSS_FLAT)
+        )
+    return checks
 
 
 def _single(bigs: dict, scratch: Path, rounds: int) -> dict:
@@ -263,8 +469,8 @@ def _single(bigs: dict, scratch: Path, rounds: int) -> dict:
     return _rounds(cases, rounds)
 
 
-def _fleet(fleet: Path, scratch: Path, rounds: int) -> dict:
-    """(c): --jobs 1, --jobs 2 and a running 2-worker cluster."""
+def _fleet(fleet: Path, scratch: Path, rounds: int, cluster: bool) -> dict:
+    """--jobs 1 and --jobs 2; with ``cluster``, a running 2-worker Dask cluster too."""
 
     def fleet_run(*options: str):
         def run() -> tuple[float, float]:
@@ -274,16 +480,15 @@ def _fleet(fleet: Path, scratch: Path, rounds: int) -> dict:
 
         return run
 
-    cluster = Cluster(scratch)
+    cases = {'--jobs 1': fleet_run('--jobs', '1'), '--jobs 2': fleet_run('--jobs', '2')}
+    if not cluster:
+        return _rounds(cases, rounds)
+    running = Cluster(scratch)
     try:
-        cases = {
-            '--jobs 1': fleet_run('--jobs', '1'),
-            '--jobs 2': fleet_run('--jobs', '2'),
-            '--cluster (2 workers)': fleet_run('--cluster', cluster.address),
-        }
+        cases['--cluster (2 workers)'] = fleet_run('--cluster', running.address)
         return _rounds(cases, rounds)
     finally:
-        cluster.close()
+        running.close()
 
 
 def _small(fleet: Path, scratch: Path, rounds: int, baseline: Path) -> dict:
