@@ -122,6 +122,17 @@ def generate(path: Path, messages: int, storage: str) -> None:
             writer.write(conn, ns + 150_000, bytes(raw))
 
 
+def generate_timed(path: Path, messages: int, storage: str) -> None:
+    """Generate the bag (see generate) and say on stderr how long it took."""
+    started = time.perf_counter()
+    generate(path, messages, storage)
+    print(
+        f'generated {path.name} ({messages} messages) in {time.perf_counter() - started:.1f} s',
+        file=sys.stderr,
+        flush=True,
+    )
+
+
 def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
     """Return (wall seconds, peak RSS MiB) of one child process, importing from ``source``."""
     env = dict(os.environ)
@@ -222,13 +233,7 @@ def main() -> int:
             bag = OUT / f'imu_{storage}_{size}'
             csv = OUT / f'imu_{storage}_{size}.csv'
             shutil.rmtree(bag, ignore_errors=True)
-            started = time.perf_counter()
-            generate(bag, size, storage)
-            print(
-                f'generated {bag.name} ({size} messages) in {time.perf_counter() - started:.1f} s',
-                file=sys.stderr,
-                flush=True,
-            )
+            generate_timed(bag, size, storage)
             alone = measure([sys.executable, '-c', ROSBAGS_ALONE, str(bag)])
             ours = measure(
                 [

@@ -65,7 +65,7 @@ import time
 from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_bag import generate, measure, OUT, ROSBAGS_ALONE, STORAGES  # noqa: E402
+from bench_bag import generate, generate_timed, measure, OUT, ROSBAGS_ALONE, STORAGES  # noqa: E402
 
 # DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
 os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
@@ -286,13 +286,7 @@ def main() -> int:
 def _bag(messages: int, storage: str) -> Path:
     bag = OUT / f'fleet_imu_{storage}_{messages}'
     if not bag.exists():
-        started = time.perf_counter()
-        generate(bag, messages, storage)
-        print(
-            f'generated {bag.name} in {time.perf_counter() - started:.0f} s',
-            file=sys.stderr,
-            flush=True,
-        )
+        generate_timed(bag, messages, storage)
     if storage.startswith('mcap'):
         found = chunk_compression(bag)
         wanted = storage.partition('-')[2]

@@ -21,9 +21,11 @@ send them work.  ``cluster='tls://host:8786'`` (or ``tcp://``): the same
 task function goes to that Dask scheduler, whose workers must see the bags
 and the output folder at the same paths; ``security`` (a
 distributed.security.Security, see ``tls_security``) says how to reach it,
-else Dask's configuration does.  Either way, a task whose worker died runs
-again on another worker; a bag's partitions appear only once complete, and
-its manifest record after them.
+else Dask's configuration does.  Either way, the bags go out largest first
+(by the size of their files), so that a long bag does not start last and
+keep one worker busy after the others are done; a task whose worker died
+runs again on another worker; a bag's partitions appear only once complete,
+and its manifest record after them.
 """
 
 from __future__ import annotations
@@ -369,6 +371,8 @@ def convert_fleet(
             results[bag.name] = done
             if progress is not None:
                 progress.bag_done(0)
+    # Largest first: the last bags to start are the short ones, so the workers end together.
+    todo.sort(key=_input_bytes, reverse=True)
     if todo and cluster is None:
         _prepare(out, out_path)
         summary.workers = min(jobs or os.cpu_count() or 1, len(todo))
@@ -384,6 +388,14 @@ def convert_fleet(
     summary.bags = [results[bag.name] for bag in bags]
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+def _input_bytes(job: BagJob) -> int:
+    """Return the size of the bag's files (0 when they cannot be listed)."""
+    try:
+        return sum(file['size'] for file in input_files(job.source))
+    except OSError:
+        return 0
 
 
 def _prepare(out: PathArg, out_path: Path) -> None:
