@@ -29,7 +29,7 @@ encoder below, which the rosbags test checks is rosbags' serializer.
 
 import struct
 
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 import numpy as np
 import pytest
@@ -49,6 +49,9 @@ float_bits = st.one_of(st.integers(0, 2**64 - 1), st.sampled_from(SPECIAL_BITS))
 frame_texts = st.one_of(
     st.sampled_from(['', 'imu_link', 'caméra_✓', 'ß' * 3, 'x' * 300]), st.text(max_size=40)
 )
+# A string's bytes that are not UTF-8 (cut in a character, a byte no UTF-8 has).
+NOT_UTF8 = [b'\xc3', b'ab\xff', b'\xe2\x9c']
+child_texts = st.one_of(frame_texts, st.sampled_from(NOT_UTF8))
 
 
 def number_count(layout):
@@ -65,7 +68,7 @@ def encode(layout, little, sec, nanosec, frame, child, bits):
         out.extend(b'\x00' * (-(len(out) - cdr.ENCAPSULATION_HEADER_SIZE) % size))
 
     def string(text):
-        data = text.encode()
+        data = text if isinstance(text, bytes) else text.encode()
         pad(4)
         out.extend(struct.pack(order + 'I', len(data) + 1) + data + b'\x00')
 
@@ -86,7 +89,7 @@ def message_fields(draw, layout):
         draw(st.integers(-(2**31), 2**31 - 1)),
         draw(st.integers(0, 2**32 - 1)),
         draw(frame_texts),
-        draw(frame_texts),
+        draw(child_texts),
         draw(st.lists(float_bits, min_size=number_count(layout), max_size=number_count(layout))),
     )
 
@@ -161,16 +164,38 @@ def test_packed_batches_decode_as_the_per_message_path(case):
     layout, fields, gaps = case
     raws = [encode(layout, *f) for f in fields]
     buffer, offsets, lengths = pack(raws, gaps)
-    decoded = batch.decode_packed(
-        buffer, offsets, lengths, layout.type_name, covariance=covariance_wanted(layout)
+    covariance = covariance_wanted(layout)
+    assert_read_or_refused_as_per_message(
+        lambda: batch.decode_packed(buffer, offsets, lengths, layout.type_name, None, covariance),
+        raws,
+        layout,
     )
-    assert_decodes_as_per_message(decoded, per_message(raws, layout), layout)
-    listed = batch.decode(raws, layout.type_name, covariance=covariance_wanted(layout))
-    assert_decodes_as_per_message(listed, per_message(raws, layout), layout)
+    assert_read_or_refused_as_per_message(
+        lambda: batch.decode(raws, layout.type_name, covariance=covariance), raws, layout
+    )
 
 
-def damage(raw, how, where, junk):
-    """Return ``raw`` damaged in one of the ways a broken recording damages messages."""
+def assert_read_or_refused_as_per_message(decode, raws, layout):
+    """decode() gives cdr.decode_one's fields, or its first error with the message's index."""
+    results = per_message(raws, layout)
+    errors = [(i, r) for i, r in enumerate(results) if isinstance(r, Exception)]
+    if errors:
+        index, error = errors[0]
+        with pytest.raises(cdr.CdrError) as raised:
+            decode()
+        assert str(raised.value) == (
+            f'not a valid {layout.type_name}: message {index} of the batch: {error}'
+        )
+    else:
+        assert_decodes_as_per_message(decode(), results, layout)
+
+
+def damage(raw, how, where, junk, text_at=cdr.HEADER_STRING_OFFSET):
+    """
+    Return ``raw`` damaged in one of the ways a broken recording damages messages.
+
+    ``text_at``: payload position of the first string's first byte.
+    """
     if how == 'cut':
         return raw[: where % (len(raw) + 1)]
     if how == 'trailing':
@@ -182,7 +207,7 @@ def damage(raw, how, where, junk):
     if how == 'encapsulation':
         return bytes([where % 3, (where // 3) % 3]) + raw[2:]
     if how == 'not_utf8':
-        at = cdr.ENCAPSULATION_HEADER_SIZE + cdr.HEADER_STRING_OFFSET
+        at = cdr.ENCAPSULATION_HEADER_SIZE + text_at
         return raw[:at] + b'\xff' + raw[at + 1:] if len(raw) > at else raw
     raise AssertionError(how)
 
@@ -209,19 +234,11 @@ def test_damaged_messages_are_read_or_refused_as_the_per_message_path_does(case,
         if index < len(raws):
             raws[index] = damage(raws[index], how, where, junk)
     buffer, offsets, lengths = pack(raws, gaps)
-    results = per_message(raws, layout)
-    errors = [(i, r) for i, r in enumerate(results) if isinstance(r, Exception)]
-    decode = batch.decode_packed
-    if errors:
-        index, error = errors[0]
-        with pytest.raises(cdr.CdrError) as raised:
-            decode(buffer, offsets, lengths, layout.type_name, covariance=True)
-        assert str(raised.value) == (
-            f'not a valid {layout.type_name}: message {index} of the batch: {error}'
-        )
-    else:
-        decoded = decode(buffer, offsets, lengths, layout.type_name, covariance=True)
-        assert_decodes_as_per_message(decoded, results, layout)
+    assert_read_or_refused_as_per_message(
+        lambda: batch.decode_packed(buffer, offsets, lengths, layout.type_name, covariance=True),
+        raws,
+        layout,
+    )
 
 
 @pytest.mark.np126
@@ -283,6 +300,112 @@ def test_bad_batches_are_refused_in_one_line():
     assert empty.values.shape == (0, 4) and empty.frame_ids.shape == (0,)
 
 
+TRANSFORM = layouts.STANDARD_TYPES[layouts.TRANSFORM_STAMPED_TYPE]
+TF_FRAME_TEXT = 4 + cdr.HEADER_STRING_OFFSET  # the first transform's frame_id, after the count
+
+
+def encode_tf(little, transforms):
+    """Serialize a TFMessage of (sec, nanosec, frame, child, 7 float bits) transforms."""
+    order = '<' if little else '>'
+    out = bytearray(cdr.CDR_LITTLE_ENDIAN if little else cdr.CDR_BIG_ENDIAN) + b'\x00\x00'
+    out.extend(struct.pack(order + 'I', len(transforms)))
+
+    def pad(size):
+        out.extend(b'\x00' * (-(len(out) - cdr.ENCAPSULATION_HEADER_SIZE) % size))
+
+    for sec, nanosec, frame, child, bits in transforms:
+        pad(4)
+        out.extend(struct.pack(order + 'iI', sec, nanosec))
+        for text in (frame, child):
+            data = text if isinstance(text, bytes) else text.encode()
+            pad(4)
+            out.extend(struct.pack(order + 'I', len(data) + 1) + data + b'\x00')
+        pad(8)
+        out.extend(struct.pack(f'{order}7Q', *bits))
+    return bytes(out)
+
+
+transforms = st.tuples(
+    st.integers(-(2**31), 2**31 - 1),
+    st.integers(0, 2**32 - 1),
+    frame_texts,
+    child_texts,
+    st.lists(float_bits, min_size=7, max_size=7),
+)
+tf_messages = st.tuples(st.booleans(), st.lists(transforms, max_size=4))
+
+
+def tf_per_message(raws):
+    """
+    Return cdr.decode_one's rows (message, element, sec, nanosec, frame, child, value bits).
+
+    Or the first message it refuses: (its index, the exception).
+    """
+    rows = []
+    for index, raw in enumerate(raws):
+        try:
+            order = cdr.endianness(raw)
+            (count,) = struct.unpack_from(order + 'I', raw, cdr.ENCAPSULATION_HEADER_SIZE)
+            position = 4
+            for element in range(count):
+                sec, nanosec, frame, child, values, _b, position = cdr.decode_one(
+                    raw, TRANSFORM, order, position
+                )
+                rows.append((index, element, sec, nanosec, frame, child, bits_of(values).tolist()))
+        except (struct.error, UnicodeDecodeError, cdr.CdrError) as exc:
+            return index, exc
+    return rows
+
+
+def tf_rows(decoded):
+    return list(
+        zip(
+            decoded.message_index.tolist(),
+            decoded.element_index[:, 0].tolist(),
+            decoded.sec.tolist(),
+            decoded.nanosec.tolist(),
+            decoded.frame_ids.tolist(),
+            decoded.child_frames.tolist(),
+            decoded.values.view(np.uint64).tolist(),
+        )
+    )
+
+
+@pytest.mark.np126
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(tf_messages, min_size=1, max_size=8),
+    st.lists(st.integers(0, 9), min_size=8, max_size=8),
+    st.lists(
+        st.tuples(
+            st.integers(0, 7),
+            st.sampled_from(['cut', 'trailing', 'string_length', 'encapsulation', 'not_utf8']),
+            st.one_of(st.integers(0, 400), st.integers(0, 2**32 - 1)),
+            st.binary(min_size=1, max_size=17),
+        ),
+        max_size=2,
+    ),
+)
+def test_tf_messages_decode_as_the_per_message_path(messages, gaps, harms):
+    raws = [encode_tf(little, items) for little, items in messages]
+    for index, how, where, junk in harms:
+        if index < len(raws):
+            raws[index] = damage(raws[index], how, where, junk, TF_FRAME_TEXT)
+    buffer, offsets, lengths = pack(raws, gaps)
+    expected = tf_per_message(raws)
+    if isinstance(expected, tuple):
+        index, error = expected
+        with pytest.raises(cdr.CdrError) as raised:
+            batch.decode_packed(buffer, offsets, lengths, batch.TF_MESSAGE_TYPE)
+        assert str(raised.value) == (
+            f'not a valid {batch.TF_MESSAGE_TYPE}: message {index} of the batch: {error}'
+        )
+        return
+    decoded = batch.decode_packed(buffer, offsets, lengths, batch.TF_MESSAGE_TYPE)
+    assert tf_rows(decoded) == expected
+    assert decoded.covariance is None and decoded.stamped
+
+
 def rosbags_fields(msg, layout):
     """(sec, nanosec, frame_id, child_frame, value bits, covariance block bits) of a message."""
     from operator import attrgetter
@@ -312,6 +435,7 @@ def test_rosbags_serialized_batches_decode_as_rosbags_deserializes_them(case):
 
     store = get_typestore(Stores.ROS2_JAZZY)
     layout, fields, gaps = case
+    assume(not any(isinstance(f[4], bytes) for f in fields))  # rosbags writes only str
     name = layout.type_name
     ours = [encode(layout, *f) for f in fields]
     msgs = [store.deserialize_cdr(raw, name) for raw in ours]

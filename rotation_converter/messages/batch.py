@@ -43,6 +43,7 @@ from .cdr import (
     endianness,
     FLOAT64_SIZE,
     HEADER_STRING_OFFSET,
+    STAMP_SIZE,
     UINT32_SIZE,
 )
 from .layouts import (
@@ -227,6 +228,81 @@ class _Fast:
     covariance: Optional[np.ndarray]
 
 
+def _encapsulation(
+    buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Return (messages in plain CDR of either byte order, those that are big endian)."""
+    ok = lengths >= ENCAPSULATION_HEADER_SIZE
+    rows = np.flatnonzero(ok)
+    head = _gather(buffer, offsets[rows], 2)
+    ok[rows] = (head[:, 0] == 0) & (
+        (head[:, 1] == _BIG_ENDIAN_BYTE) | (head[:, 1] == _LITTLE_ENDIAN_BYTE)
+    )
+    big = np.zeros(len(offsets), dtype=bool)
+    big[rows] = head[:, 1] == _BIG_ENDIAN_BYTE
+    return ok, big
+
+
+def _element(
+    buffer: np.ndarray,
+    offsets: np.ndarray,
+    lengths: np.ndarray,
+    ok: np.ndarray,
+    big: np.ndarray,
+    position: np.ndarray,
+    layout: Layout,
+    with_covariance: bool,
+) -> tuple[_Fast, np.ndarray]:
+    """
+    Read one ``layout`` element at each ``ok`` message's payload ``position``, as cdr.scan does.
+
+    Returns its fields and where the element ends (after its tail).  An
+    ``ok`` row of the result has its strings and fixed fields within the
+    message and its strings in UTF-8; the others are for cdr.decode_one.
+    """
+    count = len(offsets)
+    payload = offsets + ENCAPSULATION_HEADER_SIZE
+    ok = ok.copy()
+    sec = nanosec = np.zeros(count, dtype=np.int64)
+    frame_ids = np.full(count, '', dtype=object)
+    child_frames = None
+    if layout.stamped:
+        start = align(position, UINT32_SIZE)
+        ok &= ENCAPSULATION_HEADER_SIZE + start + HEADER_STRING_OFFSET <= lengths
+        header = _read(buffer, payload + start, ok, 3, UINT32_SIZE, big)
+        sec = header[:, 0].view('<i4').astype(np.int64)
+        nanosec = header[:, 1].astype(np.int64)
+        length = header[:, 2].astype(np.int64)
+        position = start + HEADER_STRING_OFFSET + length
+        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
+        frame_ids, bad = _texts(
+            buffer, payload + start + HEADER_STRING_OFFSET, np.maximum(length - 1, 0), ok
+        )
+        ok &= ~bad
+    if layout.child_frame is not None:
+        position = align(position, UINT32_SIZE)
+        ok &= ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE <= lengths
+        length = _read(buffer, payload + position, ok, 1, UINT32_SIZE, big)[:, 0]
+        length = length.astype(np.int64)
+        text_start = payload + position + UINT32_SIZE
+        position = position + UINT32_SIZE + length
+        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
+        child_frames, bad = _texts(buffer, text_start, np.maximum(length - 1, 0), ok)
+        ok &= ~bad
+    position = align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
+    end = position + FLOAT64_SIZE * (layout.width + layout.covariance_size + layout.tail)
+    ok &= ENCAPSULATION_HEADER_SIZE + end <= lengths
+    read = layout.width + layout.covariance_size * with_covariance
+    numbers = _read(buffer, payload + position, ok, read, FLOAT64_SIZE, big).view('<f8')
+    numbers = numbers.astype(np.float64, copy=False)
+    covariance = None
+    if with_covariance:
+        block = layout.width + np.array(rotation_block_indices(layout.covariance_size))
+        covariance = numbers[:, block]
+    values = numbers[:, :layout.width]
+    return _Fast(ok, sec, nanosec, frame_ids, child_frames, values, covariance), end
+
+
 def _decode_fast(
     buffer: np.ndarray,
     offsets: np.ndarray,
@@ -242,53 +318,11 @@ def _decode_fast(
     the alignment and the layout's fixed fields put the end: the others are
     for cdr.decode_one.  Positions are payload-relative, as in cdr.py.
     """
-    count = len(offsets)
-    payload = offsets + ENCAPSULATION_HEADER_SIZE
-    ok = lengths >= ENCAPSULATION_HEADER_SIZE
-    rows = np.flatnonzero(ok)
-    head = _gather(buffer, offsets[rows], 2)
-    ok[rows] = (head[:, 0] == 0) & (
-        (head[:, 1] == _BIG_ENDIAN_BYTE) | (head[:, 1] == _LITTLE_ENDIAN_BYTE)
-    )
-    big = np.zeros(count, dtype=bool)
-    big[rows] = head[:, 1] == _BIG_ENDIAN_BYTE
-    position = np.zeros(count, dtype=np.int64)
-    sec = nanosec = np.zeros(count, dtype=np.int64)
-    frame_ids = np.full(count, '', dtype=object)
-    child_frames = None
-    if layout.stamped:
-        ok &= lengths >= ENCAPSULATION_HEADER_SIZE + HEADER_STRING_OFFSET
-        header = _read(buffer, payload, ok, 3, UINT32_SIZE, big)
-        sec = header[:, 0].view('<i4').astype(np.int64)
-        nanosec = header[:, 1].astype(np.int64)
-        length = header[:, 2].astype(np.int64)
-        position = HEADER_STRING_OFFSET + length
-        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
-        frame_ids, bad = _texts(
-            buffer, payload + HEADER_STRING_OFFSET, np.maximum(length - 1, 0), ok
-        )
-        ok &= ~bad
-    if layout.child_frame is not None:
-        position = align(position, UINT32_SIZE)
-        ok &= ENCAPSULATION_HEADER_SIZE + position + UINT32_SIZE <= lengths
-        length = _read(buffer, payload + position, ok, 1, UINT32_SIZE, big)[:, 0]
-        length = length.astype(np.int64)
-        text_start = payload + position + UINT32_SIZE
-        position = position + UINT32_SIZE + length
-        ok &= ENCAPSULATION_HEADER_SIZE + position <= lengths
-        child_frames, bad = _texts(buffer, text_start, np.maximum(length - 1, 0), ok)
-        ok &= ~bad
-    position = align(position, FLOAT64_SIZE) + FLOAT64_SIZE * layout.skip
-    end = position + FLOAT64_SIZE * (layout.width + layout.covariance_size + layout.tail)
-    ok &= ENCAPSULATION_HEADER_SIZE + end == lengths
-    read = layout.width + layout.covariance_size * with_covariance
-    numbers = _read(buffer, payload + position, ok, read, FLOAT64_SIZE, big).view('<f8')
-    numbers = numbers.astype(np.float64, copy=False)
-    covariance = None
-    if with_covariance:
-        block = layout.width + np.array(rotation_block_indices(layout.covariance_size))
-        covariance = numbers[:, block]
-    return _Fast(ok, sec, nanosec, frame_ids, child_frames, numbers[:, :layout.width], covariance)
+    ok, big = _encapsulation(buffer, offsets, lengths)
+    start = np.zeros(len(offsets), dtype=np.int64)
+    fields, end = _element(buffer, offsets, lengths, ok, big, start, layout, with_covariance)
+    fields.ok[...] &= ENCAPSULATION_HEADER_SIZE + end == lengths
+    return fields
 
 
 def _packed(
@@ -409,11 +443,7 @@ def decode_packed(
     _checked_type(type_name, path)
     buffer, offsets, lengths = _packed(buffer, offsets, lengths)
     if type_name == TF_MESSAGE_TYPE:
-        raws = [
-            buffer[start:start + length].tobytes()
-            for start, length in zip(offsets.tolist(), lengths.tolist())
-        ]
-        return _decode_sequence(raws, STANDARD_TYPES[TRANSFORM_STAMPED_TYPE], covariance)
+        return _decode_tf(buffer, offsets, lengths)
     return _decode_layout(buffer, offsets, lengths, STANDARD_TYPES[type_name], covariance)
 
 
@@ -434,44 +464,73 @@ def decode(
     return decode_packed(buffer, offsets, lengths, type_name, path, covariance)
 
 
-def _rows(
-    layout: Layout,
-    message_index: Sequence[int],
-    element_index: Sequence[Sequence[int]],
-    fields: Sequence[tuple[Any, ...]],
-    steps: int,
-    covariance: bool,
-) -> DecodedRows:
-    return rows_of(
-        message_index,
-        element_index,
-        fields,
-        width=layout.width,
-        steps=steps,
-        stamped=layout.stamped,
-        child_frames=layout.child_frame is not None,
-        covariance=covariance,
-    )
+def _sequence_fields(raw: bytes, layout: Layout) -> list[tuple[Any, ...]]:
+    """Return (sec, nanosec, frame_id, child_frame, values, None) of each element of a message."""
+    order = endianness(raw)
+    (count,) = struct.unpack_from(order + 'I', raw, ENCAPSULATION_HEADER_SIZE)
+    position = UINT32_SIZE
+    fields = []
+    for _element_index in range(count):
+        *row, position = decode_one(raw, layout, order, position)
+        fields.append(tuple(row))
+    return fields
 
 
-def _decode_sequence(raws: Sequence[bytes], layout: Layout, covariance: bool) -> DecodedRows:
+def _decode_tf(buffer: np.ndarray, offsets: np.ndarray, lengths: np.ndarray) -> DecodedRows:
     """
-    Decode messages that are one sequence of ``layout`` elements (TFMessage).
+    Decode TFMessages (a sequence of TransformStamped): one row per transform.
 
-    One row per element.
+    The k-th transforms of all messages are read at once, with numpy; a
+    message that is not exactly its transforms in plain CDR goes to the
+    per-message path (cdr.decode_one, element after element).
     """
-    index, elements, fields = [], [], []
-    with_covariance = covariance and layout.covariance_size > 0
-    for message, raw in enumerate(raws):
+    layout = STANDARD_TYPES[TRANSFORM_STAMPED_TYPE]
+    messages = len(offsets)
+    ok, big = _encapsulation(buffer, offsets, lengths)
+    ok &= lengths >= ENCAPSULATION_HEADER_SIZE + UINT32_SIZE
+    payload = offsets + ENCAPSULATION_HEADER_SIZE
+    counts = _read(buffer, payload, ok, 1, UINT32_SIZE, big)[:, 0].astype(np.int64)
+    # The smallest transform: a stamp, two empty strings' lengths, translation and rotation.
+    smallest = STAMP_SIZE + 2 * UINT32_SIZE + FLOAT64_SIZE * (layout.skip + layout.width)
+    ok &= ENCAPSULATION_HEADER_SIZE + UINT32_SIZE + counts * smallest <= lengths
+    position = np.full(messages, UINT32_SIZE, dtype=np.int64)
+    elements = []
+    for element in range(int(counts[ok].max(initial=0))):
+        active = ok & (counts > element)
+        fields, end = _element(buffer, offsets, lengths, active, big, position, layout, False)
+        ok &= ~active | fields.ok
+        position = np.where(active, end, position)
+        elements.append(fields)
+    ok &= ENCAPSULATION_HEADER_SIZE + position == lengths
+    slow = {}
+    for index in np.flatnonzero(~ok).tolist():
+        start = int(offsets[index])
+        raw = buffer[start:start + int(lengths[index])].tobytes()
         try:
-            order = endianness(raw)
-            (count,) = struct.unpack_from(order + 'I', raw, ENCAPSULATION_HEADER_SIZE)
-            position = UINT32_SIZE
-            for element in range(count):
-                *row, position = decode_one(raw, layout, order, position, with_covariance)
-                fields.append(row)
-                index.append(message)
-                elements.append((element,))
+            slow[index] = _sequence_fields(raw, layout)
         except (struct.error, UnicodeDecodeError, CdrError) as exc:
-            raise _refused(TF_MESSAGE_TYPE, message, exc) from None
-    return _rows(layout, index, elements, fields, 1, with_covariance)
+            raise _refused(TF_MESSAGE_TYPE, index, exc) from None
+        counts[index] = len(slow[index])
+    first_row = np.cumsum(counts) - counts
+    total = int(counts.sum())
+    message_index = np.repeat(np.arange(messages), counts)
+    element_index = (np.arange(total) - first_row[message_index]).reshape(total, 1)
+    sec = np.zeros(total, dtype=np.int64)
+    nanosec = np.zeros(total, dtype=np.int64)
+    frame_ids = np.full(total, '', dtype=object)
+    child_frames = np.full(total, '', dtype=object)
+    values = np.zeros((total, layout.width), dtype=np.float64)
+    for element, fields in enumerate(elements):
+        rows = np.flatnonzero(ok & (counts > element))
+        at = first_row[rows] + element
+        sec[at], nanosec[at] = fields.sec[rows], fields.nanosec[rows]
+        frame_ids[at], child_frames[at] = fields.frame_ids[rows], fields.child_frames[rows]
+        values[at] = fields.values[rows]
+    for index, rows in slow.items():
+        for element, (*texts_and_stamp, row_values, _block) in enumerate(rows):
+            at = first_row[index] + element
+            sec[at], nanosec[at], frame_ids[at], child_frames[at] = texts_and_stamp
+            values[at] = row_values
+    return DecodedRows(
+        message_index, sec, nanosec, frame_ids, child_frames, values, element_index, True, None
+    )
