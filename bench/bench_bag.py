@@ -43,6 +43,7 @@ import statistics
 import struct
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Optional
 
@@ -133,18 +134,62 @@ def generate_timed(path: Path, messages: int, storage: str) -> None:
     )
 
 
-def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
-    """Return (wall seconds, peak RSS MiB) of one child process, importing from ``source``."""
+# Runs the command given in argv[2:] as its child and writes that child's peak RSS (KiB) to
+# argv[1].  A child's ru_maxrss starts at the RSS of the process that started it (Linux keeps the
+# high-water mark across exec), so the command is started from this small interpreter and not
+# from the benchmark, whose own memory would be counted.
+LAUNCHER = """
+import os, sys
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execv(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_pid, status, usage = os.wait4(pid, 0)
+with open(sys.argv[1], 'w') as out:
+    out.write(str(usage.ru_maxrss))
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+
+
+def run_measured(
+    args: list[str],
+    source: Optional[Path] = None,
+    cwd: Optional[Path] = None,
+    capture: bool = False,
+) -> tuple[float, float, str]:
+    """
+    Return (wall seconds, peak RSS MiB, stdout if ``capture``) of one command.
+
+    It imports from ``source`` (first on PYTHONPATH) and runs in ``cwd``.  The
+    peak RSS is the largest of the command's process and the children it
+    waited for.  A command that fails ends the benchmark with its stderr.
+    """
     env = dict(os.environ)
     if source is not None:
         env['PYTHONPATH'] = os.pathsep.join(filter(None, [str(source), env.get('PYTHONPATH')]))
-    started = time.perf_counter()
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, env=env)
-    _pid, status, usage = os.wait4(proc.pid, 0)
-    seconds = time.perf_counter() - started
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f'failed: {" ".join(args)}')
-    return seconds, usage.ru_maxrss / 1024
+    with tempfile.NamedTemporaryFile('r', suffix='.maxrss') as peak:
+        started = time.perf_counter()
+        result = subprocess.run(
+            [sys.executable, '-c', LAUNCHER, peak.name, *args],
+            env=env,
+            cwd=cwd,
+            stdout=subprocess.PIPE if capture else subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        seconds = time.perf_counter() - started
+        if result.returncode != 0:
+            raise SystemExit(f'failed: {" ".join(args)}\n{result.stderr}')
+        kib = int(peak.read() or 0)
+    return seconds, kib / 1024, result.stdout or ''
+
+
+def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
+    """Return (wall seconds, peak RSS MiB) of one command (see run_measured)."""
+    seconds, mib, _out = run_measured(args, source)
+    return seconds, mib
 
 
 def _tool(bag: Path, job: str, out: Path) -> list[str]:

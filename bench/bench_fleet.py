@@ -17,7 +17,9 @@ Benchmark of the bag and fleet commands: every ratio the checks ask, in one run 
 
 Ratios within one run, in alternating rounds (the order rotates every round),
 medians and every round printed; each measurement is a whole process (wall
-time; peak RSS from os.wait4, ru_maxrss of the child), as a user runs it.
+time; peak RSS: ru_maxrss of the command, the largest of its process and the
+children it waited for, started from a small launcher so that none of this
+script's own memory is counted), as a user runs it.
 Parts (--parts, default all but cluster):
 
 single  one Imu bag of --messages (default 500,000) per storage (--storages:
@@ -53,7 +55,6 @@ import argparse
 import json
 import os
 from pathlib import Path
-import re
 import shutil
 import statistics
 import struct
@@ -65,7 +66,15 @@ import time
 from typing import Optional
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_bag import generate, generate_timed, measure, OUT, ROSBAGS_ALONE, STORAGES  # noqa: E402
+from bench_bag import (  # noqa: E402
+    generate,
+    generate_timed,
+    measure,
+    OUT,
+    ROSBAGS_ALONE,
+    run_measured,
+    STORAGES,
+)
 
 # DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
 os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
@@ -73,7 +82,6 @@ os.environ.setdefault('ROS_DOMAIN_ID', '101')
 PYTHON = sys.executable
 DASK = str(Path(sys.executable).parent / 'dask')
 START_SECONDS = 60
-PEAK_PATTERN = re.compile(r'peak memory of a worker (\d+) MiB')
 REPO = Path(__file__).resolve().parent.parent
 PYCACHE = OUT / 'pycache'
 SITE_PACKAGES = Path(sysconfig.get_paths()['purelib'])
@@ -99,17 +107,9 @@ def _tool(*args: str) -> list[str]:
 def measure_fleet(
     args: list[str], source: Optional[Path] = None, cwd: Optional[Path] = None
 ) -> tuple[float, float]:
-    """(wall seconds, peak RSS MiB of a worker) of one fleet run, importing from ``source``."""
-    env = dict(os.environ)
-    if source is not None:
-        env['PYTHONPATH'] = str(source)
-    started = time.perf_counter()
-    result = subprocess.run(args, capture_output=True, text=True, env=env, cwd=cwd)
-    seconds = time.perf_counter() - started
-    if result.returncode != 0:
-        raise SystemExit(f'failed: {" ".join(args)}\n{result.stderr}')
-    found = PEAK_PATTERN.search(result.stdout)
-    return seconds, float(found.group(1)) if found else float('nan')
+    """Return (wall seconds, peak RSS MiB of the largest process) of one fleet run."""
+    seconds, mib, _out = run_measured(args, source, cwd)
+    return seconds, mib
 
 
 class Cluster:
@@ -534,7 +534,7 @@ def _print_fleet(results: dict, total: int) -> None:
 
 def _print_ratios(results: dict, total: int, references: dict[str, float]) -> None:
     """Print one row per case: median, every round, the ratio to each reference, peak RSS."""
-    print(f'| run | median | every round (s) | {" | ".join(references)} | peak RSS of a worker |')
+    print(f'| run | median | every round (s) | {" | ".join(references)} | peak RSS of a process of the run |')
     print(f'| --- | ---: | --- | {"---: | " * len(references)}---: |')
     for name, samples in results.items():
         median = _median(samples)
