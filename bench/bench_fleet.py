@@ -534,7 +534,8 @@ def _print_fleet(results: dict, total: int) -> None:
 
 def _print_ratios(results: dict, total: int, references: dict[str, float]) -> None:
     """Print one row per case: median, every round, the ratio to each reference, peak RSS."""
-    print(f'| run | median | every round (s) | {" | ".join(references)} | peak RSS of a process of the run |')
+    columns = ' | '.join(references)
+    print(f'| run | median | every round (s) | {columns} | peak RSS of a process of the run |')
     print(f'| --- | ---: | --- | {"---: | " * len(references)}---: |')
     for name, samples in results.items():
         median = _median(samples)
