@@ -212,25 +212,23 @@ def damage(raw, how, where, junk, text_at=cdr.HEADER_STRING_OFFSET):
     raise AssertionError(how)
 
 
-damages = st.lists(
-    st.tuples(
-        st.integers(0, 11),
-        st.sampled_from(['cut', 'trailing', 'string_length', 'encapsulation', 'not_utf8']),
-        st.one_of(st.integers(0, 400), st.integers(0, 2**32 - 1)),
-        st.binary(min_size=1, max_size=17),
-    ),
-    min_size=1,
-    max_size=3,
+# (message index, how, where or the new length, trailing bytes) of one damage.
+harms = st.tuples(
+    st.integers(0, 11),
+    st.sampled_from(['cut', 'trailing', 'string_length', 'encapsulation', 'not_utf8']),
+    st.one_of(st.integers(0, 400), st.integers(0, 2**32 - 1)),
+    st.binary(min_size=1, max_size=17),
 )
+damages = st.lists(harms, min_size=1, max_size=3)
 
 
 @pytest.mark.np126
 @settings(max_examples=400, deadline=None)
 @given(batches(), damages)
-def test_damaged_messages_are_read_or_refused_as_the_per_message_path_does(case, harms):
+def test_damaged_messages_are_read_or_refused_as_the_per_message_path_does(case, damaged):
     layout, fields, gaps = case
     raws = [encode(layout, *f) for f in fields]
-    for index, how, where, junk in harms:
+    for index, how, where, junk in damaged:
         if index < len(raws):
             raws[index] = damage(raws[index], how, where, junk)
     buffer, offsets, lengths = pack(raws, gaps)
@@ -376,19 +374,11 @@ def tf_rows(decoded):
 @given(
     st.lists(tf_messages, min_size=1, max_size=8),
     st.lists(st.integers(0, 9), min_size=8, max_size=8),
-    st.lists(
-        st.tuples(
-            st.integers(0, 7),
-            st.sampled_from(['cut', 'trailing', 'string_length', 'encapsulation', 'not_utf8']),
-            st.one_of(st.integers(0, 400), st.integers(0, 2**32 - 1)),
-            st.binary(min_size=1, max_size=17),
-        ),
-        max_size=2,
-    ),
+    st.lists(harms, max_size=2),
 )
-def test_tf_messages_decode_as_the_per_message_path(messages, gaps, harms):
+def test_tf_messages_decode_as_the_per_message_path(messages, gaps, damaged):
     raws = [encode_tf(little, items) for little, items in messages]
-    for index, how, where, junk in harms:
+    for index, how, where, junk in damaged:
         if index < len(raws):
             raws[index] = damage(raws[index], how, where, junk, TF_FRAME_TEXT)
     buffer, offsets, lengths = pack(raws, gaps)
