@@ -43,6 +43,7 @@ import statistics
 import struct
 import subprocess
 import sys
+import tempfile
 import time
 from typing import Optional
 
@@ -55,25 +56,30 @@ OUT = Path(__file__).resolve().parent / 'out'
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ.setdefault('ROS_DOMAIN_ID', '100')
 DISTINCT_MESSAGES = 4096
+STORAGES = ('sqlite3', 'mcap', 'mcap-zstd')  # mcap-zstd: mcap with zstd-compressed chunks
 RATE_HZ = 200
 BASE_SEC = 1_700_000_000
-# (a): what a throw-away script with rosbags does, minus the math.
+# (a): what a throw-away script with rosbags does, minus the math: open the bag, deserialize
+# every message, keep its orientation.
 ROSBAGS_ALONE = """
 import sys
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 store = get_typestore(Stores.ROS2_JAZZY)
+orientations = []
 with Reader(sys.argv[1]) as reader:
     for connection, timestamp, data in reader.messages():
-        store.deserialize_cdr(data, connection.msgtype)
+        q = store.deserialize_cdr(data, connection.msgtype).orientation
+        orientations.append((q.x, q.y, q.z, q.w))
 """
 
 
-def generate(path: Path, messages: int, storage: str, zstd_chunks: bool = False) -> None:
+def generate(path: Path, messages: int, storage: str) -> None:
     """
     Write an Imu bag at RATE_HZ with random orientations and a true header stamp per message.
 
-    ``zstd_chunks``: an mcap whose chunks are zstd-compressed (rosbag2's storage compression).
+    ``storage``: 'sqlite3', 'mcap', or 'mcap-zstd' (mcap with zstd-compressed
+    chunks, rosbag2's storage compression mode).
     """
     store = get_typestore(Stores.ROS2_JAZZY)
     t = store.types
@@ -104,9 +110,10 @@ def generate(path: Path, messages: int, storage: str, zstd_chunks: bool = False)
     ]
     period_ns = 1_000_000_000 // RATE_HZ
     stamp = struct.Struct('<iI')
-    writer = Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()])
-    if zstd_chunks:
-        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    plugin, _, chunks = storage.partition('-')
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin[plugin.upper()])
+    if chunks:
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat[chunks.upper()])
     with writer:
         conn = writer.add_connection('/imu', 'sensor_msgs/msg/Imu', typestore=store)
         for i in range(messages):
@@ -116,18 +123,73 @@ def generate(path: Path, messages: int, storage: str, zstd_chunks: bool = False)
             writer.write(conn, ns + 150_000, bytes(raw))
 
 
-def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
-    """Return (wall seconds, peak RSS MiB) of one child process, importing from ``source``."""
+def generate_timed(path: Path, messages: int, storage: str) -> None:
+    """Generate the bag (see generate) and say on stderr how long it took."""
+    started = time.perf_counter()
+    generate(path, messages, storage)
+    print(
+        f'generated {path.name} ({messages} messages) in {time.perf_counter() - started:.1f} s',
+        file=sys.stderr,
+        flush=True,
+    )
+
+
+# Runs the command given in argv[2:] as its child and writes that child's peak RSS (KiB) to
+# argv[1].  A child's ru_maxrss starts at the RSS of the process that started it (Linux keeps the
+# high-water mark across exec), so the command is started from this small interpreter and not
+# from the benchmark, whose own memory would be counted.
+LAUNCHER = """
+import os, sys
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execv(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_pid, status, usage = os.wait4(pid, 0)
+with open(sys.argv[1], 'w') as out:
+    out.write(str(usage.ru_maxrss))
+sys.exit(os.waitstatus_to_exitcode(status))
+"""
+
+
+def run_measured(
+    args: list[str],
+    source: Optional[Path] = None,
+    cwd: Optional[Path] = None,
+    capture: bool = False,
+) -> tuple[float, float, str]:
+    """
+    Return (wall seconds, peak RSS MiB, stdout if ``capture``) of one command.
+
+    It imports from ``source`` (first on PYTHONPATH) and runs in ``cwd``.  The
+    peak RSS is the largest of the command's process and the children it
+    waited for.  A command that fails ends the benchmark with its stderr.
+    """
     env = dict(os.environ)
     if source is not None:
         env['PYTHONPATH'] = os.pathsep.join(filter(None, [str(source), env.get('PYTHONPATH')]))
-    started = time.perf_counter()
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, env=env)
-    _pid, status, usage = os.wait4(proc.pid, 0)
-    seconds = time.perf_counter() - started
-    if os.waitstatus_to_exitcode(status) != 0:
-        raise SystemExit(f'failed: {" ".join(args)}')
-    return seconds, usage.ru_maxrss / 1024
+    with tempfile.NamedTemporaryFile('r', suffix='.maxrss') as peak:
+        started = time.perf_counter()
+        result = subprocess.run(
+            [sys.executable, '-c', LAUNCHER, peak.name, *args],
+            env=env,
+            cwd=cwd,
+            stdout=subprocess.PIPE if capture else subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        seconds = time.perf_counter() - started
+        if result.returncode != 0:
+            raise SystemExit(f'failed: {" ".join(args)}\n{result.stderr}')
+        kib = int(peak.read() or 0)
+    return seconds, kib / 1024, result.stdout or ''
+
+
+def measure(args: list[str], source: Optional[Path] = None) -> tuple[float, float]:
+    """Return (wall seconds, peak RSS MiB) of one command (see run_measured)."""
+    seconds, mib, _out = run_measured(args, source)
+    return seconds, mib
 
 
 def _tool(bag: Path, job: str, out: Path) -> list[str]:
@@ -196,7 +258,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--sizes', nargs='+', type=int, default=[1_000_000, 5_000_000])
     parser.add_argument(
-        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=['sqlite3', 'mcap']
+        '--storages', nargs='+', default=['sqlite3', 'mcap'], choices=STORAGES
     )
     parser.add_argument('--keep', action='store_true', help='keep the generated bags in bench/out')
     parser.add_argument(
@@ -216,13 +278,7 @@ def main() -> int:
             bag = OUT / f'imu_{storage}_{size}'
             csv = OUT / f'imu_{storage}_{size}.csv'
             shutil.rmtree(bag, ignore_errors=True)
-            started = time.perf_counter()
-            generate(bag, size, storage)
-            print(
-                f'generated {bag.name} ({size} messages) in {time.perf_counter() - started:.1f} s',
-                file=sys.stderr,
-                flush=True,
-            )
+            generate_timed(bag, size, storage)
             alone = measure([sys.executable, '-c', ROSBAGS_ALONE, str(bag)])
             ours = measure(
                 [

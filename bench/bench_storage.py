@@ -43,7 +43,8 @@ from rotation_converter.storage import open_bag  # noqa: E402
 # Nothing here uses DDS; nothing started from here may reach the network.
 os.environ['FASTDDS_BUILTIN_TRANSPORTS'] = 'SHM'
 os.environ.setdefault('ROS_DOMAIN_ID', '100')
-KINDS = {'sqlite3': ('sqlite3', False), 'mcap': ('mcap', False), 'mcap-zstd': ('mcap', True)}
+# The storages bench_bag.generate writes: 'mcap-zstd' is mcap with zstd-compressed chunks.
+KINDS = ('sqlite3', 'mcap', 'mcap-zstd')
 
 
 def rosbags_alone(bag: Path) -> int:
@@ -73,10 +74,9 @@ def main() -> int:
     print('| --- | --- | --- | --- | --- | --- | --- |')
     rows = []
     for kind in args.kinds:
-        storage, zstd = KINDS[kind]
         bag = OUT / f'storage_{kind}_{args.messages}'
         if not (bag / 'metadata.yaml').exists():
-            generate(bag, args.messages, storage, zstd_chunks=zstd)
+            generate(bag, args.messages, kind)
         times: dict[str, list[float]] = {'rosbags': [], 'storage': []}
         cpu: dict[str, list[float]] = {'rosbags': [], 'storage': []}
         jobs = [('rosbags', rosbags_alone), ('storage', storage_reader)]

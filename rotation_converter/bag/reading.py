@@ -220,14 +220,21 @@ def _decode_topic(
     """Decode one topic's messages of a Batch (positions ``at``); count them per path."""
     receive = packed.receive_ns[at]
     want_covariance = covariance and source.covariance is not None
-    datas = [packed.message(i) for i in at.tolist()]
     try:
         if source.fast:
-            decoded = batch.decode(datas, source.type_name, source.path_text, want_covariance)
+            decoded = batch.decode_packed(
+                packed.buffer,
+                packed.offsets[at],
+                packed.lengths[at],
+                source.type_name,
+                source.path_text,
+                want_covariance,
+            )
             chunk.fast += len(at)
         else:
             by_id = recording.by_id
             types = [by_id[c].msgtype for c in packed.channel_ids[at].tolist()]
+            datas = [packed.message(i) for i in at.tolist()]
             msgs = [recording.deserialize(data, msgtype) for data, msgtype in zip(datas, types)]
             decoded = decode_messages(msgs, source, want_covariance)
             chunk.deserialized += len(at)
