@@ -72,7 +72,7 @@ INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/nul
 TEST_INTERFACE_PACKAGES := $(notdir $(wildcard test/interfaces/*))
 TEST_INTERFACE_FILES := $(shell find test/interfaces -type f 2>/dev/null)
 
-.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 test-workspace-full demo run shell bench soak clean
+.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 test-np126-beside test-workspace-full demo run shell bench soak clean
 
 setup: $(SETUP_STAMPS)
 
@@ -188,13 +188,15 @@ PYTEST_NO_TESTS_OK = rc=$$?; if [ $$rc = 5 ] && [ -n "$(strip $(PYTEST_ARGS))" ]
 
 # The numpy 1.26 stage runs beside the .venv stage (whose tests mostly wait on subprocesses
 # and DDS, leaving a core free); its output follows the .venv stage's.
+# (Two jobs of make, not a shell's `&`, which would start the stage with SIGINT ignored.)
 test: setup setup-np126 setup-ros-prefix $(STAMPS)/test-interfaces
-	@mkdir -p $(BUILD); \
-	$(MAKE) --no-print-directory test-np126 > $(BUILD)/test-np126.log 2>&1 & np126=$$!; \
-	$(MAKE) --no-print-directory test-venv; venv_rc=$$?; \
-	wait $$np126; np126_rc=$$?; \
+	@$(MAKE) --no-print-directory test-venv test-np126-beside; rc=$$?; \
 	echo "== test-np126 ran beside the .venv stage; its output:"; cat $(BUILD)/test-np126.log; \
-	[ $$venv_rc = 0 ] && [ $$np126_rc = 0 ]
+	exit $$rc
+
+test-np126-beside: setup-np126
+	@mkdir -p $(BUILD)
+	@$(MAKE) --no-print-directory test-np126 > $(BUILD)/test-np126.log 2>&1
 
 test-venv: setup setup-ros-prefix $(STAMPS)/test-interfaces
 	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
