@@ -23,6 +23,8 @@ needed.
 
 import csv
 import io
+import subprocess
+import sys
 
 import numpy as np
 import pyarrow as pa
@@ -30,6 +32,8 @@ import pyarrow.parquet as pq
 import pytest
 from rotation_converter import __version__
 from rotation_converter.files.tables import (
+    arrow_numbers,
+    arrow_strings,
     Block,
     csv_header,
     exact_seconds,
@@ -130,3 +134,66 @@ def test_parquet_types_values_and_metadata():
         np.testing.assert_array_equal(table.column(name).to_numpy(), block.values[:, index])
     assert table.column('frame_id').to_pylist() == list(block.frame_ids)
     assert table.column('gimbal_lock').to_pylist() == block.gimbal_lock.tolist()
+
+
+@pytest.mark.parametrize(
+    'values, arrow_type',
+    [
+        (np.array([1.5, np.nan, -0.0, np.inf]), None),
+        (np.arange(8, dtype=np.float64).reshape(2, 4)[:, 1], None),  # strided: copied
+        (np.array([0, -5, 2**62], dtype=np.int64), pa.timestamp('ns', tz='UTC')),
+        (np.array([2**64 - 1, 0], dtype=np.uint64), None),
+        (np.array([True, False, True] * 5), None),
+        (np.array([1, 0, 1], dtype=np.int8), None),
+    ],
+)
+def test_arrow_numbers_equal_what_pyarrow_builds(values, arrow_type):
+    missing = np.zeros(len(values), dtype=bool)
+    missing[-1] = True
+    for mask in (None, missing):
+        built = arrow_numbers(values, arrow_type, mask)
+        expected = pa.array(values, type=arrow_type, mask=mask)
+        assert built.type == expected.type
+        assert built.null_count == expected.null_count
+        if pa.types.is_timestamp(built.type):
+            built, expected = built.cast(pa.int64()), expected.cast(pa.int64())
+        assert repr(built.to_pylist()) == repr(expected.to_pylist())  # NaN, -0.0 included
+
+
+def test_arrow_numbers_refuse_a_buffer_of_another_width():
+    with pytest.raises(ValueError, match='int32 values cannot be the buffer of an Arrow double'):
+        arrow_numbers(np.zeros(3, dtype=np.int32), pa.float64())
+    with pytest.raises(ValueError, match=r'1-D array, not one of shape \(2, 2\)'):
+        arrow_numbers(np.zeros((2, 2)))
+
+
+def test_arrow_strings_equal_what_pyarrow_builds():
+    texts = ['', 'base_link', 'é, "quoted"\n', '\u4e16\u754c', 'x' * 1000]
+    assert arrow_strings(texts).equals(pa.array(texts, type=pa.string()))
+    assert arrow_strings([]).equals(pa.array([], type=pa.string()))
+
+
+WRITE_BOTH_TABLES = """
+import io, sys
+import numpy as np
+from rotation_converter.files.tables import (
+    Block, csv_header, Layout, open_parquet, parquet_table, write_csv_rows)
+layout = Layout(('roll', 'pitch', 'yaw'), True, {'axes': 'sxyz'}, ('rad',) * 3)
+block = Block(np.array(['/a', '/b,c'], dtype=object), np.array([True, False]),
+              np.array([-1, 2], dtype=np.int64), np.array([1, 2], dtype=np.int64),
+              np.array(['f', 'g"'], dtype=object), np.ones((2, 3)), np.array([False, True]))
+writer = open_parquet(io.BytesIO(), layout)
+writer.write_table(parquet_table(block, layout))
+writer.close()
+write_csv_rows(io.BytesIO(), block, layout)
+print(sorted(name for name in sys.modules if name.split('.')[0] == 'pandas'))
+"""
+
+
+def test_writing_tables_does_not_import_pandas():
+    """Tables never make pyarrow import pandas (pa.array and pa.scalar do: 0.8 s a process)."""
+    result = subprocess.run(
+        [sys.executable, '-c', WRITE_BOTH_TABLES], capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == '[]'

@@ -106,26 +106,29 @@ def pairs_table(result: BagComparison) -> Any:
     """
     import pyarrow as pa
 
+    from ..files.tables import arrow_numbers
+
     c = result.comparison
     ref_ns, est_ns = result.pair_stamps_ns()
     stamp = pa.timestamp('ns', tz='UTC')
     columns = {
-        'reference_stamp': pa.array(ref_ns, type=pa.int64()).cast(stamp),
-        'estimate_stamp': pa.array(est_ns, type=pa.int64()).cast(stamp),
-        'raw_angle': pa.array(c.raw_angle),
+        'reference_stamp': arrow_numbers(ref_ns, stamp),
+        'estimate_stamp': arrow_numbers(est_ns, stamp),
+        'raw_angle': arrow_numbers(c.raw_angle),
     }
     for column, name in enumerate(c.angle_names):
-        columns[f'residual_{name}'] = pa.array(c.residual_euler[:, column])
-    columns['residual_angle'] = pa.array(c.residual_angle)
+        columns[f'residual_{name}'] = arrow_numbers(c.residual_euler[:, column])
+    columns['residual_angle'] = arrow_numbers(c.residual_angle)
     if c.nees is not None:
-        columns['nees'] = pa.array(c.nees)
+        columns['nees'] = arrow_numbers(c.nees)
     metadata = {
         'rotation_converter': json.dumps(
             {'unit': c.unit, 'axes': c.axes, 'reference': result.reference.spec,
              'estimate': result.estimate.spec}
         )
     }
-    return pa.table(columns).replace_schema_metadata(metadata)
+    table = pa.Table.from_arrays(list(columns.values()), names=list(columns))
+    return table.replace_schema_metadata(metadata)
 
 
 def _csv_text(result: BagComparison) -> bytes:

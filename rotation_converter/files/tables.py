@@ -43,6 +43,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 import json
+import re
 from typing import Any, BinaryIO, Optional
 
 import numpy as np
@@ -57,6 +58,8 @@ __all__ = [
     'METADATA_KEY',
     'Block',
     'Layout',
+    'arrow_numbers',
+    'arrow_strings',
     'csv_header',
     'exact_seconds',
     'open_parquet',
@@ -68,11 +71,56 @@ __all__ = [
 METADATA_KEY = 'rotation_converter'
 NANOSECONDS_PER_SECOND = 1_000_000_000
 FRACTION_DIGITS = 9
-CSV_SPECIAL = '[,"\r\n]'  # characters that make a CSV field need quotes (RFC 4180)
+CSV_SPECIAL = re.compile('[,"\r\n]')  # characters that make a CSV field need quotes (RFC 4180)
 STAMP_TYPE = pa.timestamp('ns', tz='UTC')
 TEXT_TYPE = pa.dictionary(pa.int32(), pa.string())
 PARQUET_COMPRESSION = 'zstd'
 DICTIONARY_COLUMNS = ['topic', 'frame_id']
+
+
+# Arrow arrays are built from their buffers here, never with pa.array or pa.scalar: those make
+# pyarrow import pandas when it is installed (about 0.8 s, in every process that writes a table).
+
+
+def arrow_numbers(
+    values: np.ndarray,
+    arrow_type: Optional[pa.DataType] = None,
+    missing: Optional[np.ndarray] = None,
+) -> pa.Array:
+    """
+    Return an Arrow array over a 1-D numpy array of numbers or bools (copied only if strided).
+
+    ``arrow_type``: the Arrow type (default: the numpy dtype's); ``missing``: bool
+    (N,) of the rows that are null, or None.
+    """
+    values = np.asarray(values)
+    if values.ndim != 1:
+        raise ValueError(f'arrow_numbers takes a 1-D array, not one of shape {values.shape}')
+    if arrow_type is None:
+        arrow_type = pa.from_numpy_dtype(values.dtype)
+    elif values.dtype != np.bool_ and arrow_type.bit_width != 8 * values.dtype.itemsize:
+        raise ValueError(f'{values.dtype} values cannot be the buffer of an Arrow {arrow_type}')
+    if values.dtype == np.bool_:
+        data = pa.py_buffer(np.packbits(values, bitorder='little'))
+    else:
+        data = pa.py_buffer(np.ascontiguousarray(values))
+    validity, nulls = None, 0
+    if missing is not None and missing.any():
+        validity = pa.py_buffer(np.packbits(~np.asarray(missing, dtype=bool), bitorder='little'))
+        nulls = int(np.count_nonzero(missing))
+    return pa.Array.from_buffers(arrow_type, len(values), [validity, data], null_count=nulls)
+
+
+def arrow_strings(texts: Sequence[str]) -> pa.StringArray:
+    """Return an Arrow string array of the texts (str, UTF-8 encoded)."""
+    encoded = [text.encode() for text in texts]
+    offsets = np.zeros(len(encoded) + 1, dtype=np.int64)
+    np.cumsum([len(item) for item in encoded], out=offsets[1:])
+    return pa.Array.from_buffers(
+        pa.large_string(),
+        len(encoded),
+        [None, pa.py_buffer(offsets), pa.py_buffer(b''.join(encoded))],
+    ).cast(pa.string())
 
 
 @dataclass(frozen=True)
@@ -141,28 +189,49 @@ class Block:
     def __len__(self) -> int:
         return len(self.receive_ns)
 
-    def _texts(self, column: Any) -> pa.DictionaryArray:
+    def _text_codes(self, column: Any) -> tuple[list[str], np.ndarray]:
+        """Return (distinct texts in order of first row, int32 (N,) index of each row's text)."""
         if not isinstance(column, str) and len(column) and (column == column[0]).all():
             column = column[0]  # one text for every row, as usual for a series: no hashing
         if isinstance(column, str):
-            indices = np.zeros(len(self), dtype=np.int32)
-            return pa.DictionaryArray.from_buffers(
-                TEXT_TYPE, len(self), [None, pa.py_buffer(indices)], pa.array([column])
-            )
-        return pa.array(column, type=pa.string()).dictionary_encode()
+            return [column], np.zeros(len(self), dtype=np.int32)
+        first_seen: dict[str, int] = {}
+        indices = np.fromiter(
+            (first_seen.setdefault(text, len(first_seen)) for text in column),
+            dtype=np.int32,
+            count=len(column),
+        )
+        return list(first_seen), indices
+
+    def text_codes(self) -> tuple[tuple[list[str], np.ndarray], tuple[list[str], np.ndarray]]:
+        """(topic, frame_id) as (distinct texts, int32 index of each row's text)."""
+        return self._text_codes(self.topics), self._text_codes(self.frame_ids)
+
+    def text_columns(self) -> tuple[pa.DictionaryArray, pa.DictionaryArray]:
+        """(topic, frame_id) as dictionary arrays."""
+        topics, frames = self.text_codes()
+        return _dictionary(*topics), _dictionary(*frames)
 
     def _stamped_mask(self) -> Optional[np.ndarray]:
         """Return the rows without a header stamp (None when every row has one)."""
         stamped = np.broadcast_to(np.asarray(self.stamped, dtype=bool), (len(self),))
         return None if stamped.all() else ~stamped
 
-    def text_columns(self) -> tuple[pa.DictionaryArray, pa.DictionaryArray]:
-        """(topic, frame_id) as dictionary arrays."""
-        return self._texts(self.topics), self._texts(self.frame_ids)
+
+def _text_scalar(text: str) -> pa.StringScalar:
+    """Return an Arrow string scalar, for compute functions (pa.scalar would import pandas)."""
+    return arrow_strings([text])[0]
+
+
+def _dictionary(texts: Sequence[str], indices: np.ndarray) -> pa.DictionaryArray:
+    """Return the dictionary array of row texts ``texts[indices]``."""
+    return pa.DictionaryArray.from_buffers(
+        TEXT_TYPE, len(indices), [None, pa.py_buffer(indices)], arrow_strings(texts)
+    )
 
 
 def _stamps(ns: np.ndarray, missing: Optional[np.ndarray]) -> pa.Array:
-    return pa.array(np.asarray(ns, dtype=np.int64), type=pa.int64(), mask=missing).cast(STAMP_TYPE)
+    return arrow_numbers(np.asarray(ns, dtype=np.int64), STAMP_TYPE, missing)
 
 
 def parquet_table(block: Block, layout: Layout) -> pa.Table:
@@ -176,9 +245,9 @@ def parquet_table(block: Block, layout: Layout) -> pa.Table:
         frames,
     ]
     values = np.asarray(block.values, dtype=np.float64)
-    columns += [pa.array(values[:, index]) for index in range(values.shape[1])]
+    columns += [arrow_numbers(values[:, index]) for index in range(values.shape[1])]
     if layout.gimbal_lock:
-        columns.append(pa.array(np.asarray(block.gimbal_lock, dtype=bool)))
+        columns.append(arrow_numbers(np.asarray(block.gimbal_lock, dtype=bool)))
     return pa.Table.from_arrays(columns, schema=schema)
 
 
@@ -204,15 +273,19 @@ def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Ar
     magnitude = np.abs(ns).astype(np.uint64)  # uint64 holds |INT64_MIN|
     whole, fraction = np.divmod(magnitude, np.uint64(NANOSECONDS_PER_SECOND))
     text = pc.binary_join_element_wise(
-        pa.array(whole).cast(pa.string()),
-        pc.utf8_lpad(pa.array(fraction).cast(pa.string()), FRACTION_DIGITS, '0'),
-        '.',
+        arrow_numbers(whole).cast(pa.string()),
+        pc.utf8_lpad(arrow_numbers(fraction).cast(pa.string()), FRACTION_DIGITS, '0'),
+        _text_scalar('.'),
     )
     negative = ns < 0
     if negative.any():
-        text = pc.if_else(pa.array(negative), pc.binary_join_element_wise('-', text, ''), text)
+        text = pc.if_else(
+            arrow_numbers(negative),
+            pc.binary_join_element_wise(_text_scalar('-'), text, _text_scalar('')),
+            text,
+        )
     if missing is not None and missing.any():
-        text = pc.if_else(pa.array(missing), pa.scalar(None, pa.string()), text)
+        text = pc.if_else(arrow_numbers(missing), pa.nulls(len(text), pa.string()), text)
     return text
 
 
@@ -223,12 +296,13 @@ def csv_header(layout: Layout) -> bytes:
 
 def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndarray]]:
     """Return the block as CSV-ready columns, and the rows that need quoted text (None: none)."""
-    topics, frames = block.text_columns()
+    codes = block.text_codes()
+    topics, frames = (_dictionary(*code) for code in codes)
     quoted = None
-    for column in (topics, frames):
-        special = pc.match_substring_regex(column.dictionary, CSV_SPECIAL)
-        if pc.any(special).as_py():
-            rows = np.asarray(special)[np.asarray(column.indices)]
+    for texts, indices in codes:
+        special = np.array([CSV_SPECIAL.search(text) is not None for text in texts], dtype=bool)
+        if special.any():
+            rows = special[indices]
             quoted = rows if quoted is None else quoted | rows
     columns: dict[str, pa.Array] = {}
     if layout.with_topic:
@@ -238,10 +312,10 @@ def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndar
     columns['frame_id'] = frames.cast(pa.string())
     values = np.asarray(block.values, dtype=np.float64)
     for index, name in enumerate(layout.value_columns):
-        columns[name] = pa.array(values[:, index])
+        columns[name] = arrow_numbers(values[:, index])
     if layout.gimbal_lock:
-        columns['gimbal_lock'] = pa.array(np.asarray(block.gimbal_lock, dtype=np.int8))
-    return pa.table(columns), quoted
+        columns['gimbal_lock'] = arrow_numbers(np.asarray(block.gimbal_lock, dtype=np.int8))
+    return pa.Table.from_arrays(list(columns.values()), names=list(columns)), quoted
 
 
 def _runs(flags: np.ndarray) -> Sequence[tuple[int, int, bool]]:
