@@ -249,10 +249,12 @@ def test_a_truncated_mcap_is_recorded_in_the_fleet_manifest(tmp_path):
     assert record['last_receive_ns'] == BASE_NS + (rows - 1) * 1_000_000
     assert record['files'] == [str(next(bag.glob('*.mcap')))]
     assert by_input[whole.name]['truncated'] is None
-    assert any(
-        note.startswith(f'truncated: {rows} messages recovered, up to {record["up_to"]} (')
-        for note in truncated['notes']
-    )
+    line = f'truncated: {rows} messages recovered, up to {record["up_to"]} ('
+    assert any(note.startswith(line) for note in truncated['notes'])
+    # on stderr too, one line naming the bag, as the bag command says it
+    said = [text for text in result.stderr.splitlines() if 'truncated:' in text]
+    assert len(said) == 1, result.stderr
+    assert said[0].startswith(f'rotation_converter fleet: {truncated["bag"]}: {line}'), said
 
 
 # ---- a split folder without metadata.yaml -----------------------------------------------------

@@ -130,6 +130,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if summary is None:
         return status
     progress.finish()
+    for bag in summary.converted:
+        if bag.truncated:
+            print(f'{PROG}: {bag.name}: {bag.truncated}', file=sys.stderr)
     if args.quiet:
         for bag in summary.failed:
             print(f'{PROG}: failed: {bag.name} ({bag.path}): {bag.reason}', file=sys.stderr)

@@ -94,7 +94,8 @@ class BagResult:
     What became of one bag: converted, complete (done by an earlier run), or failed (why).
 
     ``peak_rss``: peak resident memory (bytes) of the worker process that
-    converted it, so far.
+    converted it, so far; ``truncated``: the one line of what a damaged
+    recording gave ('' when it was whole).
     """
 
     name: str
@@ -107,6 +108,7 @@ class BagResult:
     notes: tuple[str, ...] = ()
     peak_rss: int = 0
     seconds: float = 0.0
+    truncated: str = ''
 
 
 @dataclass
@@ -280,6 +282,7 @@ def convert_one(job: BagJob) -> BagResult:
         notes=tuple(notes),
         peak_rss=_peak_rss(),
         seconds=time.perf_counter() - started,
+        truncated='' if summary.truncated is None else summary.truncated.line(),
     )
 
 
