@@ -1,8 +1,9 @@
 # rotation_converter: set up a development environment from nothing and run it.
 #
 #   make test    set up, then run every test (.venv; a representative part of them
-#                again inside a fresh colcon workspace), and beside them the tests
-#                marked np126 again against numpy 1.26 (.venv-np126)
+#                again inside a fresh colcon workspace), and the tests marked np126
+#                again against numpy 1.26 (.venv-np126), in two sessions side by side
+#   make test-venv  every .venv test in one session
 #   make test-workspace-full  the fresh colcon workspace with the whole suite inside
 #   make demo    set up, then run the demo (DURATION=10 passes --duration 10)
 #   make run     set up, then run the node alone
@@ -72,7 +73,7 @@ INTERFACE_FILES := $(shell find rotation_converter_interfaces -type f 2>/dev/nul
 TEST_INTERFACE_PACKAGES := $(notdir $(wildcard test/interfaces/*))
 TEST_INTERFACE_FILES := $(shell find test/interfaces -type f 2>/dev/null)
 
-.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-np126 test-np126-beside test-workspace-full demo run shell bench soak clean
+.PHONY: setup setup-np126 setup-ros-prefix check-tools test test-venv test-venv-rest test-beside test-np126 test-workspace-full demo run shell bench soak clean
 
 setup: $(SETUP_STAMPS)
 
@@ -183,24 +184,39 @@ setup-np126: $(STAMPS)/np126
 
 # pytest exits 5 when it selects no test: fine in a stage when PYTEST_ARGS
 # (e.g. -k colcon) selected tests of the other stage only, an error otherwise.
-PYTEST_NO_TESTS_OK = rc=$$?; if [ $$rc = 5 ] && [ -n "$(strip $(PYTEST_ARGS))" ]; then \
-	  echo "== no test of this stage matches PYTEST_ARGS=$(PYTEST_ARGS)"; rc=0; fi; exit $$rc
+PYTEST_NO_TESTS_OK_RC = rc=$$?; if [ $$rc = 5 ] && [ -n "$(strip $(PYTEST_ARGS))" ]; then \
+	  echo "== no test of this stage matches PYTEST_ARGS=$(PYTEST_ARGS)"; rc=0; fi
+PYTEST_NO_TESTS_OK = $(PYTEST_NO_TESTS_OK_RC); exit $$rc
 
-# The numpy 1.26 stage runs beside the .venv stage (whose tests mostly wait on subprocesses
-# and DDS, leaving a core free); its output follows the .venv stage's.
+# make test runs two sessions side by side (the tests mostly wait on subprocesses and DDS,
+# leaving a core free): the .venv tests but the longest-running files, and beside them those
+# files (the fresh colcon workspace, the docs' examples as pasted) and then the numpy 1.26 stage.
+# The second one's output follows the first's.  Each session claims its own ROS domain
+# (test/conftest.py).  `make test-venv` runs every .venv test in one session.
 # (Two jobs of make, not a shell's `&`, which would start the stage with SIGINT ignored.)
-test: setup setup-np126 setup-ros-prefix $(STAMPS)/test-interfaces
-	@$(MAKE) --no-print-directory test-venv test-np126-beside; rc=$$?; \
-	echo "== test-np126 ran beside the .venv stage; its output:"; cat $(BUILD)/test-np126.log; \
-	exit $$rc
+BESIDE_TESTS := test/test_workspace.py test/test_docs_examples.py
+VENV_PYTEST = $(VENV)/bin/python -m pytest
 
-test-np126-beside: setup-np126
+test: setup setup-np126 setup-ros-prefix $(STAMPS)/test-interfaces
+	@$(MAKE) --no-print-directory test-venv-rest test-beside; rc=$$?; \
+	echo "== ran beside: $(BESIDE_TESTS), then numpy 1.26; their output:"; \
+	cat $(BUILD)/test-beside.log; exit $$rc
+
+test-venv-rest: setup setup-ros-prefix $(STAMPS)/test-interfaces
+	@echo "== test: pytest test/ but $(BESIDE_TESTS) (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
+	@$(VENV_PYTEST) test/ $(addprefix --ignore=,$(BESIDE_TESTS)) $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
+
+test-beside: setup setup-np126 setup-ros-prefix $(STAMPS)/test-interfaces
 	@mkdir -p $(BUILD)
-	@$(MAKE) --no-print-directory test-np126 > $(BUILD)/test-np126.log 2>&1
+	@{ echo "== test: pytest $(BESIDE_TESTS) (.venv)"; \
+	  $(VENV_PYTEST) -o cache_dir=$(BUILD)/pytest-cache-beside $(BESIDE_TESTS) $(PYTEST_ARGS); \
+	  $(PYTEST_NO_TESTS_OK_RC); venv=$$rc; \
+	  $(MAKE) --no-print-directory test-np126; np126=$$?; \
+	  [ $$venv = 0 ] && [ $$np126 = 0 ]; } > $(BUILD)/test-beside.log 2>&1
 
 test-venv: setup setup-ros-prefix $(STAMPS)/test-interfaces
 	@echo "== test: pytest test/ (.venv, numpy $$($(VENV)/bin/python -c 'import numpy; print(numpy.__version__)'))"
-	@$(VENV)/bin/python -m pytest test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
+	@$(VENV_PYTEST) test/ $(PYTEST_ARGS); $(PYTEST_NO_TESTS_OK)
 
 # The tests marked np126 (the core, the command line, the tables, the layers: no ROS, no
 # rosbags) against numpy 1.26, from the source tree (PYTHONPATH).  The files are those that
