@@ -176,11 +176,18 @@ def listing(folder):
 # ---- the real recorded bags (../shared/realbags beside the repository) --------------------------
 
 REALBAGS = Path(REPO_ROOT).parent / 'shared' / 'realbags'
+# Jazzy recordings with service events, kept apart so that REALBAGS keeps its expected list.
+REALBAGS_JAZZY = REALBAGS.parent / 'realbags-jazzy'
+
+
+def has_bags(folder):
+    """Whether a real-bags folder is here (with its README, as shared/ has it)."""
+    return (folder / 'README.md').is_file()
 
 
 def require_realbags():
     """Return the folder of real bags; skip the calling module when absent (a plain clone)."""
-    if not (REALBAGS / 'README.md').is_file():
+    if not has_bags(REALBAGS):
         pytest.skip(
             f'no real bags at {REALBAGS} (shared/realbags beside the repository, as in CI); '
             'these tests need them',

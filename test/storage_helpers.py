@@ -26,13 +26,11 @@ from pathlib import Path
 import struct
 import zlib
 
-from bag_helpers import REALBAGS
 import lz4.frame
 from rosbags.rosbag2 import Reader
 from rotation_converter.storage import open_bag
 import zstandard
 
-REALBAGS_JAZZY = REALBAGS.parent / 'realbags-jazzy'
 MAGIC = b'\x89MCAP0\r\n'
 
 

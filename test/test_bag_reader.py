@@ -29,11 +29,13 @@ import shutil
 import sqlite3
 
 from bag_helpers import (
+    has_bags,
     header,
     imu,
     listing,
     read_csv,
     REALBAGS,
+    REALBAGS_JAZZY,
     run_bag,
     STORE,
     tree_hashes,
@@ -46,15 +48,15 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 from rotation_converter.fleet.dataset import records
 
-JAZZY = REALBAGS.parent / 'realbags-jazzy'
 READER_VARIABLE = 'ROTATION_CONVERTER_READER'
 IMU = 'sensor_msgs/msg/Imu'
 BASE_NS = 1_700_000_000 * 10**9
 PROG = 'rotation_converter bag: '
 
 need_realbags = pytest.mark.skipif(
-    not (REALBAGS / 'README.md').is_file() or not (JAZZY / 'README.md').is_file(),
-    reason=f'no real bags at {REALBAGS} and {JAZZY} (shared/ beside the repository, as in CI)',
+    not has_bags(REALBAGS) or not has_bags(REALBAGS_JAZZY),
+    reason=f'no real bags at {REALBAGS} and {REALBAGS_JAZZY} (shared/ beside the repository, '
+    'as in CI)',
 )
 
 
@@ -123,7 +125,7 @@ def paragraph_counts(stdout):
 @need_realbags
 @pytest.mark.parametrize('name', ['service_events_mcap', 'service_events_sqlite3'])
 def test_service_event_topics_are_not_converted_and_copied_whole(tmp_path, name):
-    bag = JAZZY / name
+    bag = REALBAGS_JAZZY / name
     before = tree_hashes(bag)
     out = tmp_path / 'copy'
     result = run_bag(bag, '--out-bag', out)
@@ -147,7 +149,9 @@ def test_service_event_topics_are_not_converted_and_copied_whole(tmp_path, name)
 
 @need_realbags
 def test_asking_for_a_service_event_topic_is_one_line(tmp_path):
-    result = run_bag(JAZZY / 'service_events_mcap', '--topics', '/test_service1/_service_event')
+    result = run_bag(
+        REALBAGS_JAZZY / 'service_events_mcap', '--topics', '/test_service1/_service_event'
+    )
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and 'service events' in lines[0] and 'BasicTypes_Event' in lines[0]

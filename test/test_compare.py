@@ -27,14 +27,13 @@ from bag_helpers import (
     listing,
     one_line_error,
     pose,
-    REALBAGS,
+    require_realbags,
     T,
     write_bag,
 )
 from conftest import installed_command, REPO_ROOT
 import numpy as np
 import pyarrow.parquet as pq
-import pytest
 from scipy.spatial.transform import Rotation
 
 TOOL = Path(REPO_ROOT) / 'tools' / 'mounted_imu_bag.py'
@@ -320,9 +319,7 @@ def test_bad_input_is_one_line_and_exit_status_2(tmp_path):
 
 
 def real(path):
-    if not (REALBAGS / 'README.md').is_file():
-        pytest.skip(f'no real bags at {REALBAGS} (shared/realbags beside the repository)')
-    return REALBAGS / path
+    return require_realbags() / path
 
 
 def test_real_odometry_against_its_tf_frame_agrees(tmp_path):

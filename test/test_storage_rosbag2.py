@@ -27,7 +27,8 @@ import shutil
 import tempfile
 
 from bag_helpers import (
-    header, imu, listing, require_realbags, STORE, tree_hashes, write_bag
+    has_bags, header, imu, listing, REALBAGS_JAZZY, require_realbags, STORE, tree_hashes,
+    write_bag,
 )
 from blocked_imports import run_blocked
 import pytest
@@ -36,7 +37,7 @@ from rotation_converter.storage import open_bag, StorageError, Unsupported
 from rotation_converter.storage.rosbag2 import storage_files
 from ruamel.yaml import YAML
 from storage_helpers import (
-    McapTopic, read_all, REALBAGS_JAZZY, rosbags_connections, rosbags_messages, write_mcap
+    McapTopic, read_all, rosbags_connections, rosbags_messages, write_mcap
 )
 
 IMU = 'sensor_msgs/msg/Imu'
@@ -53,7 +54,7 @@ ROS1 = ['robot_localization/test1.bag', 'robot_localization/test2.bag']
 def _real(name):
     root = require_realbags()
     if name.startswith('jazzy/'):
-        if not (REALBAGS_JAZZY / 'README.md').is_file():
+        if not has_bags(REALBAGS_JAZZY):
             pytest.skip(f'no Jazzy bags at {REALBAGS_JAZZY}')
         return REALBAGS_JAZZY / name[len('jazzy/'):]
     return root / name
@@ -70,7 +71,7 @@ def test_the_lists_name_every_real_bag():
             found.update(prefix + os.path.join(relative, n) for n in names
                          if n.endswith(('.db3', '.mcap', '.bag')))
     listed = set(FOLDERS + FILES + ROS1)
-    if not (REALBAGS_JAZZY / 'README.md').is_file():
+    if not has_bags(REALBAGS_JAZZY):
         listed = {name for name in listed if not name.startswith('jazzy/')}
     assert found == listed
 

@@ -25,11 +25,13 @@ import shutil
 import sqlite3
 import tempfile
 
-from bag_helpers import header, imu, listing, require_realbags, STORE, tree_hashes, write_bag
+from bag_helpers import (
+    header, imu, listing, REALBAGS_JAZZY, require_realbags, STORE, tree_hashes, write_bag
+)
 import pytest
 from rotation_converter.storage import sqlite as storage_sqlite
 from rotation_converter.storage import StorageError
-from storage_helpers import read_all, REALBAGS_JAZZY, rosbags_messages
+from storage_helpers import read_all, rosbags_messages
 
 IMU = 'sensor_msgs/msg/Imu'
 
