@@ -33,6 +33,7 @@ from bag_helpers import (
     header,
     imu,
     listing,
+    quat,
     read_csv,
     REALBAGS,
     REALBAGS_JAZZY,
@@ -373,6 +374,34 @@ def test_generated_bags_read_the_same_as_with_rosbags(tmp_path, monkeypatch, cas
     )
     fast, deserialized = paragraph_counts(mine.stdout)
     assert fast == int(mine.stdout.split('Read ')[1].split()[0]) and deserialized == 0
+
+
+ODD_IMU_MSG = """\
+std_msgs/Header header
+float32 temperature
+geometry_msgs/Quaternion orientation
+"""
+
+
+@pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
+def test_a_standard_type_defined_otherwise_is_deserialized_by_rosbags(
+    tmp_path, monkeypatch, storage
+):
+    from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+
+    odd = get_typestore(Stores.EMPTY)
+    odd.register({name: fields for name, fields in STORE.fielddefs.items() if name != IMU})
+    odd.register(get_types_from_msg(ODD_IMU_MSG, IMU))  # Jazzy's name, another layout
+    assert odd.hash_rihs01(IMU) != STORE.hash_rihs01(IMU)
+    make = odd.types[IMU]
+    bag = tmp_path / 'odd_imu'
+    with Writer(bag, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        conn = writer.add_connection('/imu', IMU, typestore=odd)
+        for i, q in enumerate(quaternions(30, 3)):
+            msg = make(header(10 + i, i, 'imu_link'), 0.5 * i, quat(q))
+            writer.write(conn, BASE_NS + i, bytes(odd.serialize_cdr(msg, IMU)))
+    mine, _csv = assert_same_as_rosbags(tmp_path, monkeypatch, bag)
+    assert paragraph_counts(mine.stdout) == (0, 30)
 
 
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])

@@ -482,3 +482,12 @@ def test_tf_messages_decode_packed_as_listed():
     assert packed.values[:, 2].tolist() == [0.0, 0.0, 1.0, 0.0, 1.0, 2.0]
     with pytest.raises(cdr.CdrError, match='TFMessage: message 1 of the batch'):
         batch.decode([raws[1], raws[2][:40]], batch.TF_MESSAGE_TYPE)
+
+
+def test_every_fast_decoder_has_the_hash_of_the_jazzy_definition_it_reads():
+    from rosbags.typesys import get_typestore, Stores
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    assert set(batch.FAST_TYPE_HASHES) == set(batch.FAST_PATHS.values())
+    for name, digest in batch.FAST_TYPE_HASHES.items():
+        assert store.hash_rihs01(name) == digest, name

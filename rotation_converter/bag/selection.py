@@ -32,7 +32,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Optional
 
-from .definitions import reference_typestore
 from .inputs import describe_inputs, Recording, topic_types
 from .. import messages
 from ..files.errors import BagError, Named, ParameterError
@@ -180,7 +179,7 @@ def _fast_decodable(reader: Recording, topic: str, type_name: str, path: str) ->
 
     It does when it has a decoder for the pair, every connection of the topic
     is serialized as CDR, and the bag's definition of the type is Jazzy's
-    (same hash).
+    (same hash as batch.FAST_TYPE_HASHES).
     """
     if not reader.is2 or not batch.has_fast_decoder(type_name, path):
         return False
@@ -189,9 +188,7 @@ def _fast_decodable(reader: Recording, topic: str, type_name: str, path: str) ->
     ):
         return False
     try:
-        return reader.typestore.hash_rihs01(type_name) == reference_typestore().hash_rihs01(
-            type_name
-        )
+        return reader.typestore.hash_rihs01(type_name) == batch.FAST_TYPE_HASHES[type_name]
     except Exception:  # a definition rosbags cannot hash: let rosbags deserialize it
         return False
 

@@ -56,6 +56,7 @@ from .layouts import (
 
 __all__ = [
     'FAST_PATHS',
+    'FAST_TYPE_HASHES',
     'TF_MESSAGE_TYPE',
     'TF_ROTATION_PATH',
     'DecodedRows',
@@ -74,6 +75,36 @@ TF_ROTATION_PATH = 'transforms[*].transform.rotation'
 FAST_PATHS: dict[tuple[str, str], str] = {
     **{(name, layout.value): name for name, layout in STANDARD_TYPES.items()},
     (TF_MESSAGE_TYPE, TF_ROTATION_PATH): TF_MESSAGE_TYPE,
+}
+# The RIHS01 hash of the ROS 2 Jazzy definition of each type the fast decoders read: a recording
+# whose definition of a type hashes otherwise is not read here (its layout may differ).
+FAST_TYPE_HASHES: dict[str, str] = {
+    'geometry_msgs/msg/Pose':
+        'RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa',
+    'geometry_msgs/msg/PoseStamped':
+        'RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8',
+    'geometry_msgs/msg/PoseWithCovariance':
+        'RIHS01_9a7c0fd234b7f45c6098745ecccd773ca1085670e64107135397aee31c02e1bb',
+    'geometry_msgs/msg/PoseWithCovarianceStamped':
+        'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',
+    'geometry_msgs/msg/Quaternion':
+        'RIHS01_8a765f66778c8ff7c8ab94afcc590a2ed5325a1d9a076ffff38fbce36f458684',
+    'geometry_msgs/msg/QuaternionStamped':
+        'RIHS01_381add86c6c3160644d228ca342182c7fd6c7fab11c7a85ad817a9cc22dbac6e',
+    'geometry_msgs/msg/Transform':
+        'RIHS01_beb83fbe698636351461f6f35d1abb20010c43d55374d81bd041f1ba2581fddc',
+    'geometry_msgs/msg/TransformStamped':
+        'RIHS01_0a241f87d04668d94099cbb5ba11691d5ad32c2f29682e4eb5653424bd275206',
+    'geometry_msgs/msg/Vector3':
+        'RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d',
+    'geometry_msgs/msg/Vector3Stamped':
+        'RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a',
+    'nav_msgs/msg/Odometry':
+        'RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0',
+    'sensor_msgs/msg/Imu':
+        'RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b',
+    TF_MESSAGE_TYPE:
+        'RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087',
 }
 
 
