@@ -65,19 +65,24 @@ def _group_alive(pgid):
     return True
 
 
+def _cmdline(pid):
+    with open(f'/proc/{pid}/cmdline', 'rb') as f:
+        return f.read()
+
+
 def _workers(pid):
-    """Return the pids of the run's worker processes (its spawned children)."""
+    """Return the pids of the run's worker processes: its children, forks of it (same cmdline)."""
     try:
         with open(f'/proc/{pid}/task/{pid}/children') as f:
             children = [int(child) for child in f.read().split()]
+        command = _cmdline(pid)
     except OSError:
         return []
     found = []
     for child in children:
         try:
-            with open(f'/proc/{child}/cmdline', 'rb') as f:
-                if b'spawn_main' in f.read():
-                    found.append(child)
+            if _cmdline(child) == command:
+                found.append(child)
         except OSError:
             pass  # ended meanwhile
     return found

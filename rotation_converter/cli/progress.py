@@ -54,11 +54,15 @@ def _columns(stream: TextIO) -> int:
 def _bar(stream: TextIO, **options: Any) -> Any:
     from tqdm import tqdm  # imported only where a bar is drawn
 
+    class Bar(tqdm):
+        # No monitor thread: the fleet's workers are forked only from a process of one thread.
+        monitor_interval = 0
+
     if _columns(stream) > 0:
         options['dynamic_ncols'] = True  # follows the window's width
     else:
         options['ncols'] = DEFAULT_COLUMNS
-    return tqdm(file=stream, mininterval=REDRAW_SECONDS, **options)
+    return Bar(file=stream, mininterval=REDRAW_SECONDS, **options)
 
 
 class MessageProgress:

@@ -15,17 +15,21 @@
 """
 The local engine: worker processes on this machine, fed over pipes, no socket anywhere.
 
-Each worker is a new interpreter (multiprocessing's ``spawn``: nothing of
-the command's threads or locks is inherited) with two pipes to the command,
-one for the bags to convert and one for their results, and runs
-``convert_one``, the task of the ``--cluster`` path, one bag at a time.
-Nothing listens, so no other process, of this user or another, can send it
-work.  A worker that dies (killed, out of memory) costs only its bag's
-attempt: the bag goes to a new worker, and fails once it has ended
-MAX_ATTEMPTS workers.  Workers end with the command, even when it is killed
-with SIGKILL (PR_SET_PDEATHSIG on Linux; elsewhere after their current bag,
-when their pipe closes), and leave Ctrl-C to the command (SIGINT is blocked
-in them), which stops them.
+Each worker has two pipes to the command, one for the bags to convert and
+one for their results, and runs ``convert_one``, the task of the
+``--cluster`` path, one bag at a time.  On Linux, when the calling process
+runs no other Python thread (the command line always), a worker is a fork of
+it (multiprocessing's ``fork``): it has every module loaded already and
+starts converting at once.  Otherwise it is a new interpreter (``spawn``),
+which imports the package first (about half a second), so that no other
+thread's locks are inherited.  Nothing listens, so no other process, of
+this user or another, can send it work.  A worker that dies (killed, out of
+memory) costs only its bag's attempt: the bag goes to a new worker, and
+fails once it has ended MAX_ATTEMPTS workers.  Workers end with the command,
+even when it is killed with SIGKILL (PR_SET_PDEATHSIG on Linux; elsewhere
+after their current bag, when their pipe closes), and leave Ctrl-C and
+SIGTERM's cleanup to the command (SIGINT is blocked in them, SIGTERM ends
+them), which stops them.
 """
 
 from __future__ import annotations
@@ -35,11 +39,15 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 import ctypes
 from dataclasses import dataclass
+import gc
 import multiprocessing
 from multiprocessing.connection import Connection, wait
 import os
 import signal
+import sys
+import threading
 from typing import Any, Optional
+import warnings
 
 from .task import BagJob, BagResult, convert_one, FAILED
 
@@ -48,7 +56,18 @@ __all__ = ['MAX_ATTEMPTS', 'run_local']
 MAX_ATTEMPTS = 3  # workers a bag may end before it is failed (as Dask's allowed-failures)
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 STOP_SECONDS = 10  # for a worker to end after its pipe closed, before it is killed
+FORK = multiprocessing.get_context('fork') if sys.platform.startswith('linux') else None
 SPAWN = multiprocessing.get_context('spawn')
+# Python 3.12 warns at every fork of a process with more than one OS thread; here the others
+# are the pools of the libraries loaded (OpenBLAS, Arrow's jemalloc), which handle fork.
+FORK_WARNING = r'This process \(pid=\d+\) is multi-threaded, use of fork\(\) may lead to deadlocks'
+
+
+def _context() -> Any:
+    """Fork where that is safe (Linux, no other Python thread), else spawn."""
+    if FORK is not None and threading.active_count() == 1:
+        return FORK
+    return SPAWN
 
 
 def _die_with(parent: int) -> None:
@@ -61,9 +80,22 @@ def _die_with(parent: int) -> None:
         os._exit(1)
 
 
-def _serve(parent: int, tasks: Connection, results: Connection) -> None:
-    """Run in a worker process: convert each bag received until the pipe closes or says None."""
+def _serve(
+    parent: int, tasks: Connection, results: Connection, inherited: tuple[int, ...] = ()
+) -> None:
+    """
+    Run in a worker process: convert each bag received until the pipe closes or says None.
+
+    ``inherited``: the command's ends of the pipes, which a forked worker holds
+    too and closes, so that each pipe still ends when the command closes it.
+    """
     _die_with(parent)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a fork inherits the command's handler
+    for fd in inherited:
+        try:
+            os.close(fd)
+        except OSError:
+            pass
     while True:
         try:
             job = tasks.recv()
@@ -92,17 +124,30 @@ class _Worker:
     job: Optional[BagJob] = None
 
     @classmethod
-    def start(cls) -> '_Worker':
-        task_reader, task_writer = SPAWN.Pipe(duplex=False)
-        result_reader, result_writer = SPAWN.Pipe(duplex=False)
-        process = SPAWN.Process(
+    def start(cls, others: Sequence['_Worker'] = ()) -> '_Worker':
+        """Start a worker; ``others``: the workers running, whose pipe ends a fork must close."""
+        context = _context()
+        task_reader, task_writer = context.Pipe(duplex=False)
+        result_reader, result_writer = context.Pipe(duplex=False)
+        inherited: tuple[int, ...] = ()
+        if context is FORK:  # the command's ends, of this worker's pipes and the others'
+            ends = [task_writer, result_reader] + [c for w in others for c in (w.tasks, w.results)]
+            inherited = tuple(c.fileno() for c in ends if not c.closed)
+        process = context.Process(
             target=_serve,
-            args=(os.getpid(), task_reader, result_writer),
+            args=(os.getpid(), task_reader, result_writer, inherited),
             name='rotation_converter-fleet-worker',
             daemon=True,
         )
-        with _sigint_blocked():
-            process.start()
+        with _sigint_blocked(), warnings.catch_warnings():
+            warnings.filterwarnings('ignore', FORK_WARNING, DeprecationWarning)
+            if context is FORK:
+                gc.freeze()  # the fork's copy of the objects is not written to by its collector
+            try:
+                process.start()
+            finally:
+                if context is FORK:
+                    gc.unfreeze()
         task_reader.close()
         result_writer.close()
         return cls(process, task_writer, result_reader)
@@ -144,7 +189,7 @@ def run_local(todo: Sequence[BagJob], jobs: int, progress: Any) -> dict[str, Bag
     workers: list[_Worker] = []
     try:
         for _ in range(min(jobs, len(queue))):
-            workers.append(_Worker.start())  # all of them first: they import side by side
+            workers.append(_Worker.start(workers))  # all of them first: they start side by side
         for worker in workers:
             worker.give(queue.popleft())
         while any(worker.job is not None for worker in workers):
@@ -168,7 +213,8 @@ def run_local(todo: Sequence[BagJob], jobs: int, progress: Any) -> dict[str, Bag
                     worker.stop()
                     if not queue:
                         continue
-                    worker = workers[index] = _Worker.start()
+                    others = [w for w in workers if w is not worker]
+                    worker = workers[index] = _Worker.start(others)
                 worker.give(queue.popleft() if queue else None)
     finally:
         for worker in workers:
