@@ -251,7 +251,7 @@ def main() -> int:
     parser.add_argument('--small-bags', type=int, default=4)
     parser.add_argument('--small-messages', type=int, default=7_500)
     parser.add_argument('--baseline', type=Path, help='source tree of the version for small')
-    parser.add_argument('--baseline-rev', default='8fa7277', help='else this git revision')
+    parser.add_argument('--baseline-rev', default='ab2759c', help='else this git revision')
     parser.add_argument('--storages', nargs='+', default=list(STORAGES), choices=STORAGES)
     parser.add_argument('--fleet-storage', default='mcap', choices=STORAGES)
     parser.add_argument('--rounds', type=int, default=3)
