@@ -171,8 +171,9 @@ def _rosbags_batches(
         times.append(timestamp)
         datas.append(data)
         if len(datas) == max_messages:
-            yield _packed(channel, times, datas)
-            channel, times, datas = [], [], []
+            batch = _packed(channel, times, datas)
+            channel, times, datas = [], [], []  # not held while the batch is read
+            yield batch
     if datas:
         yield _packed(channel, times, datas)
 

@@ -155,7 +155,9 @@ class SqliteFile:
                 page = list(islice(rows, size))
                 if not page:
                     return
-                yield _pack(page)
+                batch = _pack(page)
+                del page  # its row objects are not held while the batch is read, nor the next
+                yield batch
         except ERRORS as exc:
             raise StorageError(self.path, f'sqlite3 bag cannot be read ({exc})') from None
         finally:
