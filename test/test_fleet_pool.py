@@ -29,7 +29,7 @@ from fleet_helpers import dataset_files, make_fleet
 import pytest
 
 # Run in a new interpreter: start workers, end them, print what was seen as JSON.
-SCRIPT = r'''
+SCRIPT = r"""
 import json, os, signal, sys, threading
 from rotation_converter.fleet import pool
 
@@ -57,7 +57,7 @@ seen['third'] = third.process.exitcode
 if sys.argv[1] == 'thread':
     stop.set()
 print(json.dumps(seen))
-'''
+"""
 
 
 def _workers_seen(how):
@@ -84,7 +84,7 @@ def test_with_another_thread_running_workers_are_spawned():
     assert seen['second'] == -15 and seen['third'] == 0
 
 
-API = r'''
+API = r"""
 import sys, threading
 from rotation_converter.fleet import convert_fleet
 from rotation_converter.fleet import pool
@@ -95,7 +95,7 @@ method = pool._context().get_start_method()
 if __name__ == '__main__':
     summary = convert_fleet([sys.argv[1]], sys.argv[2], jobs=2)
     print(method, len(summary.converted), len(summary.failed))
-'''
+"""
 
 
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='workers are forked on Linux')
@@ -117,7 +117,7 @@ def test_forked_and_spawned_workers_write_the_same_dataset(tmp_path):
     assert files['alone'] == files['thread']
 
 
-BAR = r'''
+BAR = r"""
 import io, threading
 from rotation_converter.cli.progress import FleetProgress
 from rotation_converter.fleet import pool
@@ -134,7 +134,7 @@ bar.bag_done(10)
 assert bar._bar is not None  # drawn
 print(threading.active_count(), pool._context().get_start_method())
 bar.finish()
-'''
+"""
 
 
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='workers are forked on Linux')

@@ -44,7 +44,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from io import StringIO
 from pathlib import Path
-from typing import Optional, Sequence, Union
+from typing import Any, Optional, Sequence
 
 import numpy as np
 from rosbags.interfaces import (
@@ -54,7 +54,6 @@ from rosbags.interfaces import (
     MessageDefinition,
     MessageDefinitionFormat,
 )
-from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 from rosbags.rosbag2.metadata import dump_qos_v9
@@ -260,7 +259,7 @@ class BagOutput:
         self.serialize = (
             self.typestore.serialize_ros1 if self.ros1 else self.typestore.serialize_cdr
         )
-        self.writer: Optional[Union[Writer1, _CopyingWriter]] = None
+        self.writer: Any = None  # rosbags' ROS 1 Writer or a _CopyingWriter, once created
         self._copies: dict[int, Connection] = {}
         self._converted: dict[tuple[SeriesKey, str], Connection] = {}
         self.messages_written = 0
@@ -280,6 +279,8 @@ class BagOutput:
         inner = self.target.create()
         with self._writing():
             if self.ros1:
+                from rosbags.rosbag1 import Writer as Writer1  # ROS 1 outputs only
+
                 self.writer = Writer1(inner)
                 self.writer.open()
             else:

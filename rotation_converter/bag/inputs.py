@@ -32,7 +32,6 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
-from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Connection,
     ConnectionExtRosbag2,
@@ -92,7 +91,7 @@ class Recording:
         is2: bool,
         *,
         bag: Optional[storage.StorageBag] = None,
-        reader: Optional[AnyReader] = None,
+        reader: Any = None,
         rosbags_reason: str = '',
     ) -> None:
         self.paths = list(paths)
@@ -157,7 +156,7 @@ class Recording:
 
 
 def _rosbags_batches(
-    reader: AnyReader,
+    reader: Any,
     ids: dict[int, int],
     connections: Collection[Connection],
     max_messages: int,
@@ -213,17 +212,19 @@ def _connection(channel: storage.Channel, bag: storage.StorageBag) -> Connection
     )
 
 
-class _TolerantReader(AnyReader):
-    """rosbags' AnyReader leaving the types to bag_typestore (one bad definition, one topic)."""
+def _rosbags_reader(paths: Sequence[Path]) -> Any:
+    """Return rosbags' AnyReader of the paths, open, leaving the types to bag_typestore."""
+    from rosbags.highlevel import AnyReader  # only here: ROS 1 bags and the fallback
 
-    def _open(self) -> None:
-        for reader in self.readers:
-            self.stack.enter_context(reader)
-        self.connections = [c for reader in self.readers for c in reader.connections]
+    class TolerantReader(AnyReader):
+        """One bad definition costs one topic (bag_typestore), not the whole recording."""
 
+        def _open(self) -> None:
+            for reader in self.readers:
+                self.stack.enter_context(reader)
+            self.connections = [c for reader in self.readers for c in reader.connections]
 
-def _rosbags_reader(paths: Sequence[Path]) -> AnyReader:
-    reader = _TolerantReader(list(paths), default_typestore=reference_typestore())
+    reader = TolerantReader(list(paths), default_typestore=reference_typestore())
     reader.open()
     return reader
 

@@ -48,7 +48,6 @@ from typing import Any, BinaryIO, Optional
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.compute as pc
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
@@ -269,6 +268,8 @@ def read_metadata(schema: pa.Schema) -> dict[str, Any]:
 
 def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Array:
     """Format integer nanoseconds as exact seconds text, e.g. 1700000000.000000005 (no float)."""
+    import pyarrow.compute as pc  # CSV only: its functions take a Parquet process 50 ms to load
+
     ns = np.asarray(ns, dtype=np.int64)
     magnitude = np.abs(ns).astype(np.uint64)  # uint64 holds |INT64_MIN|
     whole, fraction = np.divmod(magnitude, np.uint64(NANOSECONDS_PER_SECOND))
