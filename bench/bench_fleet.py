@@ -26,9 +26,11 @@ single  one Imu bag of --messages (default 500,000) per storage (--storages:
         sqlite3, mcap, mcap-zstd = mcap with zstd-compressed chunks):
         `bag BAG --parquet` and `bag BAG --csv` against rosbags alone (open
         the bag, deserialize every message, keep its orientation);
-rss     peak RSS of `bag BAG --parquet` at each of --rss-messages (default
-        100,000 and --messages) per storage: at most 256 MiB and flat in the
-        bag's length (the largest at most 10 % above the smallest);
+rss     peak RSS of `bag BAG --parquet` and `--csv` at each of --rss-messages (default
+        100,000, 1,000,000 and --messages) per storage: at most 256 MiB and
+        flat in the bag's length (among the lengths of at least four of the
+        tool's chunks of 65,536 messages, the largest at most 10 % above the
+        smallest; a shorter bag never holds a whole chunk's working set);
 fleet   --bags bags of --fleet-messages (default 8 x 150,000, mcap):
         `fleet --jobs 2` against `fleet --jobs 1`;
 cluster `fleet --cluster` on a running 2-worker Dask cluster (a scheduler and
@@ -37,7 +39,7 @@ cluster `fleet --cluster` on a running 2-worker Dask cluster (a scheduler and
 small   --small-bags bags of --small-messages (default 4 x 7,500), `fleet`
         with its defaults, this version against an older one: --baseline SRC
         (a source tree), else the package of git revision --baseline-rev
-        (default 8fa7277) exported into a temporary folder.
+        (default ab2759c) exported into a temporary folder.
 
 Interpreters read their modules' bytecode from bench/out/pycache
 (PYTHONPYCACHEPREFIX, filled once by compileall), as an installed package
@@ -75,6 +77,7 @@ from bench_bag import (  # noqa: E402
     run_measured,
     STORAGES,
 )
+from rotation_converter.bag.reading import CHUNK_MESSAGES  # noqa: E402
 
 # DDS never leaves this machine (nothing here uses it, but a child might import rclpy).
 os.environ.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'SHM')
@@ -91,7 +94,10 @@ MCAP_CHUNK = 0x06  # opcode of a Chunk record
 PARQUET_TARGETS = {'sqlite3': 4.0, 'mcap': 6.0, 'mcap-zstd': 6.0}  # x rosbags alone
 CSV_TARGET = 4.0  # x rosbags alone, every storage
 RSS_LIMIT_MIB = 256
-RSS_FLAT = 0.10  # the largest peak at most 10 % above the smallest
+RSS_FLAT = 0.10  # the largest peak at most 10 % above the smallest, among the steady lengths
+# The tool reads in chunks of CHUNK_MESSAGES: a bag of fewer than a few chunks never reaches the
+# working set of one, so flatness is judged among the lengths of at least this many messages.
+RSS_STEADY_MESSAGES = 4 * CHUNK_MESSAGES
 FLEET_TARGET = 1.7  # --jobs 2 against --jobs 1
 SMALL_TARGET = 2.0  # the defaults against the baseline on the small bags
 
@@ -245,7 +251,7 @@ def main() -> int:
     """Generate the bags (kept in bench/out), measure, print the tables and the checks."""
     parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
     parser.add_argument('--messages', type=int, default=500_000)
-    parser.add_argument('--rss-messages', nargs='+', type=int, default=[100_000])
+    parser.add_argument('--rss-messages', nargs='+', type=int, default=[100_000, 1_000_000])
     parser.add_argument('--bags', type=int, default=8)
     parser.add_argument('--fleet-messages', type=int, default=150_000)
     parser.add_argument('--small-bags', type=int, default=4)
@@ -398,20 +404,22 @@ def _measure_all(args: argparse.Namespace, scratch: Path, baseline: Optional[Pat
 
 
 def _rss(bags: dict, single: dict, messages: int, scratch: Path, rounds: int) -> dict:
-    """Peak RSS of `bag --parquet` per (storage, size); reuses the single part's big runs."""
+    """Peak RSS of `bag --parquet` and `--csv` per (storage, size); reuses the single part's."""
     cases = {}
     for (storage, size), bag in bags.items():
-        name = f'bag --parquet ({storage})'
-        if size == messages and name in single:
-            continue
-        cases[f'{name} {size}'] = _command(
-            _tool('bag', str(bag), '--parquet', str(scratch / 'r.parquet'), '--quiet')
-        )
+        for output, file in (('--parquet', 'r.parquet'), ('--csv', 'r.csv')):
+            name = f'bag {output} ({storage})'
+            if size == messages and name in single:
+                continue
+            cases[f'{name} {size}'] = _command(
+                _tool('bag', str(bag), output, str(scratch / file), '--quiet')
+            )
     results = _rounds(cases, rounds) if cases else {}
     for (storage, size) in bags:
-        name = f'bag --parquet ({storage})'
-        if size == messages and name in single:
-            results[f'{name} {size}'] = single[name]
+        for output in ('--parquet', '--csv'):
+            name = f'bag {output} ({storage})'
+            if size == messages and name in single:
+                results[f'{name} {size}'] = single[name]
     return {key: results[key] for key in sorted(results, key=_rss_order)}
 
 
@@ -421,7 +429,7 @@ def _rss_order(key: str) -> tuple[str, int]:
 
 
 def _print_rss(results: dict) -> list[tuple[str, str, str, bool]]:
-    print('\nPeak RSS of `bag BAG --parquet` (ru_maxrss of the child):\n')
+    print('\nPeak RSS of `bag BAG --parquet` and `--csv` (ru_maxrss of the child):\n')
     print('| run | messages | peak RSS, every round (MiB) | median |')
     print('| --- | ---: | --- | ---: |')
     by_storage: dict[str, list[tuple[int, float]]] = {}
@@ -435,15 +443,18 @@ def _print_rss(results: dict) -> list[tuple[str, str, str, bool]]:
     checks = []
     for name, points in by_storage.items():
         largest = max(mib for _n, mib in points)
-        smallest = min(mib for _n, mib in points)
         sizes = '/'.join(f'{n // 1000}k' for n, _m in points)
         checks.append(
             (f'peak RSS {name}, {sizes}', f'{largest:.0f} MiB', f'<= {RSS_LIMIT_MIB} MiB',
              largest <= RSS_LIMIT_MIB)
         )
-        growth = largest / smallest - 1
+        steady = [(n, mib) for n, mib in points if n >= RSS_STEADY_MESSAGES]
+        if len(steady) < 2:
+            continue
+        growth = max(m for _n, m in steady) / min(m for _n, m in steady) - 1
+        lengths = '/'.join(f'{n // 1000}k' for n, _m in steady)
         checks.append(
-            (f'peak RSS {name} flat in the length ({sizes})', f'+{100 * growth:.0f} %',
+            (f'peak RSS {name} flat in the length ({lengths})', f'+{100 * growth:.0f} %',
              f'<= +{100 * RSS_FLAT:.0f} %', growth <= RSS_FLAT)
         )
     return checks
