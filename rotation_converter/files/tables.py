@@ -115,11 +115,13 @@ def arrow_strings(texts: Sequence[str]) -> pa.StringArray:
     encoded = [text.encode() for text in texts]
     offsets = np.zeros(len(encoded) + 1, dtype=np.int64)
     np.cumsum([len(item) for item in encoded], out=offsets[1:])
+    data = pa.py_buffer(b''.join(encoded))
+    if offsets[-1] <= np.iinfo(np.int32).max:  # a string array's offsets are int32
+        offsets32 = pa.py_buffer(offsets.astype(np.int32))
+        return pa.Array.from_buffers(pa.string(), len(encoded), [None, offsets32, data])
     return pa.Array.from_buffers(
-        pa.large_string(),
-        len(encoded),
-        [None, pa.py_buffer(offsets), pa.py_buffer(b''.join(encoded))],
-    ).cast(pa.string())
+        pa.large_string(), len(encoded), [None, pa.py_buffer(offsets), data]
+    ).cast(pa.string())  # raises ArrowInvalid: the texts do not fit one string array
 
 
 @dataclass(frozen=True)
