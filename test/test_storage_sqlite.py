@@ -71,6 +71,9 @@ def test_messages_come_as_rosbags_gives_them_ties_included(tmp_path):
             for c in storage.channels] == [
         (topic, IMU, 'cdr', 'ros2msg', None) for topic in ('/b', '/a', '/c')]
     assert all(c.schema.startswith('std_msgs/Header header') for c in storage.channels)
+    for channel in storage.channels:  # one topic alone (its id is not read from the rows)
+        _, alone, _ = read_all([db], max_messages=97, channel_ids=[channel.id])
+        assert alone == [m for m in got if m[0] == channel.topic] and len(alone) == 500
 
 
 def _wal_bag(tmp_path, committed=3000, in_wal=500):

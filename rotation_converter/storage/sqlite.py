@@ -146,16 +146,18 @@ class SqliteFile:
         ids = sorted(int(i) for i in wanted)
         if not ids:
             return
+        one = ids[0] if len(ids) == 1 else None  # one topic: its id is not fetched per row
+        columns = 'timestamp, data' if one is not None else 'topic_id, timestamp, data'
         cur = self.connection.cursor()
         try:
             rows = cur.execute(
-                'SELECT topic_id, timestamp, data FROM messages '
+                f'SELECT {columns} FROM messages '
                 f'WHERE topic_id IN ({",".join("?" * len(ids))}) ORDER BY timestamp, id', ids)
             while True:
                 page = list(islice(rows, size))
                 if not page:
                     return
-                batch = _pack(page)
+                batch = _pack(page, one)
                 del page  # its row objects are not held while the batch is read, nor the next
                 yield batch
         except ERRORS as exc:
@@ -164,13 +166,22 @@ class SqliteFile:
             cur.close()
 
 
-def _pack(rows: list) -> Batch:
-    """Rows of (topic id, timestamp, data) as one batch (measured: itemgetter beats zip here)."""
+def _pack(rows: list, topic_id: Optional[int]) -> Batch:
+    """
+    Rows of (topic id, timestamp, data), or (timestamp, data) of ``topic_id``, as one batch.
+
+    itemgetter beats zip here (measured).
+    """
     count = len(rows)
-    datas = list(map(itemgetter(2), rows))
+    first = 0 if topic_id is not None else 1
+    datas = list(map(itemgetter(first + 1), rows))
     lengths = np.fromiter(map(len, datas), dtype=np.int64, count=count)
     offsets = np.zeros(count, dtype=np.int64)
     np.cumsum(lengths[:-1], out=offsets[1:])
-    return make_batch(np.fromiter(map(itemgetter(0), rows), dtype=np.int64, count=count),
-                      np.fromiter(map(itemgetter(1), rows), dtype=np.int64, count=count),
+    if topic_id is not None:
+        channel_ids = np.full(count, topic_id, dtype=np.int64)
+    else:
+        channel_ids = np.fromiter(map(itemgetter(0), rows), dtype=np.int64, count=count)
+    return make_batch(channel_ids,
+                      np.fromiter(map(itemgetter(first), rows), dtype=np.int64, count=count),
                       np.frombuffer(b''.join(datas), dtype=np.uint8), offsets, lengths)
