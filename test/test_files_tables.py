@@ -26,6 +26,8 @@ import io
 import subprocess
 import sys
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -48,6 +50,7 @@ from rotation_converter.files.tables import (
 pytestmark = pytest.mark.np126
 
 INT64_MAX = np.iinfo(np.int64).max
+INT64_MIN = np.iinfo(np.int64).min
 LAYOUT = Layout(('roll', 'pitch', 'yaw'), True, {'axes': 'sxyz'}, ('rad', 'rad', 'rad'))
 
 
@@ -82,6 +85,27 @@ def test_exact_seconds_text():
         '9223372036.854775807',
     ]
     assert exact_seconds(ns[:2], np.array([True, False])).to_pylist() == [None, '0.000000005']
+
+
+def _seconds_text(ns):
+    magnitude = abs(ns)
+    return f'{"-" if ns < 0 else ""}{magnitude // 10**9}.{magnitude % 10**9:09d}'
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(st.tuples(st.integers(INT64_MIN, INT64_MAX), st.booleans()), max_size=40),
+    st.sampled_from([1, 10**9, 10**13, 10**18]),
+)
+def test_exact_seconds_is_the_text_of_every_int64(rows, scale):
+    # coarse scales give many rows of one width, the usual case
+    coarse = [abs(value) // scale * scale for value, _ in rows]  # toward zero: stays in int64
+    ns = np.array([-c if v < 0 else c for c, (v, _) in zip(coarse, rows)], dtype=np.int64)
+    missing = np.array([gone for _, gone in rows], dtype=bool)
+    assert exact_seconds(ns).to_pylist() == [_seconds_text(v) for v in ns.tolist()]
+    assert exact_seconds(ns, missing).to_pylist() == [
+        None if gone else _seconds_text(v) for v, gone in zip(ns.tolist(), missing)
+    ]
 
 
 def test_csv_reads_back_exactly():

@@ -70,6 +70,9 @@ __all__ = [
 METADATA_KEY = 'rotation_converter'
 NANOSECONDS_PER_SECOND = 1_000_000_000
 FRACTION_DIGITS = 9
+WHOLE_DIGITS = 10  # |int64| nanoseconds are below 10**10 seconds
+SECONDS_WIDTH = 1 + WHOLE_DIGITS + 1 + FRACTION_DIGITS  # sign, seconds, point, fraction
+HALF_DIGITS = WHOLE_DIGITS // 2
 CSV_SPECIAL = re.compile('[,"\r\n]')  # characters that make a CSV field need quotes (RFC 4180)
 STAMP_TYPE = pa.timestamp('ns', tz='UTC')
 TEXT_TYPE = pa.dictionary(pa.int32(), pa.string())
@@ -219,9 +222,26 @@ class Block:
         return None if stamped.all() else ~stamped
 
 
-def _text_scalar(text: str) -> pa.StringScalar:
-    """Return an Arrow string scalar, for compute functions (pa.scalar would import pandas)."""
-    return arrow_strings([text])[0]
+def _text_rows(texts: Sequence[str], indices: np.ndarray) -> pa.StringArray:
+    """Return the string array of row texts ``texts[indices]`` (no dictionary)."""
+    encoded = [text.encode() for text in texts]
+    sizes = np.array([len(item) for item in encoded], dtype=np.int64)
+    starts = np.zeros(len(encoded), dtype=np.int64)
+    np.cumsum(sizes[:-1], out=starts[1:])
+    pool = np.frombuffer(b''.join(encoded), dtype=np.uint8)
+    indices = np.asarray(indices, dtype=np.int64)
+    lengths = sizes[indices]
+    offsets = np.zeros(len(indices) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=offsets[1:])
+    if offsets[-1] > np.iinfo(np.int32).max:
+        return arrow_strings([texts[i] for i in indices.tolist()])  # raises: too long
+    # byte k of the output is byte k - (row start - text start) of the pool
+    shift = np.repeat(offsets[:-1] - starts[indices], lengths)
+    data = pool[np.arange(offsets[-1], dtype=np.int64) - shift]
+    return pa.Array.from_buffers(
+        pa.string(), len(indices), [None, pa.py_buffer(offsets.astype(np.int32)),
+                                    pa.py_buffer(data)]
+    )
 
 
 def _dictionary(texts: Sequence[str], indices: np.ndarray) -> pa.DictionaryArray:
@@ -270,26 +290,60 @@ def read_metadata(schema: pa.Schema) -> dict[str, Any]:
 
 def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Array:
     """Format integer nanoseconds as exact seconds text, e.g. 1700000000.000000005 (no float)."""
-    import pyarrow.compute as pc  # CSV only: its functions take a Parquet process 50 ms to load
-
     ns = np.asarray(ns, dtype=np.int64)
+    count = len(ns)
     magnitude = np.abs(ns).astype(np.uint64)  # uint64 holds |INT64_MIN|
     whole, fraction = np.divmod(magnitude, np.uint64(NANOSECONDS_PER_SECOND))
-    text = pc.binary_join_element_wise(
-        arrow_numbers(whole).cast(pa.string()),
-        pc.utf8_lpad(arrow_numbers(fraction).cast(pa.string()), FRACTION_DIGITS, '0'),
-        _text_scalar('.'),
-    )
     negative = ns < 0
-    if negative.any():
-        text = pc.if_else(
-            arrow_numbers(negative),
-            pc.binary_join_element_wise(_text_scalar('-'), text, _text_scalar('')),
-            text,
-        )
-    if missing is not None and missing.any():
-        text = pc.if_else(arrow_numbers(missing), pa.nulls(len(text), pa.string()), text)
-    return text
+    whole_digits = np.ones(count, dtype=np.int64)
+    for power in range(1, WHOLE_DIGITS):
+        whole_digits += whole >= np.uint64(10**power)
+    widths = negative + whole_digits + 1 + FRACTION_DIGITS
+    if missing is not None:
+        widths[np.asarray(missing, dtype=bool)] = 0  # a null is no text
+    # Every row right-aligned in a matrix of characters as wide as the widest, the padding then
+    # dropped; when every row is as wide (the usual case) the matrix is the text itself.
+    shown = widths[widths > 0]
+    uniform = shown.size == 0 or bool(np.all(shown == shown[0]))
+    width = int(shown[0]) if shown.size and uniform else SECONDS_WIDTH
+    text = np.empty((count, width), dtype=np.uint8)
+    point = width - FRACTION_DIGITS - 1
+    _digits(text, fraction, width, FRACTION_DIGITS)
+    if point >= 0:
+        text[:, point] = ord('.')
+    places = min(point, WHOLE_DIGITS)  # the sign, if any, lies beyond these
+    high, low = np.divmod(whole, np.uint64(10**HALF_DIGITS))
+    _digits(text, low, point, min(places, HALF_DIGITS))
+    _digits(text, high, point - HALF_DIGITS, places - HALF_DIGITS)
+    starts = width - widths
+    rows = np.flatnonzero(negative & (widths > 0))
+    text[rows, starts[rows]] = ord('-')
+    if uniform:
+        kept = text[widths > 0] if shown.size < count else text
+    else:
+        kept = text[np.arange(width) >= starts[:, None]]
+    offsets = np.zeros(count + 1, dtype=np.int32)
+    np.cumsum(widths, out=offsets[1:])
+    validity, nulls = None, 0
+    if missing is not None and np.any(missing):
+        validity = pa.py_buffer(np.packbits(~np.asarray(missing, dtype=bool), bitorder='little'))
+        nulls = int(np.count_nonzero(missing))
+    return pa.Array.from_buffers(
+        pa.string(), count, [validity, pa.py_buffer(offsets), pa.py_buffer(kept)],
+        null_count=nulls,
+    )
+
+
+def _digits(text: np.ndarray, values: np.ndarray, stop: int, places: int) -> None:
+    """Write ``values`` (each below 10**places) as ``places`` ASCII digits ending at ``stop``."""
+    if places <= 0:
+        return
+    rest = values.astype(np.uint32)  # below 10**9: uint32 divides faster than uint64
+    ten = np.uint32(10)
+    for column in range(stop - 1, stop - 1 - places, -1):
+        quotient = rest // ten
+        text[:, column] = rest - quotient * ten + np.uint32(ord('0'))
+        rest = quotient
 
 
 def csv_header(layout: Layout) -> bytes:
@@ -300,7 +354,7 @@ def csv_header(layout: Layout) -> bytes:
 def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndarray]]:
     """Return the block as CSV-ready columns, and the rows that need quoted text (None: none)."""
     codes = block.text_codes()
-    topics, frames = (_dictionary(*code) for code in codes)
+    topics, frames = (_text_rows(*code) for code in codes)
     quoted = None
     for texts, indices in codes:
         special = np.array([CSV_SPECIAL.search(text) is not None for text in texts], dtype=bool)
@@ -309,10 +363,10 @@ def _csv_table(block: Block, layout: Layout) -> tuple[pa.Table, Optional[np.ndar
             quoted = rows if quoted is None else quoted | rows
     columns: dict[str, pa.Array] = {}
     if layout.with_topic:
-        columns['topic'] = topics.cast(pa.string())
+        columns['topic'] = topics
     columns['header_stamp'] = exact_seconds(block.header_ns, block._stamped_mask())
     columns['receive_time'] = exact_seconds(block.receive_ns)
-    columns['frame_id'] = frames.cast(pa.string())
+    columns['frame_id'] = frames
     values = np.asarray(block.values, dtype=np.float64)
     for index, name in enumerate(layout.value_columns):
         columns[name] = arrow_numbers(values[:, index])
