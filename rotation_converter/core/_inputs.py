@@ -29,6 +29,7 @@ good rows are converted as if alone.
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any, Callable, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
@@ -139,7 +140,8 @@ def one_number(value: Any, what: str) -> Optional[float]:
 
 def float64_values(value: Any, what: str) -> np.ndarray:
     """Return ``value`` as a float64 array of real numbers (ints, floats; no bools, complex)."""
-    if isinstance(value, np.ma.MaskedArray):
+    masked = sys.modules.get('numpy.ma')  # not loaded: no masked array exists (np.ma loads it)
+    if masked is not None and isinstance(value, masked.MaskedArray):
         raise ConversionError(
             f'{what} is a masked array: fill the masked entries (e.g. with NaN) first'
         )

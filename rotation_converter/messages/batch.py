@@ -225,7 +225,7 @@ def _texts(
     texts = np.full(len(starts), '', dtype=object)
     bad = np.zeros(len(starts), dtype=bool)
     rows = np.flatnonzero(ok & (sizes > 0))
-    for size in np.unique(sizes[rows]).tolist():
+    for size in sorted(set(sizes[rows].tolist())):  # (np.unique would load numpy.ma, 30 ms)
         group = rows[sizes[rows] == size]
         table = _gather(buffer, starts[group], size)
         if not (table != table[0]).any():
