@@ -363,3 +363,19 @@ def test_publish_all_moves_every_output(tmp_path):
     assert first.read_bytes() == b'new a\n' and second.read_bytes() == b'new b\n'
     assert listing(tmp_path) == ['a.csv', 'b.png']
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+
+
+@pytest.mark.parametrize('output', ['--csv', '--parquet'])
+def test_a_table_that_fills_up_while_the_next_chunks_are_read_leaves_none_behind(
+    tmp_path, output
+):
+    """The rows of each chunk are written while the next is read: a failed write still stops it."""
+    from fleet_helpers import write_large_imu_bag
+
+    bag = write_large_imu_bag(tmp_path / 'long', 200_000)  # four chunks
+    out = tmp_path / 'out'
+    out.mkdir()
+    target = out / ('x.csv' if output == '--csv' else 'x.parquet')
+    result = run_bag_limited(bag, output, target, file_size_limit=256 * 1024)
+    one_line_error(result, str(target), 'cannot write')
+    assert listing(out) == []

@@ -24,6 +24,7 @@ file is written under a hidden temporary name (AtomicFile) that
 from __future__ import annotations
 
 from collections.abc import Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Optional
 
@@ -113,7 +114,13 @@ def _frames(converted: Converted) -> np.ndarray:
 
 
 class _TableOutput:
-    """A file of rows of ``layout``; the bag tool's output interface (outputs.py)."""
+    """
+    A file of rows of ``layout``; the bag tool's output interface (outputs.py).
+
+    Each chunk's rows are written by a thread of this output, one chunk at a
+    time, while the next chunk is read: formatting and writing (Arrow, without
+    the GIL) overlap with reading and decoding.
+    """
 
     needs = Needs()
 
@@ -122,6 +129,8 @@ class _TableOutput:
         self.target = AtomicFile(path)
         self.layout = layout
         self.rows = 0
+        self._writer_thread: Optional[ThreadPoolExecutor] = None
+        self._pending: Optional[Future] = None
 
     def describe(self) -> str:
         """Return the path and the rows written."""
@@ -136,13 +145,32 @@ class _TableOutput:
         block = block_of(converted, self.layout)
         if block is None:
             return
+        self._wait()  # the previous chunk's rows are in the file first
         self.rows += len(block)
+        if self._writer_thread is None:
+            self._writer_thread = ThreadPoolExecutor(1, thread_name_prefix='table-writer')
+        self._pending = self._writer_thread.submit(self._write, block)
+
+    def _wait(self) -> None:
+        """Wait for the chunk being written; its failure is a BagError naming the file."""
+        pending, self._pending = self._pending, None
+        if pending is None:
+            return
         try:
-            self._write(block)
+            pending.result()
         except OSError as exc:
             raise BagError(
                 str(self.target.final), f'cannot write ({exc.strerror or exc})'
             ) from None
+
+    def _stop_writer(self) -> None:
+        """Wait for the chunk being written (its failure ignored) and end the thread."""
+        if self._pending is not None:
+            self._pending.exception()  # waits
+            self._pending = None
+        if self._writer_thread is not None:
+            self._writer_thread.shutdown(wait=True)
+            self._writer_thread = None
 
     def _write(self, block: Block) -> None:
         raise NotImplementedError
@@ -153,6 +181,10 @@ class _TableOutput:
     def finish(self) -> None:
         """Complete and close the temporary file (publish_all moves it into place)."""
         try:
+            self._wait()
+        finally:
+            self._stop_writer()
+        try:
             self._close()
         except OSError as exc:
             raise BagError(
@@ -162,6 +194,7 @@ class _TableOutput:
 
     def discard(self) -> None:
         """Remove the temporary file."""
+        self._stop_writer()
         self.target.discard()
 
 
@@ -191,6 +224,7 @@ class ParquetOutput(_TableOutput):
 
     def discard(self) -> None:
         """Remove the temporary file."""
+        self._stop_writer()
         writer = getattr(self, '_writer', None)
         if writer is not None:
             try:
