@@ -158,6 +158,7 @@ def iter_chunks(
                     )
                 ]
                 chunk.per_topic = dict(Counter(conn.topic for conn, _time, _data in chunk.raw))
+            del packed, numbers  # its buffer is not held while the chunk is used, nor the next
             yield chunk
     except BagError:
         raise

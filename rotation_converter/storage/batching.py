@@ -93,8 +93,9 @@ def rebatch(batches: Iterable[Batch], max_messages: int) -> Iterator[Batch]:
             count += stop - start
             start = stop
             if count == max_messages:
-                yield concatenate(pending)
-                pending, count = [], 0
+                full = concatenate(pending)
+                pending, count = [], 0  # the pieces' buffers are not held while it is read
+                yield full
     if count:
         yield concatenate(pending)
 
