@@ -31,6 +31,7 @@ rss     peak RSS of `bag BAG --parquet` and `--csv` at each of --rss-messages (d
         flat in the bag's length (among the lengths of at least four of the
         tool's chunks of 65,536 messages, the largest at most 10 % above the
         smallest; a shorter bag never holds a whole chunk's working set);
+        both judged on the largest peak of the rounds of each length;
 fleet   --bags bags of --fleet-messages (default 8 x 150,000, mcap):
         `fleet --jobs 2` against `fleet --jobs 1`;
 cluster `fleet --cluster` on a running 2-worker Dask cluster (a scheduler and
@@ -395,7 +396,7 @@ def _measure_all(args: argparse.Namespace, scratch: Path, baseline: Optional[Pat
                 ratio >= SMALL_TARGET,
             )
         )
-    print('\nChecks (medians):\n')
+    print('\nChecks (medians of the rounds; peak RSS: the largest of them):\n')
     print('| check | measured | target | met |')
     print('| --- | ---: | ---: | --- |')
     for name, measured, target, met in checks:
@@ -430,16 +431,18 @@ def _rss_order(key: str) -> tuple[str, int]:
 
 def _print_rss(results: dict) -> list[tuple[str, str, str, bool]]:
     print('\nPeak RSS of `bag BAG --parquet` and `--csv` (ru_maxrss of the child):\n')
-    print('| run | messages | peak RSS, every round (MiB) | median |')
-    print('| --- | ---: | --- | ---: |')
+    # The checks take the largest peak of the rounds: a peak is a worst case, and whether two
+    # chunks' buffers meet at one moment varies from run to run (the medians jump by 20 MiB).
+    print('| run | messages | peak RSS, every round (MiB) | median | largest |')
+    print('| --- | ---: | --- | ---: | ---: |')
     by_storage: dict[str, list[tuple[int, float]]] = {}
     for key, samples in results.items():
         name, size = key.rsplit(' ', 1)
         peaks = [mib for _s, mib in samples]
         median = statistics.median(peaks)
-        by_storage.setdefault(name, []).append((int(size), median))
+        by_storage.setdefault(name, []).append((int(size), max(peaks)))
         every = ', '.join(f'{mib:.0f}' for mib in peaks)
-        print(f'| {name} | {int(size):,} | {every} | {median:.0f} MiB |')
+        print(f'| {name} | {int(size):,} | {every} | {median:.0f} MiB | {max(peaks):.0f} MiB |')
     checks = []
     for name, points in by_storage.items():
         largest = max(mib for _n, mib in points)
