@@ -437,3 +437,33 @@ def test_a_definition_that_does_not_parse_costs_its_topic_only(tmp_path, storage
         for conn, _t, data in reader.messages():
             copied.setdefault(conn.topic, []).append(bytes(data))
     assert copied['/broken'] == copied['/lying'] == raws
+
+
+# Run the bag command's main in a child; print the heavy modules it loaded that it does not need.
+LOADED = """
+import runpy, sys
+sys.argv = ['rotation_converter', 'bag', *sys.argv[1:]]
+try:
+    runpy.run_module('rotation_converter', run_name='__main__')
+except SystemExit as end:
+    assert end.code in (0, None), end.code
+unneeded = ('pandas', 'pyarrow.compute', 'numpy.ma', 'rosbags.highlevel', 'rosbags.rosbag1')
+print(sorted(m for m in sys.modules if m.startswith('rosbags.typesys.stores.ros2_') or any(
+    m == name or m.startswith(name + '.') for name in unneeded)))
+"""
+
+
+@pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
+def test_the_bag_command_loads_no_module_it_does_not_need(tmp_path, storage):
+    """Neither pandas (0.8 s), pyarrow.compute (80 ms), numpy.ma (30 ms) nor rosbags' readers."""
+    import subprocess
+    import sys
+
+    bag = write_imu_bag(tmp_path / 'bag', storage, imu_raws(100))
+    result = subprocess.run(
+        [sys.executable, '-c', LOADED, str(bag), '--csv', str(tmp_path / 'x.csv'),
+         '--parquet', str(tmp_path / 'x.parquet'), '--quiet'],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().splitlines()[-1] == '[]', result.stdout
