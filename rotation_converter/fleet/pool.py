@@ -106,6 +106,17 @@ def _serve(
         results.send(convert_one(job))
 
 
+def _fork(process: Any) -> None:
+    """Start a fork-context process (the command runs no other Python thread)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings('ignore', FORK_WARNING, DeprecationWarning)
+        gc.freeze()  # the fork's copy of the objects is not written to by its collector
+        try:
+            process.start()
+        finally:
+            gc.unfreeze()
+
+
 @contextmanager
 def _sigint_blocked() -> Iterator[None]:
     """Block SIGINT in this thread for a moment: a process started meanwhile inherits the mask."""
@@ -139,15 +150,11 @@ class _Worker:
             name='rotation_converter-fleet-worker',
             daemon=True,
         )
-        with _sigint_blocked(), warnings.catch_warnings():
-            warnings.filterwarnings('ignore', FORK_WARNING, DeprecationWarning)
+        with _sigint_blocked():
             if context is FORK:
-                gc.freeze()  # the fork's copy of the objects is not written to by its collector
-            try:
+                _fork(process)
+            else:
                 process.start()
-            finally:
-                if context is FORK:
-                    gc.unfreeze()
         task_reader.close()
         result_writer.close()
         return cls(process, task_writer, result_reader)
