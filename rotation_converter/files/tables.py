@@ -322,14 +322,17 @@ def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Ar
         kept = text[widths > 0] if shown.size < count else text
     else:
         kept = text[np.arange(width) >= starts[:, None]]
-    offsets = np.zeros(count + 1, dtype=np.int32)
+    offsets = np.zeros(count + 1, dtype=np.int64)
     np.cumsum(widths, out=offsets[1:])
+    text_type = pa.large_string()  # beyond 2 GiB of text a string array's int32 offsets overflow
+    if offsets[-1] <= np.iinfo(np.int32).max:
+        text_type, offsets = pa.string(), offsets.astype(np.int32)
     validity, nulls = None, 0
     if missing is not None and np.any(missing):
         validity = pa.py_buffer(np.packbits(~np.asarray(missing, dtype=bool), bitorder='little'))
         nulls = int(np.count_nonzero(missing))
     return pa.Array.from_buffers(
-        pa.string(), count, [validity, pa.py_buffer(offsets), pa.py_buffer(kept)],
+        text_type, count, [validity, pa.py_buffer(offsets), pa.py_buffer(kept)],
         null_count=nulls,
     )
 
