@@ -106,25 +106,42 @@ def arrow_numbers(
         data = pa.py_buffer(np.packbits(values, bitorder='little'))
     else:
         data = pa.py_buffer(np.ascontiguousarray(values))
-    validity, nulls = None, 0
-    if missing is not None and missing.any():
-        validity = pa.py_buffer(np.packbits(~np.asarray(missing, dtype=bool), bitorder='little'))
-        nulls = int(np.count_nonzero(missing))
+    validity, nulls = _validity(missing)
     return pa.Array.from_buffers(arrow_type, len(values), [validity, data], null_count=nulls)
 
 
-def arrow_strings(texts: Sequence[str]) -> pa.StringArray:
+def _validity(missing: Optional[np.ndarray]) -> tuple[Optional[pa.Buffer], int]:
+    """Return (Arrow validity bitmap or None, null count) of the rows ``missing`` marks."""
+    if missing is None or not np.any(missing):
+        return None, 0
+    missing = np.asarray(missing, dtype=bool)
+    return pa.py_buffer(np.packbits(~missing, bitorder='little')), int(np.count_nonzero(missing))
+
+
+def _string_array(
+    offsets: np.ndarray, data: Any, missing: Optional[np.ndarray] = None
+) -> pa.Array:
+    """
+    Return the strings ``data[offsets[i]:offsets[i + 1]]`` (int64 offsets (N+1,), UTF-8 bytes).
+
+    A string array, or a large_string one beyond 2 GiB of text (int32 offsets would overflow).
+    """
+    text_type = pa.large_string()
+    if offsets[-1] <= np.iinfo(np.int32).max:
+        text_type, offsets = pa.string(), offsets.astype(np.int32)
+    validity, nulls = _validity(missing)
+    return pa.Array.from_buffers(
+        text_type, len(offsets) - 1, [validity, pa.py_buffer(offsets), pa.py_buffer(data)],
+        null_count=nulls,
+    )
+
+
+def arrow_strings(texts: Sequence[str]) -> pa.Array:
     """Return an Arrow string array of the texts (str, UTF-8 encoded)."""
     encoded = [text.encode() for text in texts]
     offsets = np.zeros(len(encoded) + 1, dtype=np.int64)
     np.cumsum([len(item) for item in encoded], out=offsets[1:])
-    data = pa.py_buffer(b''.join(encoded))
-    if offsets[-1] <= np.iinfo(np.int32).max:  # a string array's offsets are int32
-        offsets32 = pa.py_buffer(offsets.astype(np.int32))
-        return pa.Array.from_buffers(pa.string(), len(encoded), [None, offsets32, data])
-    return pa.Array.from_buffers(
-        pa.large_string(), len(encoded), [None, pa.py_buffer(offsets), data]
-    ).cast(pa.string())  # raises ArrowInvalid: the texts do not fit one string array
+    return _string_array(offsets, b''.join(encoded))
 
 
 @dataclass(frozen=True)
@@ -222,7 +239,7 @@ class Block:
         return None if stamped.all() else ~stamped
 
 
-def _text_rows(texts: Sequence[str], indices: np.ndarray) -> pa.StringArray:
+def _text_rows(texts: Sequence[str], indices: np.ndarray) -> pa.Array:
     """Return the string array of row texts ``texts[indices]`` (no dictionary)."""
     encoded = [text.encode() for text in texts]
     sizes = np.array([len(item) for item in encoded], dtype=np.int64)
@@ -233,15 +250,9 @@ def _text_rows(texts: Sequence[str], indices: np.ndarray) -> pa.StringArray:
     lengths = sizes[indices]
     offsets = np.zeros(len(indices) + 1, dtype=np.int64)
     np.cumsum(lengths, out=offsets[1:])
-    if offsets[-1] > np.iinfo(np.int32).max:
-        return arrow_strings([texts[i] for i in indices.tolist()])  # raises: too long
     # byte k of the output is byte k - (row start - text start) of the pool
     shift = np.repeat(offsets[:-1] - starts[indices], lengths)
-    data = pool[np.arange(offsets[-1], dtype=np.int64) - shift]
-    return pa.Array.from_buffers(
-        pa.string(), len(indices), [None, pa.py_buffer(offsets.astype(np.int32)),
-                                    pa.py_buffer(data)]
-    )
+    return _string_array(offsets, pool[np.arange(offsets[-1], dtype=np.int64) - shift])
 
 
 def _dictionary(texts: Sequence[str], indices: np.ndarray) -> pa.DictionaryArray:
@@ -324,17 +335,7 @@ def exact_seconds(ns: np.ndarray, missing: Optional[np.ndarray] = None) -> pa.Ar
         kept = text[np.arange(width) >= starts[:, None]]
     offsets = np.zeros(count + 1, dtype=np.int64)
     np.cumsum(widths, out=offsets[1:])
-    text_type = pa.large_string()  # beyond 2 GiB of text a string array's int32 offsets overflow
-    if offsets[-1] <= np.iinfo(np.int32).max:
-        text_type, offsets = pa.string(), offsets.astype(np.int32)
-    validity, nulls = None, 0
-    if missing is not None and np.any(missing):
-        validity = pa.py_buffer(np.packbits(~np.asarray(missing, dtype=bool), bitorder='little'))
-        nulls = int(np.count_nonzero(missing))
-    return pa.Array.from_buffers(
-        text_type, count, [validity, pa.py_buffer(offsets), pa.py_buffer(kept)],
-        null_count=nulls,
-    )
+    return _string_array(offsets, kept, missing)
 
 
 def _digits(text: np.ndarray, values: np.ndarray, stop: int, places: int) -> None:
